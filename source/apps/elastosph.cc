@@ -1,4 +1,5 @@
 // The elastosph program: runs, checks or documents a scene file.
+#include <elastosph/analysis/benchmark_driver.h>
 #include <elastosph/analysis/stability_analyzer.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/scene/scene.h>
@@ -6,6 +7,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -18,6 +20,9 @@ namespace
     "  --validate SCENE     check the scene, report the set-up, exit\n"
     "  --analyze SCENE      dispersion and stability analysis of the scene's\n"
     "                       discretisation, written to <Directory>/analysis/\n"
+    "  --benchmark SWEEP    run every configuration of a sweep file and\n"
+    "                       write the run-time/error table and plot\n"
+    "                       (doc/benchmarks.md, prm/benchmarks/)\n"
     "  --print-parameters   print every parameter with its default and\n"
     "                       documentation in .prm form\n"
     "  --help               this text\n";
@@ -33,6 +38,7 @@ main(int argc, char **argv)
   std::string scene_file;
   bool        validate = false;
   bool        analyze  = false;
+  bool        sweep    = false;
   for (int i = 1; i < argc; ++i)
     {
       const std::string arg = argv[i];
@@ -52,6 +58,8 @@ main(int argc, char **argv)
         validate = true;
       else if (arg == "--analyze")
         analyze = true;
+      else if (arg == "--benchmark")
+        sweep = true;
       else if (arg.size() > 1 && arg[0] == '-' && arg != "-")
         {
           if (root)
@@ -74,6 +82,31 @@ main(int argc, char **argv)
       if (root)
         std::cerr << "elastosph: no scene file given.\n" << usage;
       return 2;
+    }
+
+  if (sweep)
+    {
+      // The runs are child processes, each with its own MPI start-up.
+      if (!root)
+        return 0;
+      try
+        {
+          elastosph::run_benchmark(
+            scene_file,
+            std::filesystem::read_symlink("/proc/self/exe").string(),
+            std::cout);
+        }
+      catch (const elastosph::InputError &e)
+        {
+          std::cerr << "elastosph: " << e.what() << "\n";
+          return 1;
+        }
+      catch (const std::exception &e)
+        {
+          std::cerr << "elastosph: error: " << e.what() << "\n";
+          return 4;
+        }
+      return 0;
     }
 
   try

@@ -132,6 +132,16 @@ namespace elastosph
         << " (c_p " << scene.material.p_wave_speed() << ", c_s "
         << scene.material.s_wave_speed() << ", nu "
         << scene.material.poisson_ratio() << ")\n";
+    if (scene.run_fem && domain->is_box())
+      {
+        // The cell size must divide the box (FEM/Cell size 0: the spacing).
+        const bool own = scene.fem.cell_size > 0;
+        domain->box_subdivisions(scene,
+                                 own ? scene.fem.cell_size
+                                     : scene.sph.particle_spacing,
+                                 own ? "FEM" : "SPH",
+                                 own ? "Cell size" : "Particle spacing");
+      }
     if (scene.run_sph)
       {
         // Protection from the stability analysis (doc/stability.md).

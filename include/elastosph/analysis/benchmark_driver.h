@@ -1,0 +1,87 @@
+#ifndef elastosph_analysis_benchmark_driver_h
+#define elastosph_analysis_benchmark_driver_h
+
+#include <iosfwd>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
+
+namespace elastosph
+{
+  /**
+   * One configuration of a sweep: a method, a variant and the scene
+   * overrides that make it ("Section/Entry = value" each).
+   */
+  struct BenchmarkConfiguration
+  {
+    std::string                                      method;  ///< sph, fem
+    std::string                                      variant; ///< paper, q2..
+    double                                           resolution     = 0;
+    double                                           h_over_spacing = 0;
+    unsigned int                                     degree         = 0;
+    std::vector<std::pair<std::string, std::string>> overrides;
+
+    /// A file-name-safe identifier, e.g. "sph_paper_0.25".
+    std::string
+    id() const;
+    /// The overrides as .prm text to append to the base scene.
+    std::string
+    prm_lines() const;
+  };
+
+  /**
+   * The `Benchmark` section of a sweep file (`elastosph --benchmark
+   * SWEEP.prm`, doc/benchmarks.md): a base scene and the families of
+   * configurations to run on it.
+   */
+  struct BenchmarkParameters
+  {
+    std::string                                      scene_file;
+    std::string                                      name;
+    std::string                                      directory;
+    std::string                                      work_directory;
+    bool                                             quick          = false;
+    double                                           quick_end_time = 0;
+    std::vector<std::pair<std::string, std::string>> overrides;
+    /// (scheme, spacings) of the SPH series.
+    std::vector<std::pair<std::string, std::vector<double>>> sph_runs;
+    /// (degree, cell sizes) of the FEM series.
+    std::vector<std::pair<unsigned int, std::vector<double>>> fem_runs;
+    double                                                    ablation_spacing;
+    std::vector<std::string>                                  ablations;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    /// Reads and checks the section; @p sweep_file resolves relative paths.
+    void
+    parse_parameters(dealii::ParameterHandler &prm,
+                     const std::string        &sweep_file);
+
+    /// Every configuration of the sweep, in the order they run.
+    std::vector<BenchmarkConfiguration>
+    configurations() const;
+  };
+
+  /// Every ablation the `Ablations` entry accepts, with its overrides.
+  const std::vector<
+    std::pair<std::string, std::vector<std::pair<std::string, std::string>>>> &
+  benchmark_ablations();
+
+  /**
+   * Read @p sweep_file, check every configuration's scene, run each one as
+   * a child process of @p program (this executable) and write
+   * <Directory>/<Name>.csv, .md and .png. Throws InputError for a bad sweep
+   * before anything runs.
+   */
+  void
+  run_benchmark(const std::string &sweep_file,
+                const std::string &program,
+                std::ostream      &out);
+} // namespace elastosph
+
+#endif

@@ -1,0 +1,588 @@
+#include <elastosph/analysis/benchmark_driver.h>
+#include <elastosph/base/exceptions.h>
+#include <elastosph/base/text.h>
+#include <elastosph/scene/scene.h>
+#include <elastosph/scene/simulation.h>
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <boost/property_tree/json_parser.hpp>
+#include <boost/property_tree/ptree.hpp>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <ostream>
+#include <sstream>
+
+extern char **environ;
+
+namespace elastosph
+{
+  namespace
+  {
+    using Overrides = std::vector<std::pair<std::string, std::string>>;
+
+    // "Section/Entry = value; ..." -> pairs; throws via @p fail.
+    template <typename Fail>
+    Overrides
+    parse_overrides(const std::string &text, const Fail &fail)
+    {
+      Overrides result;
+      for (const auto &item : split_list(text, ';'))
+        {
+          const auto eq = item.find('=');
+          if (eq == std::string::npos)
+            fail("'" + item +
+                 "' is not of the form 'Section/Entry = value' (entries "
+                 "are separated by ';').");
+          const auto path  = split_list(item.substr(0, eq), '\n');
+          const auto value = split_list(item.substr(eq + 1), '\n');
+          if (path.empty())
+            fail("'" + item + "' names no entry.");
+          result.emplace_back(path.front(),
+                              value.empty() ? std::string() : value.front());
+        }
+      return result;
+    }
+
+    std::string
+    number_id(const double x)
+    {
+      std::ostringstream s;
+      s << x;
+      return s.str();
+    }
+  } // namespace
+
+  const std::vector<std::pair<std::string, Overrides>> &
+  benchmark_ablations()
+  {
+    // Each is the paper's scheme with one ingredient changed.
+    static const std::vector<std::pair<std::string, Overrides>> list = {
+      {"no deconvolution", {{"SPH/Deconvolution", "false"}}},
+      {"no filter", {{"SPH/Filter coefficient", "0"}}},
+      {"no volume correction", {{"SPH/Volume correction", "false"}}},
+      {"no area correction", {{"SPH/Area correction", "false"}}},
+      {"no kernel correction", {{"SPH/Kernel correction", "false"}}},
+      {"no virtual particles", {{"SPH/Virtual layers", "0"}}},
+      {"quintic spline", {{"SPH/Kernel", "quintic spline"}}},
+      {"wendland c2", {{"SPH/Kernel", "wendland c2"}}},
+      {"wendland c4", {{"SPH/Kernel", "wendland c4"}}},
+      {"h 1.2", {}},
+      {"neighbour traction", {{"SPH/Traction quadrature", "neighbour"}}}};
+    return list;
+  }
+
+  std::string
+  BenchmarkConfiguration::id() const
+  {
+    std::string s = method + "_" + variant + "_" + number_id(resolution);
+    for (auto &c : s)
+      if (c == ' ' || c == '/')
+        c = '-';
+    return s;
+  }
+
+  std::string
+  BenchmarkConfiguration::prm_lines() const
+  {
+    std::string text;
+    for (const auto &o : overrides)
+      {
+        const auto path = split_list(o.first, '/');
+        for (unsigned int i = 0; i + 1 < path.size(); ++i)
+          text += "subsection " + path[i] + "\n";
+        text += "set " + path.back() + " = " + o.second + "\n";
+        for (unsigned int i = 0; i + 1 < path.size(); ++i)
+          text += "end\n";
+      }
+    return text;
+  }
+
+  void
+  BenchmarkParameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    using namespace dealii;
+    prm.enter_subsection("Benchmark");
+    prm.declare_entry("Scene",
+                      "",
+                      Patterns::Anything(),
+                      "The base scene file (relative to the sweep file). Every "
+                      "configuration is this scene plus its own overrides.");
+    prm.declare_entry("Name",
+                      "",
+                      Patterns::Anything(),
+                      "Name of the tables: <Directory>/<Name>.csv, .md, .png. "
+                      "Empty: the base scene's file name without .prm.");
+    prm.declare_entry("Directory",
+                      "doc/benchmarks",
+                      Patterns::Anything(),
+                      "Where the table, markdown and plot are written "
+                      "(relative to the working directory).");
+    prm.declare_entry("Work directory",
+                      "",
+                      Patterns::Anything(),
+                      "Output directory of the individual runs (one "
+                      "subdirectory each, with the run's log). Empty: "
+                      "output/benchmarks/<Name>.");
+    prm.declare_entry("Quick",
+                      "false",
+                      Patterns::Bool(),
+                      "Run only the first resolution of each series and the "
+                      "first ablation (the CI check that the driver works).");
+    prm.declare_entry("Quick end time",
+                      "0",
+                      Patterns::Double(0.0),
+                      "In quick mode, the end time of every run (0: the "
+                      "scene's).");
+    prm.declare_entry("Overrides",
+                      "",
+                      Patterns::Anything(),
+                      "Scene entries changed for every configuration, "
+                      "'Section/Entry = value' separated by ';', e.g. "
+                      "'Surface load/Time function = c6 bump'.");
+    prm.declare_entry("SPH runs",
+                      "paper: 0.5, 0.25; consistent: 0.5, 0.25",
+                      Patterns::Anything(),
+                      "SPH series: 'scheme: spacing, spacing, ...' separated "
+                      "by ';'. The ratio h / spacing of the base scene is "
+                      "kept.");
+    prm.declare_entry("FEM runs",
+                      "1: 0.5; 2: 0.5",
+                      Patterns::Anything(),
+                      "FEM series: 'degree: cell size, ...' separated by ';'.");
+    prm.declare_entry("Ablation spacing",
+                      "0.5",
+                      Patterns::Double(0.0),
+                      "Particle spacing of the ablations of the paper's "
+                      "scheme.");
+    std::string names;
+    for (const auto &a : benchmark_ablations())
+      names += (names.empty() ? "" : ", ") + a.first;
+    prm.declare_entry("Ablations",
+                      "",
+                      Patterns::Anything(),
+                      "Comma list of variants of the paper's scheme, each with "
+                      "one ingredient changed (h 1.2: h = 1.2 spacings). "
+                      "Allowed: " +
+                        names + ".");
+    prm.leave_subsection();
+  }
+
+  void
+  BenchmarkParameters::parse_parameters(dealii::ParameterHandler &prm,
+                                        const std::string        &sweep_file)
+  {
+    std::ifstream     in(sweep_file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const SceneSource source(sweep_file, text.str());
+    prm.enter_subsection("Benchmark");
+    const auto fail_for = [&](const std::string &entry) {
+      return [&, entry](const std::string &what) {
+        throw InputError(source.where("Benchmark", entry) + ": entry '" +
+                         entry + "' in subsection 'Benchmark': " + what);
+      };
+    };
+    const auto base_dir = std::filesystem::path(sweep_file).parent_path();
+    scene_file          = prm.get("Scene");
+    if (scene_file.empty())
+      fail_for("Scene")("no base scene given.");
+    if (std::filesystem::path(scene_file).is_relative())
+      scene_file = (base_dir / scene_file).lexically_normal().string();
+    if (!std::filesystem::exists(scene_file))
+      fail_for("Scene")("the file '" + scene_file + "' does not exist.");
+    name = prm.get("Name");
+    if (name.empty())
+      name = std::filesystem::path(scene_file).stem().string();
+    directory      = prm.get("Directory");
+    work_directory = prm.get("Work directory");
+    if (work_directory.empty())
+      work_directory = "output/benchmarks/" + name;
+    quick          = prm.get_bool("Quick");
+    quick_end_time = prm.get_double("Quick end time");
+    overrides = parse_overrides(prm.get("Overrides"), fail_for("Overrides"));
+
+    const auto series = [&](const std::string &entry) {
+      std::vector<std::pair<std::string, std::vector<double>>> result;
+      for (const auto &item : split_list(prm.get(entry), ';'))
+        {
+          const auto colon = item.find(':');
+          if (colon == std::string::npos)
+            fail_for(entry)("'" + item +
+                            "' is not of the form 'name: value, value'.");
+          const auto          key = split_list(item.substr(0, colon), '\n');
+          std::vector<double> values;
+          try
+            {
+              values = parse_numbers(item.substr(colon + 1), entry);
+            }
+          catch (const InputError &)
+            {
+              fail_for(entry)("'" + item.substr(colon + 1) +
+                              "' is not a list of numbers.");
+            }
+          if (key.empty() || values.empty())
+            fail_for(entry)("'" + item + "' has no name or no values.");
+          for (const double v : values)
+            if (!(v > 0))
+              fail_for(entry)("resolution " + format_number(v) +
+                              " must be positive.");
+          result.emplace_back(key.front(), values);
+        }
+      return result;
+    };
+    sph_runs = series("SPH runs");
+    fem_runs.clear();
+    for (const auto &s : series("FEM runs"))
+      {
+        char      *end = nullptr;
+        const long p   = std::strtol(s.first.c_str(), &end, 10);
+        if (*end != '\0' || p < 1 || p > 6)
+          fail_for("FEM runs")("degree '" + s.first +
+                               "' is not an integer from 1 to 6.");
+        fem_runs.emplace_back(p, s.second);
+      }
+    ablation_spacing = prm.get_double("Ablation spacing");
+    ablations        = split_list(prm.get("Ablations"), ',');
+    for (const auto &a : ablations)
+      if (std::none_of(benchmark_ablations().begin(),
+                       benchmark_ablations().end(),
+                       [&a](const auto &b) { return b.first == a; }))
+        {
+          std::string names;
+          for (const auto &b : benchmark_ablations())
+            names += (names.empty() ? "" : ", ") + b.first;
+          fail_for("Ablations")(
+            "'" + a + "' is not an ablation; allowed: " + names + ".");
+        }
+    prm.leave_subsection();
+  }
+
+  std::vector<BenchmarkConfiguration>
+  BenchmarkParameters::configurations() const
+  {
+    // h / spacing of the base scene is kept when the spacing changes.
+    const Scene  base  = read_scene(scene_file);
+    const double ratio = base.sph.h() / base.sph.particle_spacing;
+
+    std::vector<BenchmarkConfiguration> list;
+    const auto common = [&](BenchmarkConfiguration &c) {
+      c.overrides.insert(c.overrides.begin(),
+                         overrides.begin(),
+                         overrides.end());
+      c.overrides.emplace_back("Output/Plot", "false");
+      c.overrides.emplace_back("Output/Snapshot interval", "0");
+      if (quick && quick_end_time > 0)
+        c.overrides.emplace_back("Time/End time",
+                                 format_number(quick_end_time));
+      c.overrides.emplace_back("Output/Directory",
+                               work_directory + "/" + c.id());
+      list.push_back(c);
+    };
+    const auto sph = [&](const std::string &scheme,
+                         const std::string &variant,
+                         const double       spacing,
+                         const double       h_ratio,
+                         const Overrides   &extra) {
+      BenchmarkConfiguration c;
+      c.method         = "sph";
+      c.variant        = variant;
+      c.resolution     = spacing;
+      c.h_over_spacing = h_ratio;
+      c.overrides      = {{"Methods", "sph"},
+                          {"SPH/Scheme", scheme},
+                          {"SPH/Particle spacing", format_number(spacing)},
+                          {"SPH/Smoothing length",
+                           format_number(h_ratio * spacing)}};
+      c.overrides.insert(c.overrides.end(), extra.begin(), extra.end());
+      common(c);
+    };
+    for (const auto &s : sph_runs)
+      for (unsigned int i = 0; i < (quick ? 1u : s.second.size()); ++i)
+        sph(s.first, s.first, s.second[i], ratio, {});
+    for (unsigned int i = 0;
+         i < (quick ? std::min<std::size_t>(1, ablations.size())
+                    : ablations.size());
+         ++i)
+      for (const auto &a : benchmark_ablations())
+        if (a.first == ablations[i])
+          sph("paper",
+              "paper " + a.first,
+              ablation_spacing,
+              a.first == "h 1.2" ? 1.2 : ratio,
+              a.second);
+    for (const auto &f : fem_runs)
+      for (unsigned int i = 0; i < (quick ? 1u : f.second.size()); ++i)
+        {
+          BenchmarkConfiguration c;
+          c.method     = "fem";
+          c.variant    = "q" + std::to_string(f.first);
+          c.resolution = f.second[i];
+          c.degree     = f.first;
+          c.overrides  = {{"Methods", "fem"},
+                          {"FEM/Polynomial degree", std::to_string(f.first)},
+                          {"FEM/Cell size", format_number(f.second[i])}};
+          common(c);
+        }
+    return list;
+  }
+
+  namespace
+  {
+    // What one run measured (NaN where it did not get that far).
+    struct BenchmarkRow
+    {
+      BenchmarkConfiguration config;
+      std::string            status   = "ok";
+      double                 n_points = NAN, n_steps = NAN, dt = NAN;
+      double                 setup_s = NAN, solve_s = NAN, total_s = NAN;
+      double                 peak_mb = NAN, wall_s = NAN;
+      double                 err_centre = NAN, err_outside = NAN, err_max = NAN;
+    };
+
+    // Run @p program on @p scene_file in a child process with its output
+    // in @p log; returns the exit status and the child's peak memory.
+    std::pair<int, double>
+    run_child(const std::string &program,
+              const std::string &scene_file,
+              const std::string &log)
+    {
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      posix_spawn_file_actions_addopen(&actions,
+                                       1,
+                                       log.c_str(),
+                                       O_WRONLY | O_CREAT | O_TRUNC,
+                                       0644);
+      posix_spawn_file_actions_adddup2(&actions, 1, 2);
+      std::vector<std::string> args = {program, scene_file};
+      std::vector<char *>      argv;
+      for (auto &a : args)
+        argv.push_back(a.data());
+      argv.push_back(nullptr);
+      pid_t     pid = 0;
+      const int err = posix_spawn(&pid,
+                                  program.c_str(),
+                                  &actions,
+                                  nullptr,
+                                  argv.data(),
+                                  environ);
+      posix_spawn_file_actions_destroy(&actions);
+      if (err != 0)
+        throw std::runtime_error("could not start '" + program + "'");
+      int           status = 0;
+      struct rusage usage
+      {};
+      wait4(pid, &status, 0, &usage);
+      const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+      return {rc, usage.ru_maxrss / 1024.0};
+    }
+
+    void
+    read_summary(const std::string &file, BenchmarkRow &row)
+    {
+      namespace pt = boost::property_tree;
+      pt::ptree tree;
+      pt::read_json(file, tree);
+      const auto &c = row.config;
+      if (c.method == "sph")
+        {
+          const auto &s = tree.get_child("sph");
+          row.n_points  = s.get<double>("particles");
+          row.n_steps   = s.get<double>("steps");
+          row.dt        = s.get<double>("dt");
+          row.setup_s   = s.get<double>("setup_s");
+          row.solve_s   = s.get<double>("stepping_s");
+          row.total_s =
+            row.setup_s + row.solve_s + s.get<double>("output_s", 0.0);
+        }
+      else
+        {
+          const auto &s = tree.get_child("fem");
+          row.n_points  = s.get<double>("n_dofs");
+          row.n_steps   = s.get<double>("n_steps");
+          row.dt        = s.get<double>("time_step");
+          row.setup_s   = s.get<double>("setup_seconds");
+          row.solve_s   = s.get<double>("stepping_seconds");
+          row.total_s =
+            row.setup_s + row.solve_s + s.get<double>("output_seconds", 0.0);
+        }
+      // v_z errors of the method's own output (SPH: deconvolved when on).
+      double outside = -1, worst = -1;
+      for (const auto &e : tree.get_child("errors"))
+        {
+          const auto &r = e.second;
+          if (r.get<std::string>("method") != c.method ||
+              r.get<std::string>("component") != "vz")
+            continue;
+          const double l2 = r.get<double>("rel_l2");
+          if (r.get<int>("receiver") == 0)
+            row.err_centre = l2;
+          else
+            outside = std::max(outside, l2);
+          worst = std::max(worst, r.get<double>("rel_max"));
+        }
+      if (outside >= 0)
+        row.err_outside = outside;
+      if (worst >= 0)
+        row.err_max = worst;
+    }
+
+    void
+    write_tables(const BenchmarkParameters       &sweep,
+                 const std::vector<BenchmarkRow> &rows,
+                 const bool                       final)
+    {
+      std::filesystem::create_directories(sweep.directory);
+      const std::string base = sweep.directory + "/" + sweep.name;
+      {
+        // Written to a temporary and renamed: an interrupted sweep leaves
+        // the rows finished so far, never half a file.
+        std::ofstream csv(base + ".csv.tmp");
+        csv << "method,variant,spacing_or_cell,h_over_spacing,degree,"
+               "n_particles_or_dofs,n_steps,dt,setup_s,solve_s,total_s,"
+               "peak_memory_mb,err_centre,err_outside,err_max,wall_s,status\n"
+            << std::setprecision(6);
+        for (const auto &r : rows)
+          csv << r.config.method << "," << r.config.variant << ","
+              << r.config.resolution << "," << r.config.h_over_spacing << ","
+              << r.config.degree << "," << r.n_points << "," << r.n_steps << ","
+              << r.dt << "," << r.setup_s << "," << r.solve_s << ","
+              << r.total_s << "," << r.peak_mb << "," << r.err_centre << ","
+              << r.err_outside << "," << r.err_max << "," << r.wall_s << ","
+              << r.status << "\n";
+      }
+      std::filesystem::rename(base + ".csv.tmp", base + ".csv");
+      if (!final)
+        return;
+      std::ofstream md(base + ".md");
+      md << "| method | variant | spacing / cell | h/s | p | particles / DoFs "
+            "| steps | set-up s | solve s | total s | peak MB | err centre "
+            "| err outside | err max | status |\n"
+         << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+         << std::setprecision(3);
+      for (const auto &r : rows)
+        md << "| " << r.config.method << " | " << r.config.variant << " | "
+           << r.config.resolution << " | " << r.config.h_over_spacing << " | "
+           << r.config.degree << " | " << std::setprecision(8) << r.n_points
+           << std::setprecision(3) << " | " << r.n_steps << " | " << r.setup_s
+           << " | " << r.solve_s << " | " << r.total_s << " | " << r.peak_mb
+           << " | " << r.err_centre << " | " << r.err_outside << " | "
+           << r.err_max << " | " << r.status << " |\n";
+    }
+  } // namespace
+
+  void
+  run_benchmark(const std::string &sweep_file,
+                const std::string &program,
+                std::ostream      &out)
+  {
+    dealii::ParameterHandler prm;
+    BenchmarkParameters::declare_parameters(prm);
+    {
+      std::ifstream in(sweep_file);
+      if (!in)
+        throw InputError("cannot open the sweep file '" + sweep_file + "'.");
+      try
+        {
+          prm.parse_input(in, sweep_file, "", false);
+        }
+      catch (const dealii::ExceptionBase &e)
+        {
+          std::ostringstream msg;
+          e.print_info(msg);
+          throw InputError(sweep_file + ": " + msg.str());
+        }
+    }
+    BenchmarkParameters sweep;
+    sweep.parse_parameters(prm, sweep_file);
+    const auto configs = sweep.configurations();
+
+    // Check every scene first: a bad configuration stops the sweep before
+    // anything runs.
+    for (const auto &c : configs)
+      try
+        {
+          std::ostringstream report;
+          validate_scene(read_scene(sweep.scene_file, c.prm_lines()), report);
+        }
+      catch (const InputError &e)
+        {
+          throw InputError(sweep_file + ": configuration " + c.id() +
+                           " (base scene " + sweep.scene_file +
+                           " plus its overrides) is invalid: " + e.what());
+        }
+
+    out << "Benchmark " << sweep.name << ": " << configs.size()
+        << " configurations of " << sweep.scene_file
+        << (sweep.quick ? " (quick)" : "") << "\n";
+    std::vector<BenchmarkRow> rows;
+    for (unsigned int i = 0; i < configs.size(); ++i)
+      {
+        BenchmarkRow row;
+        row.config            = configs[i];
+        const std::string dir = sweep.work_directory + "/" + configs[i].id();
+        std::filesystem::create_directories(dir);
+        {
+          std::ofstream scene(dir + "/scene.prm");
+          std::ifstream base(sweep.scene_file);
+          scene << base.rdbuf() << "\n# Overrides of the benchmark\n"
+                << configs[i].prm_lines();
+        }
+        out << "  [" << i + 1 << "/" << configs.size() << "] "
+            << configs[i].id() << " ... " << std::flush;
+        const auto start = std::chrono::steady_clock::now();
+        const auto [rc, peak] =
+          run_child(program, dir + "/scene.prm", dir + "/log.txt");
+        row.wall_s = std::chrono::duration<double>(
+                       std::chrono::steady_clock::now() - start)
+                       .count();
+        row.peak_mb = peak;
+        if (rc == 0)
+          {
+            try
+              {
+                read_summary(dir + "/summary.json", row);
+              }
+            catch (const std::exception &)
+              {
+                row.status = "no summary";
+              }
+          }
+        else
+          row.status =
+            rc == 3 ? "unstable" : "failed (exit " + std::to_string(rc) + ")";
+        out << std::setprecision(3) << row.wall_s << " s, " << row.status
+            << ", v_z error " << row.err_centre << " / " << row.err_outside
+            << (row.status == "ok" ? "" : " (see " + dir + "/log.txt)")
+            << std::endl;
+        rows.push_back(row);
+        write_tables(sweep, rows, false);
+      }
+    write_tables(sweep, rows, true);
+    const std::string base = sweep.directory + "/" + sweep.name;
+    out << "Tables: " << base << ".csv, " << base << ".md\n";
+    const std::string script =
+      std::string(ELASTOSPH_SOURCE_DIR) + "/scripts/plot_benchmark.py";
+    const std::string command =
+      "/usr/bin/python3 -c 'import matplotlib' 2>/dev/null && "
+      "/usr/bin/python3 '" +
+      script + "' '" + base + ".csv' '" + base + ".png' > /dev/null 2>&1";
+    if (std::system(command.c_str()) == 0)
+      out << "Plot: " << base << ".png\n";
+    else
+      out << "Plot skipped (python3-matplotlib not available).\n";
+  }
+} // namespace elastosph

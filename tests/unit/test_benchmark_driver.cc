@@ -1,0 +1,212 @@
+// The benchmark driver (elastosph --benchmark): configurations made from a
+// sweep file, a quick sweep run end to end, and bad sweeps refused before
+// anything runs.
+#include <elastosph/analysis/benchmark_driver.h>
+#include <elastosph/scene/scene.h>
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+using namespace elastosph;
+
+namespace
+{
+  const std::string lamb_scene =
+    std::string(ELASTOSPH_SOURCE_DIR) + "/prm/lamb_3d.prm";
+
+  std::filesystem::path
+  scratch(const std::string &name)
+  {
+    const auto dir =
+      std::filesystem::temp_directory_path() /
+      ("elastosph_bench_" + name + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    return dir;
+  }
+
+  std::pair<int, std::string>
+  run_program(const std::string &args)
+  {
+    const std::string command =
+      std::string(ELASTOSPH_BINARY) + " " + args + " 2>&1";
+    FILE                  *pipe = popen(command.c_str(), "r");
+    std::array<char, 4096> buffer;
+    std::string            output;
+    while (fgets(buffer.data(), buffer.size(), pipe))
+      output += buffer.data();
+    const int status = pclose(pipe);
+    return {WEXITSTATUS(status), output};
+  }
+
+  BenchmarkParameters
+  parse_sweep(const std::string &body, const std::filesystem::path &dir)
+  {
+    const auto file = dir / "sweep.prm";
+    std::ofstream(file) << "subsection Benchmark\n set Scene = " << lamb_scene
+                        << "\n"
+                        << body << "end\n";
+    dealii::ParameterHandler prm;
+    BenchmarkParameters::declare_parameters(prm);
+    std::ifstream in(file);
+    prm.parse_input(in, file.string(), "", false);
+    BenchmarkParameters sweep;
+    sweep.parse_parameters(prm, file.string());
+    return sweep;
+  }
+
+  // CSV rows as maps from the header's column names.
+  std::vector<std::map<std::string, std::string>>
+  read_csv(const std::filesystem::path &file)
+  {
+    std::ifstream                                   in(file);
+    std::string                                     line;
+    std::vector<std::string>                        header;
+    std::vector<std::map<std::string, std::string>> rows;
+    const auto split = [](const std::string &text) {
+      std::vector<std::string> parts;
+      std::stringstream        s(text);
+      std::string              part;
+      while (std::getline(s, part, ','))
+        parts.push_back(part);
+      return parts;
+    };
+    if (std::getline(in, line))
+      header = split(line);
+    while (std::getline(in, line))
+      {
+        const auto                         parts = split(line);
+        std::map<std::string, std::string> row;
+        for (unsigned int i = 0; i < header.size() && i < parts.size(); ++i)
+          row[header[i]] = parts[i];
+        rows.push_back(row);
+      }
+    return rows;
+  }
+} // namespace
+
+TEST(BenchmarkDriver, ConfigurationsCarryTheirOverrides)
+{
+  const auto dir = scratch("configs");
+  const auto sweep =
+    parse_sweep(" set Overrides = Surface load/Time function = c6 bump\n"
+                " set SPH runs = paper: 0.5, 0.25; consistent: 0.25\n"
+                " set FEM runs = 4: 1\n set Ablation spacing = 0.5\n"
+                " set Ablations = no filter, h 1.2\n",
+                dir);
+  const auto configs = sweep.configurations();
+  ASSERT_EQ(configs.size(), 6u);
+  EXPECT_EQ(configs[0].id(), "sph_paper_0.5");
+  EXPECT_EQ(configs[2].id(), "sph_consistent_0.25");
+  EXPECT_EQ(configs[3].id(), "sph_paper-no-filter_0.5");
+  EXPECT_EQ(configs[5].id(), "fem_q4_1");
+  // Each configuration is the base scene plus its overrides, read by the
+  // scene parser itself.
+  const Scene paper = read_scene(lamb_scene, configs[1].prm_lines());
+  EXPECT_EQ(paper.sph.scheme, Scheme::paper);
+  EXPECT_DOUBLE_EQ(paper.sph.particle_spacing, 0.25);
+  EXPECT_DOUBLE_EQ(paper.sph.h(), 0.25); // the base ratio h / s = 1
+  EXPECT_EQ(paper.surface_load.time_function, "c6 bump");
+  EXPECT_FALSE(paper.output.plot);
+  const Scene no_filter = read_scene(lamb_scene, configs[3].prm_lines());
+  EXPECT_EQ(no_filter.sph.filter_coefficient, 0.0);
+  const Scene wide = read_scene(lamb_scene, configs[4].prm_lines());
+  EXPECT_DOUBLE_EQ(wide.sph.h(), 0.6);
+  const Scene fem = read_scene(lamb_scene, configs[5].prm_lines());
+  EXPECT_TRUE(fem.run_fem);
+  EXPECT_FALSE(fem.run_sph);
+  EXPECT_EQ(fem.fem.polynomial_degree, 4u);
+}
+
+TEST(BenchmarkDriver, QuickSweepWritesTheTable)
+{
+  const auto dir = scratch("quick");
+  std::ofstream(dir / "sweep.prm")
+    << "subsection Benchmark\n set Scene = " << lamb_scene
+    << "\n set Name = quick\n set Directory = " << dir.string()
+    << "\n set Work directory = " << (dir / "runs").string()
+    << "\n set Quick = true\n set Quick end time = 0.5\n"
+       " set SPH runs = paper: 0.5, 0.25\n set FEM runs = 1: 1, 0.5\n"
+       "end\n";
+  const auto [status, output] =
+    run_program("--benchmark " + (dir / "sweep.prm").string());
+  ASSERT_EQ(status, 0) << output;
+  const auto rows = read_csv(dir / "quick.csv");
+  ASSERT_EQ(rows.size(), 2u) << output; // quick: the first resolutions
+  EXPECT_TRUE(std::filesystem::exists(dir / "quick.md"));
+  for (const auto &r : rows)
+    {
+      EXPECT_EQ(r.at("status"), "ok");
+      const double setup = std::stod(r.at("setup_s")),
+                   solve = std::stod(r.at("solve_s")),
+                   total = std::stod(r.at("total_s"));
+      EXPECT_GT(setup, 0);
+      EXPECT_GE(total, setup + solve - 1e-6);
+      EXPECT_GT(std::stod(r.at("peak_memory_mb")), 10.0);
+      EXPECT_TRUE(std::isfinite(std::stod(r.at("err_centre"))));
+      // The time step times the steps is the end time.
+      EXPECT_NEAR(std::stod(r.at("dt")) * std::stod(r.at("n_steps")),
+                  0.5,
+                  1e-4);
+    }
+  // The counts are those of the lattice and the mesh: 15^3 particles,
+  // 3 (7 + 1)^3 Q1 DoFs.
+  EXPECT_EQ(std::stod(rows[0].at("n_particles_or_dofs")), 3375.0);
+  EXPECT_EQ(std::stod(rows[1].at("n_particles_or_dofs")), 1536.0);
+  // The table's error is the one the run itself wrote.
+  std::ifstream errors(dir / "runs" / "sph_paper_0.5" / "errors.csv");
+  ASSERT_TRUE(errors.good());
+  std::string line, vz0;
+  while (std::getline(errors, line))
+    if (line.rfind("sph,0,vz,", 0) == 0)
+      vz0 = line.substr(9, line.find(',', 9) - 9);
+  ASSERT_FALSE(vz0.empty());
+  EXPECT_NEAR(std::stod(rows[0].at("err_centre")), std::stod(vz0), 1e-5);
+}
+
+TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
+{
+  const auto dir        = scratch("bad");
+  const auto sweep_with = [&](const std::string &body) {
+    std::ofstream(dir / "sweep.prm")
+      << "subsection Benchmark\n set Scene = " << lamb_scene
+      << "\n set Directory = " << (dir / "tables").string()
+      << "\n set Work directory = " << (dir / "runs").string() << "\n"
+      << body << "end\n";
+    return run_program("--benchmark " + (dir / "sweep.prm").string());
+  };
+  {
+    const auto [status, output] = sweep_with(" set Ablations = no fliter\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("'Ablations'"), std::string::npos) << output;
+    EXPECT_NE(output.find("no fliter"), std::string::npos) << output;
+    EXPECT_NE(output.find("no filter"), std::string::npos) << output;
+    EXPECT_NE(output.find("sweep.prm:"), std::string::npos) << output;
+  }
+  {
+    // 0.3 does not divide the box: the configuration is refused by the
+    // scene's own check, before the first run starts.
+    const auto [status, output] =
+      sweep_with(" set SPH runs = paper: 0.5\n set FEM runs = 1: 0.3\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("fem_q1_0.3"), std::string::npos) << output;
+    EXPECT_NE(output.find("Cell size"), std::string::npos) << output;
+  }
+  {
+    const auto [status, output] = sweep_with(" set FEM runs = 9: 1\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("degree '9'"), std::string::npos) << output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "tables"));
+}
