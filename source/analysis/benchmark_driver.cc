@@ -350,6 +350,8 @@ namespace elastosph
       double                 setup_s = NAN, solve_s = NAN, total_s = NAN;
       double                 peak_mb = NAN, wall_s = NAN;
       double                 err_centre = NAN, err_outside = NAN, err_max = NAN;
+      /// SW4's surface measure per time (Receivers/Surface times).
+      std::map<double, double> surface;
     };
 
     // Run @p program on @p scene_file in a child process with its output
@@ -434,6 +436,11 @@ namespace elastosph
             outside = std::max(outside, l2);
           worst = std::max(worst, r.get<double>("rel_max"));
         }
+      if (const auto surface = tree.get_child_optional("surface_errors"))
+        for (const auto &e : *surface)
+          if (e.second.get<std::string>("method") == c.method)
+            row.surface[e.second.get<double>("time")] =
+              e.second.get<double>("relative", NAN);
       if (outside >= 0)
         row.err_outside = outside;
       if (worst >= 0)
@@ -446,23 +453,40 @@ namespace elastosph
                  const bool                       final)
     {
       std::filesystem::create_directories(sweep.directory);
-      const std::string base = sweep.directory + "/" + sweep.name;
+      const std::string   base = sweep.directory + "/" + sweep.name;
+      std::vector<double> surface_times;
+      for (const auto &r : rows)
+        for (const auto &e : r.surface)
+          if (std::find(surface_times.begin(), surface_times.end(), e.first) ==
+              surface_times.end())
+            surface_times.push_back(e.first);
+      std::sort(surface_times.begin(), surface_times.end());
+      const auto surface_value = [](const BenchmarkRow &r, const double t) {
+        const auto it = r.surface.find(t);
+        return it == r.surface.end() ? NAN : it->second;
+      };
       {
         // Written to a temporary and renamed: an interrupted sweep leaves
         // the rows finished so far, never half a file.
         std::ofstream csv(base + ".csv.tmp");
         csv << "method,variant,spacing_or_cell,h_over_spacing,degree,"
                "n_particles_or_dofs,n_steps,dt,setup_s,solve_s,total_s,"
-               "peak_memory_mb,err_centre,err_outside,err_max,wall_s,status\n"
-            << std::setprecision(6);
+               "peak_memory_mb,err_centre,err_outside,err_max";
+        for (const double t : surface_times)
+          csv << ",surface_err_t" << t;
+        csv << ",wall_s,status\n" << std::setprecision(6);
         for (const auto &r : rows)
-          csv << r.config.method << "," << r.config.variant << ","
-              << r.config.resolution << "," << r.config.h_over_spacing << ","
-              << r.config.degree << "," << r.n_points << "," << r.n_steps << ","
-              << r.dt << "," << r.setup_s << "," << r.solve_s << ","
-              << r.total_s << "," << r.peak_mb << "," << r.err_centre << ","
-              << r.err_outside << "," << r.err_max << "," << r.wall_s << ","
-              << r.status << "\n";
+          {
+            csv << r.config.method << "," << r.config.variant << ","
+                << r.config.resolution << "," << r.config.h_over_spacing << ","
+                << r.config.degree << "," << r.n_points << "," << r.n_steps
+                << "," << r.dt << "," << r.setup_s << "," << r.solve_s << ","
+                << r.total_s << "," << r.peak_mb << "," << r.err_centre << ","
+                << r.err_outside << "," << r.err_max;
+            for (const double t : surface_times)
+              csv << "," << surface_value(r, t);
+            csv << "," << r.wall_s << "," << r.status << "\n";
+          }
       }
       std::filesystem::rename(base + ".csv.tmp", base + ".csv");
       if (!final)
@@ -470,17 +494,27 @@ namespace elastosph
       std::ofstream md(base + ".md");
       md << "| method | variant | spacing / cell | h/s | p | particles / DoFs "
             "| steps | set-up s | solve s | total s | peak MB | err centre "
-            "| err outside | err max | status |\n"
-         << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
-         << std::setprecision(3);
+            "| err outside | err max |";
+      for (const double t : surface_times)
+        md << " SW4 err t = " << t << " |";
+      md
+        << " status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|";
+      for (unsigned int i = 0; i < surface_times.size(); ++i)
+        md << "---|";
+      md << "---|\n" << std::setprecision(3);
       for (const auto &r : rows)
-        md << "| " << r.config.method << " | " << r.config.variant << " | "
-           << r.config.resolution << " | " << r.config.h_over_spacing << " | "
-           << r.config.degree << " | " << std::setprecision(8) << r.n_points
-           << std::setprecision(3) << " | " << r.n_steps << " | " << r.setup_s
-           << " | " << r.solve_s << " | " << r.total_s << " | " << r.peak_mb
-           << " | " << r.err_centre << " | " << r.err_outside << " | "
-           << r.err_max << " | " << r.status << " |\n";
+        {
+          md << "| " << r.config.method << " | " << r.config.variant << " | "
+             << r.config.resolution << " | " << r.config.h_over_spacing << " | "
+             << r.config.degree << " | " << std::setprecision(8) << r.n_points
+             << std::setprecision(3) << " | " << r.n_steps << " | " << r.setup_s
+             << " | " << r.solve_s << " | " << r.total_s << " | " << r.peak_mb
+             << " | " << r.err_centre << " | " << r.err_outside << " | "
+             << r.err_max << " |";
+          for (const double t : surface_times)
+            md << " " << surface_value(r, t) << " |";
+          md << " " << r.status << " |\n";
+        }
     }
   } // namespace
 

@@ -39,16 +39,20 @@ namespace elastosph
     return true;
   }
 
-  template <int dim>
-  ReceiverSeries<dim>
-  lamb_reference(const Scene &scene, const std::vector<double> &times)
+  analytic::Material
+  lamb_material(const Scene &scene)
   {
-    analytic::Material    material{scene.material.density,
-                                scene.material.lame_lambda,
-                                scene.material.lame_mu};
+    return {scene.material.density,
+            scene.material.lame_lambda,
+            scene.material.lame_mu};
+  }
+
+  analytic::SurfaceLoad
+  lamb_load(const Scene &scene)
+  {
     analytic::SurfaceLoad load;
     load.centre[0] = scene.surface_load.center[0];
-    if (dim == 3)
+    if (scene.dimension == 3)
       load.centre[1] = scene.surface_load.center[1];
     load.half_width  = scene.surface_load.half_width;
     load.amplitude   = scene.surface_load.amplitude;
@@ -56,6 +60,15 @@ namespace elastosph
     std::replace(name.begin(), name.end(), ' ', '_');
     load.time_function = analytic::parse_time_function(name);
     load.duration      = scene.surface_load.pulse_duration;
+    return load;
+  }
+
+  template <int dim>
+  ReceiverSeries<dim>
+  lamb_reference(const Scene &scene, const std::vector<double> &times)
+  {
+    const analytic::Material    material = lamb_material(scene);
+    const analytic::SurfaceLoad load     = lamb_load(scene);
 
     std::vector<dealii::Point<dim>> points;
     std::vector<analytic::Trace>    traces;

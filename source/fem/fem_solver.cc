@@ -12,6 +12,7 @@
 #include <elastosph/geometry/domain.h>
 #include <elastosph/io/energy_series.h>
 #include <elastosph/io/receiver_series.h>
+#include <elastosph/io/surface_samples.h>
 #include <elastosph/scene/scene.h>
 
 #include <deal.II/base/function.h>
@@ -290,7 +291,15 @@ namespace elastosph
     double        lambda_max = 0, bound = 0, dt = 0, time = 0;
     unsigned long n_steps = 0;
 
-    ReceiverSeries<dim>                         receivers;
+    ReceiverSeries<dim> receivers;
+    /// Owned vertical DoFs on free faces and their samples (rank 0 holds
+    /// all of them after run()).
+    std::vector<unsigned int> surface_dofs;
+    SurfaceSamples<dim>       surface;
+    void
+    setup_surface();
+    void
+                                                gather_surface();
     EnergySeries                                energies;
     FEMSummary                                  summary;
     std::vector<std::pair<double, std::string>> snapshots;
@@ -1204,6 +1213,7 @@ namespace elastosph
     unsigned long progress_every = 0;
     double        t_loop_start   = 0;
 
+    setup_surface();
     out << "FEM: Q" << degree << " " << op->name() << ", " << summary.n_cells
         << " cells, " << summary.n_dofs << " DoFs, dt " << dt << " (bound "
         << bound << "), " << n_steps << " steps\n";
@@ -1363,6 +1373,17 @@ namespace elastosph
             output_timer.stop();
           }
 
+        // Surface samples for T in [t_n, t_n+1): u^n + (T - t_n) v^{n+1/2}.
+        for (const double T : scene.receivers.surface_times)
+          if (T >= t - 1e-9 * dt && (T < t + dt - 1e-9 * dt || n == n_steps) &&
+              std::find(surface.times.begin(), surface.times.end(), T) ==
+                surface.times.end())
+            {
+              surface.times.push_back(T);
+              for (const unsigned int i : surface_dofs)
+                surface.values.push_back(up[i] + (T - t) * vp[i]);
+            }
+
         // u^{n+1} (not at the last step: the run ends with u^N, t_N).
         if (n < n_steps)
           {
@@ -1439,8 +1460,11 @@ namespace elastosph
       }
     summary.operator_seconds = Utilities::MPI::max(op_timer.wall_time(), comm);
     output_timer.start();
+    gather_surface();
     if (options.write_output && rank == 0)
       {
+        if (!surface.empty())
+          surface.write_csv(output_dir + "/surface.csv");
         receivers.write_csv(output_dir + "/receivers.csv");
         receivers.write_hdf5(output_dir + "/receivers.h5");
         if (energy_interval > 0)
@@ -1458,6 +1482,84 @@ namespace elastosph
                                    std::max(summary.stepping_seconds, 1e-9);
     if (rank == 0)
       summary.print(log);
+  }
+
+  template <int dim>
+  void
+  FEMSolver<dim>::Impl::setup_surface()
+  {
+    using namespace dealii;
+    surface            = SurfaceSamples<dim>();
+    surface.resolution = summary.cell_size / degree;
+    surface_dofs.clear();
+    if (scene.receivers.surface_times.empty())
+      return;
+    const auto                          &partitioner = *u.get_partitioner();
+    std::vector<types::global_dof_index> face_dofs(fe.n_dofs_per_face());
+    std::vector<bool>                    seen(u.locally_owned_size(), false);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const auto &face : cell->face_iterators())
+          if (face->at_boundary() &&
+              scene.boundary.kind(face->boundary_id()) == BoundaryKind::free)
+            {
+              face->get_dof_indices(face_dofs);
+              for (const auto g : face_dofs)
+                if (partitioner.in_local_range(g))
+                  {
+                    const unsigned int i = partitioner.global_to_local(g);
+                    if (component[i] == dim - 1 && !seen[i])
+                      {
+                        seen[i] = true;
+                        surface_dofs.push_back(i);
+                        surface.points.push_back(support_point[i]);
+                      }
+                  }
+            }
+  }
+
+  template <int dim>
+  void
+  FEMSolver<dim>::Impl::gather_surface()
+  {
+    using namespace dealii;
+    if (scene.receivers.surface_times.empty() || n_ranks == 1)
+      return;
+    // Rank 0 gets every rank's points and, time by time, their values.
+    std::vector<double> coords;
+    for (const auto &p : surface.points)
+      for (unsigned int d = 0; d < dim; ++d)
+        coords.push_back(p[d]);
+    const auto all_coords = Utilities::MPI::gather(comm, coords, 0);
+    const auto all_values = Utilities::MPI::gather(comm, surface.values, 0);
+    if (rank != 0)
+      return;
+    const std::size_t   nt = surface.times.size();
+    SurfaceSamples<dim> merged;
+    merged.times      = surface.times;
+    merged.resolution = surface.resolution;
+    std::vector<std::size_t> offset;
+    for (const auto &c : all_coords)
+      {
+        offset.push_back(merged.points.size());
+        for (std::size_t j = 0; j < c.size(); j += dim)
+          {
+            Point<dim> p;
+            for (unsigned int d = 0; d < dim; ++d)
+              p[d] = c[j + d];
+            merged.points.push_back(p);
+          }
+      }
+    const std::size_t np = merged.points.size();
+    merged.values.assign(nt * np, 0.);
+    for (std::size_t r = 0; r < all_values.size(); ++r)
+      {
+        const std::size_t nr = all_coords[r].size() / dim;
+        for (std::size_t k = 0; k < nt; ++k)
+          for (std::size_t j = 0; j < nr; ++j)
+            merged.values[k * np + offset[r] + j] = all_values[r][k * nr + j];
+      }
+    surface = std::move(merged);
   }
 
   template <int dim>
@@ -1503,6 +1605,13 @@ namespace elastosph
   FEMSolver<dim>::run(std::ostream &log)
   {
     impl->run(log);
+  }
+
+  template <int dim>
+  const SurfaceSamples<dim> &
+  FEMSolver<dim>::surface_samples() const
+  {
+    return impl->surface;
   }
 
   template <int dim>

@@ -27,6 +27,17 @@ namespace elastosph
                       "an analytic reference (time); 0: the earliest time a P "
                       "wave reflected from a non-free face can reach the "
                       "receiver, capped at End time.");
+    prm.declare_entry("Surface times",
+                      "",
+                      Patterns::Anything(),
+                      "Comma list of times at which the vertical displacement "
+                      "of every point of the free surface is recorded "
+                      "(<method>/surface.csv) and, for Lamb scenes, compared "
+                      "with the exact solution as SW4 does: max |error| / max "
+                      "|exact| over the free surface without the points within "
+                      "4 spacings (FEM: node distances) plus the half width of "
+                      "the load centre and those on other faces "
+                      "(surface_errors.csv). Empty: none.");
     prm.leave_subsection();
   }
 
@@ -40,6 +51,8 @@ namespace elastosph
       points.push_back(parse_numbers(p, "Points", dim));
     interval         = prm.get_double("Interval");
     error_window_end = prm.get_double("Error window end");
+    surface_times    = parse_numbers(prm.get("Surface times"), "Surface times");
+
     prm.leave_subsection();
   }
 

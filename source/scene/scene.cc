@@ -209,6 +209,12 @@ namespace elastosph
       fail("Time", "End time", "must be > 0, got 0.");
     if (!(time.safety_factor > 0))
       fail("Time", "Safety factor", "must be in (0, 1], got 0.");
+    for (const double t : receivers.surface_times)
+      if (!(t >= 0 && t <= time.end_time))
+        fail("Receivers",
+             "Surface times",
+             "time " + format_number(t) + " lies outside [0, End time = " +
+               format_number(time.end_time) + "].");
     if (geometry.shape == Shape::box)
       for (unsigned int d = 0; d < dimension; ++d)
         if (!(geometry.lower_corner[d] < geometry.upper_corner[d]))

@@ -1,4 +1,5 @@
 #include <elastosph/analysis/lamb_reference.h>
+#include <elastosph/analysis/surface_error.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
 #include <elastosph/fem/fem_solver.h>
@@ -202,6 +203,7 @@ namespace elastosph
     validate(out, false);
     // Each method's receiver series (SPH: as written and raw).
     std::vector<std::pair<std::string, ReceiverSeries<dim>>> results;
+    std::vector<std::pair<std::string, SurfaceSamples<dim>>> surfaces;
     std::vector<
       std::pair<std::string, std::vector<std::pair<std::string, std::string>>>>
                summaries;
@@ -223,6 +225,7 @@ namespace elastosph
         if (scene.sph.deconvolution)
           results.emplace_back("sph_raw", sph.traces(false));
         summaries.emplace_back("sph", numbers(sph.summary()));
+        surfaces.emplace_back("sph", sph.surface_samples());
       }
     if (scene.run_fem)
       {
@@ -230,6 +233,7 @@ namespace elastosph
         fem.run(out);
         results.emplace_back("fem", fem.receivers());
         summaries.emplace_back("fem", fem.summary().entries());
+        surfaces.emplace_back("fem", fem.surface_samples());
       }
 
     if (!root)
@@ -260,6 +264,24 @@ namespace elastosph
       }
     else if (!results.empty())
       out << "No analytic reference for this scene: " << why << ".\n";
+    // SW4's surface measure at the requested times.
+    std::vector<SurfaceErrorRow> surface_rows;
+    if (lamb_reference_applies(scene))
+      for (const auto &s : surfaces)
+        if (!s.second.empty())
+          for (const auto &row : surface_errors(scene, s.second, s.first))
+            surface_rows.push_back(row);
+    if (!surface_rows.empty())
+      {
+        std::filesystem::create_directories(scene.output.directory);
+        std::ofstream csv(scene.output.directory + "/surface_errors.csv");
+        write_surface_error_csv(csv, surface_rows);
+        out << "Surface errors (max |u_z error| / max |u_z| over the free "
+               "surface, SW4's measure):\n";
+        for (const auto &row : surface_rows)
+          out << "  " << std::setw(10) << row.method << " t = " << row.time
+              << ": " << row.relative << " (" << row.n_points << " points)\n";
+      }
     if (scene.run_sph && scene.run_fem)
       for (const auto &row : compare_traces(scene,
                                             results.back().second,
@@ -310,6 +332,17 @@ namespace elastosph
            << ", \"time_shift\": " << errors[i].time_shift
            << ", \"correlation\": " << errors[i].correlation
            << ", \"window_end\": " << errors[i].window_end << "}";
+    json << "\n  ],\n  \"surface_errors\": [";
+    for (unsigned int i = 0; i < surface_rows.size(); ++i)
+      json << (i ? "," : "") << "\n    {\"method\": \""
+           << surface_rows[i].method << "\", \"time\": " << surface_rows[i].time
+           << ", \"points\": " << surface_rows[i].n_points
+           << ", \"err_inf\": " << surface_rows[i].err_inf
+           << ", \"sol_inf\": " << surface_rows[i].sol_inf << ", \"relative\": "
+           << (std::isfinite(surface_rows[i].relative)
+                 ? format_number(surface_rows[i].relative)
+                 : std::string("null"))
+           << "}";
     json << "\n  ]\n}\n";
     out << "Summary in " << scene.output.directory << "/summary.json\n";
   }

@@ -402,6 +402,53 @@ namespace elastosph
 
   template <int dim>
   void
+  SPHSolver<dim>::record_surface()
+  {
+    const auto &times = scene.receivers.surface_times;
+    if (times.empty())
+      return;
+    const auto &ps = disc->particles();
+    if (surface.points.empty())
+      {
+        surface.resolution = ps.spacing;
+        for (unsigned int a = 0; a < disc->n_particles(); ++a)
+          for (unsigned int p = ps.patch_start[a]; p < ps.patch_start[a + 1];
+               ++p)
+            if (scene.boundary.kind(ps.patches[p].boundary_id) ==
+                BoundaryKind::free)
+              {
+                surface_particles.push_back(a);
+                surface.points.push_back(ps.position[a]);
+                break;
+              }
+      }
+    // Each requested time once, at the level nearest to it: u(T) = u^n +
+    // (T - t_n) v^n, second order like the scheme.
+    std::vector<double> sharp;
+    for (const double T : times)
+      if (std::abs(T - time) <= 0.5 * dt * (1 + 1e-9) &&
+          std::find(surface.times.begin(), surface.times.end(), T) ==
+            surface.times.end())
+        {
+          if (scene.sph.deconvolution && sharp.empty())
+            {
+              std::vector<double> moved(u);
+              for (std::size_t i = 0; i < u.size(); ++i)
+                moved[i] += (T - time) * v_now[i];
+              sharp = deconvolve(moved);
+            }
+          surface.times.push_back(T);
+          for (const unsigned int a : surface_particles)
+            surface.values.push_back(
+              scene.sph.deconvolution
+                ? sharp[a * dim + dim - 1]
+                : u[a * dim + dim - 1] + (T - time) * v_now[a * dim + dim - 1]);
+          sharp.clear();
+        }
+  }
+
+  template <int dim>
+  void
   SPHSolver<dim>::check_stability(const EnergyRow &e) const
   {
     const double total = e.kinetic + e.strain;
@@ -524,6 +571,7 @@ namespace elastosph
           (s % scene.output.energy_interval == 0 || s == n_steps);
         const bool check = want_energy || s % 50 == 0 || s == n_steps;
         advance(check, [&]() {
+          record_surface();
           if (!want_sample)
             return;
           const auto t0 = clock::now();
@@ -571,6 +619,8 @@ namespace elastosph
       out.write_csv(dir + "/receivers.csv");
       out.write_hdf5(dir + "/receivers.h5", &raw);
     }
+    if (!surface.empty())
+      surface.write_csv(dir + "/surface.csv");
     if (!energy_rows.empty())
       {
         std::ofstream out(dir + "/energy.csv");

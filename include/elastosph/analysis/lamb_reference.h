@@ -2,6 +2,7 @@
 #define elastosph_analysis_lamb_reference_h
 
 #include <elastosph/analysis/error_measures.h>
+#include <elastosph/analytic/lamb_3d.h>
 #include <elastosph/io/receiver_series.h>
 
 #include <string>
@@ -20,6 +21,12 @@ namespace elastosph
    */
   bool
   lamb_reference_applies(const Scene &scene, std::string *why = nullptr);
+
+  /// The scene's material and surface load in analytic:: terms.
+  analytic::Material
+  lamb_material(const Scene &scene);
+  analytic::SurfaceLoad
+  lamb_load(const Scene &scene);
 
   /**
    * The exact vertical surface displacement and velocity (analytic::Lamb3D

@@ -18,6 +18,8 @@ namespace elastosph
   class Domain;
   template <int dim>
   class ReceiverSeries;
+  template <int dim>
+  struct SurfaceSamples;
   class EnergySeries;
 
   /// How the stiffness operator K u is applied (see doc/fem.md).
@@ -123,6 +125,11 @@ namespace elastosph
     /// The receiver traces (complete on every rank after run()).
     const ReceiverSeries<dim> &
     receivers() const;
+
+    /// u_z of the free-surface nodes at `Receivers/Surface times` (all
+    /// nodes on rank 0 after run()).
+    const SurfaceSamples<dim> &
+    surface_samples() const;
 
     /// The energy rows (complete on every rank after run()).
     const EnergySeries &

@@ -20,6 +20,9 @@ namespace elastosph
     double interval = 0.02;
     /// End of the error window (time); 0: the first far-boundary reflection.
     double error_window_end = 0.0;
+    /// Times at which u of every free-surface point is recorded (SW4's
+    /// errInf/solInf measure); empty: none.
+    std::vector<double> surface_times;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

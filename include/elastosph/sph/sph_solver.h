@@ -4,6 +4,7 @@
 #include <elastosph/boundary/dashpots.h>
 #include <elastosph/boundary/surface_load.h>
 #include <elastosph/io/receiver_series.h>
+#include <elastosph/io/surface_samples.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/very_weak_operator.h>
 
@@ -69,6 +70,13 @@ namespace elastosph
     /// Receiver series of the last run(): raw or after deconvolution.
     ReceiverSeries<dim>
     traces(bool sharpened) const;
+
+    /// u_z of the free-surface particles at `Receivers/Surface times`.
+    const SurfaceSamples<dim> &
+    surface_samples() const
+    {
+      return surface;
+    }
 
     /// Key figures of the last run() (the content of sph/summary.json).
     const std::vector<std::pair<std::string, double>> &
@@ -193,6 +201,10 @@ namespace elastosph
 
     void
     record_receivers();
+    void
+                              record_surface();
+    SurfaceSamples<dim>       surface;
+    std::vector<unsigned int> surface_particles;
   };
 } // namespace elastosph
 

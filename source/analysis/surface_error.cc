@@ -1,0 +1,106 @@
+#include <elastosph/analysis/lamb_reference.h>
+#include <elastosph/analysis/surface_error.h>
+#include <elastosph/analytic/lamb_2d.h>
+#include <elastosph/analytic/lamb_3d.h>
+#include <elastosph/scene/scene.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <ostream>
+
+namespace elastosph
+{
+  template <int dim>
+  std::vector<SurfaceErrorRow>
+  surface_errors(const Scene               &scene,
+                 const SurfaceSamples<dim> &samples,
+                 const std::string         &method)
+  {
+    const analytic::Material    material = lamb_material(scene);
+    const analytic::SurfaceLoad load     = lamb_load(scene);
+    const analytic::Lamb3D      lamb3(material, load);
+    const analytic::Lamb2D      lamb2(material, load);
+
+    // Kept points: away from the load and off the other (absorbing) faces.
+    const auto  &lower = scene.geometry.lower_corner;
+    const auto  &upper = scene.geometry.upper_corner;
+    const double size  = std::abs(upper[0] - lower[0]);
+    const double exclusion =
+      4 * samples.resolution + scene.surface_load.half_width;
+    std::vector<unsigned int> kept;
+    for (unsigned int i = 0; i < samples.points.size(); ++i)
+      {
+        const auto &p      = samples.points[i];
+        double      r2     = 0;
+        bool        on_rim = false;
+        for (unsigned int d = 0; d + 1 < dim; ++d)
+          {
+            r2 += std::pow(p[d] - scene.surface_load.center[d], 2);
+            on_rim = on_rim || std::abs(p[d] - lower[d]) < 1e-9 * size ||
+                     std::abs(p[d] - upper[d]) < 1e-9 * size;
+          }
+        if (!on_rim && std::sqrt(r2) >= exclusion)
+          kept.push_back(i);
+      }
+
+    std::vector<SurfaceErrorRow> rows;
+    const std::size_t            n = samples.points.size();
+    for (unsigned int k = 0; k < samples.times.size(); ++k)
+      {
+        const double t = samples.times[k];
+        // The exact field is symmetric in x and y about the load centre
+        // (square patch or point): evaluate once per (|dx|, |dy|) pair.
+        std::map<std::pair<long, long>, double> cache;
+        SurfaceErrorRow                         row;
+        row.method   = method;
+        row.time     = t;
+        row.n_points = kept.size();
+        for (const unsigned int i : kept)
+          {
+            const auto  &p  = samples.points[i];
+            const double dx = std::abs(p[0] - scene.surface_load.center[0]);
+            const double dy =
+              dim == 3 ? std::abs(p[1] - scene.surface_load.center[1]) : 0.0;
+            const auto key =
+              std::make_pair(std::lround(std::min(dx, dy) * 1e9),
+                             std::lround(std::max(dx, dy) * 1e9));
+            auto it = cache.find(key);
+            if (it == cache.end())
+              {
+                const double x = load.centre[0] + std::max(dx, dy);
+                const double y = load.centre[1] + std::min(dx, dy);
+                it             = cache
+                       .emplace(key,
+                                dim == 3 ? lamb3.displacement_z(x, y, t)
+                                         : lamb2.displacement_z(x, t))
+                       .first;
+              }
+            const double exact = it->second;
+            row.err_inf        = std::max(row.err_inf,
+                                   std::abs(samples.values[k * n + i] - exact));
+            row.sol_inf        = std::max(row.sol_inf, std::abs(exact));
+          }
+        row.relative = row.sol_inf > 0 ? row.err_inf / row.sol_inf : NAN;
+        rows.push_back(row);
+      }
+    return rows;
+  }
+
+  void
+  write_surface_error_csv(std::ostream                       &out,
+                          const std::vector<SurfaceErrorRow> &rows)
+  {
+    out << "method,time,points,err_inf,sol_inf,rel_error\n"
+        << std::setprecision(12);
+    for (const auto &r : rows)
+      out << r.method << "," << r.time << "," << r.n_points << "," << r.err_inf
+          << "," << r.sol_inf << "," << r.relative << "\n";
+  }
+
+  template std::vector<SurfaceErrorRow>
+  surface_errors(const Scene &, const SurfaceSamples<2> &, const std::string &);
+  template std::vector<SurfaceErrorRow>
+  surface_errors(const Scene &, const SurfaceSamples<3> &, const std::string &);
+} // namespace elastosph

@@ -1,0 +1,186 @@
+// SW4's surface measure (Receivers/Surface times): the samples of both
+// methods agree with their own receiver traces, and errInf/solInf agrees
+// with the same measure recomputed here from surface.csv and the exact
+// solution.
+#include <elastosph/analysis/lamb_reference.h>
+#include <elastosph/analysis/surface_error.h>
+#include <elastosph/analytic/lamb_3d.h>
+#include <elastosph/scene/scene.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+using namespace elastosph;
+
+namespace
+{
+  std::vector<std::vector<double>>
+  read_numbers(const std::string &file)
+  {
+    std::ifstream                    in(file);
+    std::string                      line;
+    std::vector<std::vector<double>> rows;
+    std::getline(in, line); // header
+    while (std::getline(in, line))
+      {
+        std::vector<double> row;
+        std::stringstream   s(line);
+        std::string         cell;
+        while (std::getline(s, cell, ','))
+          row.push_back(std::strtod(cell.c_str(), nullptr));
+        rows.push_back(row);
+      }
+    return rows;
+  }
+
+  std::string
+  scene_text(const std::string &dir)
+  {
+    std::ifstream in(std::string(ELASTOSPH_SOURCE_DIR) + "/prm/lamb_3d.prm");
+    std::stringstream text;
+    text << in.rdbuf()
+         << "\nset Methods = sph, fem\n"
+            "subsection FEM\n set Cell size = 0.5\n set Polynomial degree = "
+            "2\nend\n"
+            "subsection Surface load\n set Time function = c6 bump\nend\n"
+            "subsection Time\n set End time = 2.5\nend\n"
+            "subsection Receivers\n set Interval = 0.01\n"
+            " set Surface times = 1.5, 2.5\nend\n"
+            "subsection Output\n set Plot = false\n set Directory = "
+         << dir << "\nend\n";
+    return text.str();
+  }
+} // namespace
+
+TEST(SurfaceError, MeasureOfKnownFields)
+{
+  // Samples equal to the exact field have no error; scaled by 1.1 the
+  // measure is 0.1. The kept points are counted independently.
+  const Scene scene =
+    read_scene(std::string(ELASTOSPH_SOURCE_DIR) + "/prm/lamb_3d_point.prm",
+               "subsection Receivers\n set Surface times = 2\nend\n");
+  const analytic::Lamb3D exact(lamb_material(scene), lamb_load(scene));
+  SurfaceSamples<3>      samples;
+  samples.resolution = 0.5;
+  samples.times      = {2.0};
+  unsigned int kept  = 0;
+  for (int i = 0; i <= 24; ++i)
+    for (int j = 0; j <= 24; ++j)
+      {
+        const double x = 0.5 * i, y = 0.5 * j;
+        samples.points.emplace_back(x, y, 0.0);
+        const bool source = i == 12 && j == 12; // singular there
+        samples.values.push_back(
+          source ? 0.0 : 1.1 * exact.displacement_z(x, y, 2.0));
+        const bool rim = i == 0 || j == 0 || i == 24 || j == 24;
+        kept += !rim && std::hypot(x - 6, y - 6) >= 2.0;
+      }
+  const auto rows = surface_errors(scene, samples, "test");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].n_points, kept);
+  EXPECT_NEAR(rows[0].relative, 0.1, 1e-12);
+  EXPECT_GT(rows[0].sol_inf, 1e-3);
+}
+
+TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
+{
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("elastosph_surface_" + std::to_string(::getpid())))
+                            .string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/scene.prm") << scene_text(dir);
+  const std::string command = std::string(ELASTOSPH_BINARY) + " " + dir +
+                              "/scene.prm > " + dir + "/log.txt 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const Scene            scene = read_scene(dir + "/scene.prm");
+  const analytic::Lamb3D exact(lamb_material(scene), lamb_load(scene));
+
+  // The receiver (2, 0, 0) is a FEM node and an SPH particle: its surface
+  // sample at t = 1.5 is its trace at t = 1.5. FEM interpolates both
+  // linearly between the same steps (equal to round-off); SPH samples its
+  // receivers at the first step after each sample time, so the two differ
+  // by at most one step's motion.
+  for (const std::string method : {"fem", "sph"})
+    {
+      const auto surface = read_numbers(dir + "/" + method + "/surface.csv");
+      const auto traces  = read_numbers(dir + "/" + method + "/receivers.csv");
+      double     sample = NAN, trace = NAN, peak = 0, t_before = -1;
+      for (const auto &r : surface)
+        if (r[0] == 1.5 && std::abs(r[1] - 2) < 1e-9 && std::abs(r[2]) < 1e-9)
+          sample = r[4];
+      // receivers.csv: receiver,x,y,z,t,ux,uy,uz,...; linear in time.
+      for (unsigned int k = 0; k + 1 < traces.size(); ++k)
+        if (traces[k][0] == 1 && traces[k + 1][0] == 1)
+          {
+            peak = std::max(peak, std::abs(traces[k][7]));
+            if (traces[k][4] <= 1.5 + 1e-12 && traces[k + 1][4] > 1.5 + 1e-12)
+              {
+                const double w =
+                  (1.5 - traces[k][4]) / (traces[k + 1][4] - traces[k][4]);
+                trace    = (1 - w) * traces[k][7] + w * traces[k + 1][7];
+                t_before = traces[k][4];
+              }
+          }
+      ASSERT_TRUE(std::isfinite(sample)) << method;
+      ASSERT_GE(t_before, 0) << method;
+      EXPECT_NEAR(sample, trace, (method == "fem" ? 1e-9 : 2e-2) * peak)
+        << method;
+    }
+
+  // errInf / solInf recomputed from surface.csv and the exact solution.
+  std::map<std::pair<std::string, double>, double> reported;
+  std::ifstream csv(dir + "/surface_errors.csv");
+  std::string   line;
+  std::getline(csv, line);
+  while (std::getline(csv, line))
+    {
+      std::stringstream s(line);
+      std::string       method, t, n, e, u, rel;
+      std::getline(s, method, ',');
+      std::getline(s, t, ',');
+      std::getline(s, n, ',');
+      std::getline(s, e, ',');
+      std::getline(s, u, ',');
+      std::getline(s, rel, ',');
+      reported[{method, std::stod(t)}] = std::stod(rel);
+    }
+  ASSERT_EQ(reported.size(), 4u);
+  for (const std::string method : {"fem", "sph"})
+    {
+      const double resolution = method == "fem" ? 0.25 : 0.5;
+      for (const double t : {1.5, 2.5})
+        {
+          double err = 0, sol = 0;
+          for (const auto &r :
+               read_numbers(dir + "/" + method + "/surface.csv"))
+            {
+              if (r[0] != t || std::abs(std::abs(r[1]) - 3.5) < 1e-9 ||
+                  std::abs(std::abs(r[2]) - 3.5) < 1e-9 ||
+                  std::hypot(r[1], r[2]) < 4 * resolution + 0.5)
+                continue;
+              const double u = exact.displacement_z(r[1], r[2], t);
+              err            = std::max(err, std::abs(r[4] - u));
+              sol            = std::max(sol, std::abs(u));
+            }
+          const double reported_value = reported[{method, t}];
+          EXPECT_NEAR(reported_value, err / sol, 1e-6 * err / sol)
+            << method << " t = " << t;
+          // Q2 with 0.25 node distance resolves the pulse once it is
+          // away from the exclusion zone (measured 0.059 at t = 2.5); SPH
+          // at spacing 0.5 does not (measured 1.8), so only FEM is bounded.
+          if (method == "fem" && t == 2.5)
+            {
+              EXPECT_LT(err / sol, 0.1);
+            }
+          std::cout << "[measured] " << method << " t = " << t
+                    << ": errInf/solInf " << err / sol << "\n";
+        }
+    }
+}
