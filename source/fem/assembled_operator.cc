@@ -93,6 +93,12 @@ namespace elastosph::fem
         return "assembled";
       }
 
+      std::size_t
+      memory_consumption() const override
+      {
+        return matrix.memory_consumption();
+      }
+
     private:
       dealii::IndexSet                       owned, relevant;
       MPI_Comm                               communicator;

@@ -7,6 +7,7 @@
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/la_parallel_vector.h>
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -35,6 +36,11 @@ namespace elastosph::fem
     /// "matrix-free" or "assembled".
     virtual std::string
     name() const = 0;
+
+    /// Bytes of the operator's stored data (matrix, or MatrixFree's index
+    /// and mapping data).
+    virtual std::size_t
+    memory_consumption() const = 0;
   };
 
   /// MatrixFree with FEEvaluation of run-time degree (library kernels).

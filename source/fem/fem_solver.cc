@@ -1554,6 +1554,22 @@ namespace elastosph
     return impl->total_load(t);
   }
 
+  template <int dim>
+  void
+  FEMSolver<dim>::apply_operator()
+  {
+    // ku is overwritten at the start of every step of run(), so using it
+    // here leaves the time loop unchanged.
+    impl->op->vmult(impl->ku, impl->u);
+  }
+
+  template <int dim>
+  std::size_t
+  FEMSolver<dim>::operator_memory() const
+  {
+    return impl->op->memory_consumption();
+  }
+
   template class FEMSolver<2>;
   template class FEMSolver<3>;
 } // namespace elastosph

@@ -59,6 +59,12 @@ namespace elastosph::fem
         return "matrix-free";
       }
 
+      std::size_t
+      memory_consumption() const override
+      {
+        return matrix_free.memory_consumption();
+      }
+
     private:
       void
       local_apply(const dealii::MatrixFree<dim, double>       &data,

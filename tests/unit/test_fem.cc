@@ -484,6 +484,50 @@ TEST(FEMOperators, AssembledMatchesMatrixFree)
   EXPECT_LT(diff, 1e-10 * size);
 }
 
+// The benchmark hook: apply_operator() leaves the run unchanged (bitwise),
+// and operator_memory() of the assembled Q2 matrix on a 2D box holds its
+// nonzeros: nodes couple iff they share a cell in x and in y, all 2 x 2
+// components, so nnz = 4 c_x c_y with c = (m - 1)(2p + 1) + 2(p + 1) +
+// m (p - 1)(p + 1) couplings per 1D node row; each costs a value (8 B) and
+// an index (4 or 8 B).
+TEST(FEMOperators, BenchmarkHook)
+{
+  init_mpi();
+  const Scene scene = read_scene_from_string(
+    box_2d(2, 1, 2, 0.25, "subsection Time\n set End time = 1\nend\n"),
+    "hook");
+  const Domain<2>     domain(scene);
+  std::vector<double> energy[2];
+  for (const bool apply : {false, true})
+    {
+      FEMSolver<2> solver(scene, domain, quiet(FEMOperatorKind::assembled));
+      solver.set_initial_condition(smooth_field, {});
+      if (apply)
+        for (int i = 0; i < 3; ++i)
+          solver.apply_operator();
+      std::ostringstream log;
+      solver.run(log);
+      if (apply)
+        solver.apply_operator();
+      for (const auto &row : solver.energies().rows())
+        energy[apply].push_back(row.kinetic + row.strain);
+      if (apply)
+        {
+          const auto c = [](double m, double p) {
+            return (m - 1) * (2 * p + 1) + 2 * (p + 1) + m * (p - 1) * (p + 1);
+          };
+          const double nnz = 4 * c(8, 2) * c(4, 2);
+          const double mem = solver.operator_memory();
+          std::cout << "FEM hook: assembled Q2 matrix " << mem << " B for "
+                    << nnz << " nonzeros\n";
+          EXPECT_GE(mem, 12 * nnz);
+          EXPECT_LE(mem, 16 * nnz + 8 * solver.summary().n_dofs + 4096);
+        }
+    }
+  ASSERT_FALSE(energy[0].empty());
+  EXPECT_EQ(energy[0], energy[1]);
+}
+
 // The Lamb patch is integrated exactly even when the mesh does not follow
 // its edges; a point force and the smooth time functions as well.
 TEST(FEMLoads, PatchForceIsExact)

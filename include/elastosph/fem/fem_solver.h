@@ -4,6 +4,7 @@
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
 
+#include <cstddef>
 #include <functional>
 #include <iosfwd>
 #include <memory>
@@ -153,6 +154,20 @@ namespace elastosph
      */
     dealii::Tensor<1, dim>
     total_load(double t) const;
+
+    /**
+     * One application of the stiffness operator, K u to the current
+     * displacement (zero before run()), the product every time step
+     * computes, without boundary terms or the update. For benchmarks
+     * (tests/benchmarks/bench_fem.cc); changes no state that run() uses.
+     */
+    void
+    apply_operator();
+
+    /// Bytes of the stiffness operator's stored data: the sparse matrix, or
+    /// MatrixFree's DoF index and mapping data.
+    std::size_t
+    operator_memory() const;
 
   private:
     class Impl;
