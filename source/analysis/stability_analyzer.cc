@@ -9,8 +9,8 @@
 #include <elastosph/scene/scene.h>
 #include <elastosph/sph/kernel.h>
 #include <elastosph/sph/sph_discretization.h>
+#include <elastosph/sph/sph_operator.h>
 #include <elastosph/sph/sph_solver.h>
-#include <elastosph/sph/very_weak_operator.h>
 #include <elastosph/time/stable_time_step.h>
 
 #include <deal.II/base/exceptions.h>
@@ -287,8 +287,9 @@ namespace elastosph
         const SPHDiscretization<dim> disc(box.sph,
                                           domain,
                                           generate_particles(box, domain));
-        const VeryWeakOperator<dim>  op(disc, box.material);
-        const auto                  &M  = op.block_matrix();
+        // Matrix-free schemes: the rows from operator applications.
+        const auto op = create_sph_operator(disc, box.material);
+        const BlockSparseMatrix<dim> M  = assemble_operator(*op);
         const auto                  &ps = disc.particles();
 
         dealii::Point<dim> centre;
@@ -643,10 +644,10 @@ namespace elastosph
               particles.position[a][d] += u(rng) * particles.spacing;
       }
     const SPHDiscretization<dim> disc(box.sph, domain, std::move(particles));
-    const VeryWeakOperator<dim>  op(disc, box.material);
+    const auto                   op = create_sph_operator(disc, box.material);
     const Dashpots<dim>          dashpots(box, disc);
     const auto                  &ps  = disc.particles();
-    const auto                  &M   = op.block_matrix();
+    const BlockSparseMatrix<dim> M   = assemble_operator(*op);
     const double                 rho = box.material.density;
     const unsigned int           np  = disc.n_particles();
 
@@ -894,11 +895,11 @@ namespace elastosph
         const SPHDiscretization<dim> disc(scene.sph,
                                           domain,
                                           generate_particles(scene, domain));
-        const VeryWeakOperator<dim>  op(disc, scene.material);
-        const double                 rho = scene.material.density;
-        const double                 l   = largest_eigenvalue(
+        const auto   op  = create_sph_operator(disc, scene.material);
+        const double rho = scene.material.density;
+        const double l   = largest_eigenvalue(
           [&](std::vector<double> &dst, const std::vector<double> &src) {
-            op.vmult(dst, src);
+            op->vmult(dst, src);
             for (auto &x : dst)
               x *= -1.0 / rho;
           },

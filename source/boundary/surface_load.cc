@@ -160,9 +160,22 @@ namespace elastosph
     std::vector<std::vector<unsigned int>> patches_of(n);
     for (unsigned int p = 0; p < patch_particle.size(); ++p)
       patches_of[patch_particle[p]].push_back(p);
+    const bool nodal =
+      scene.sph.traction_quadrature == TractionQuadrature::nodal;
     for (unsigned int a = 0; a < n; ++a)
       {
         Row row{a, {}};
+        if (nodal)
+          {
+            // The weak form's load: the virtual work sum_p A_p T_p . du_b
+            // of the traction, as a force per volume at the patch's own
+            // particle (its total force is exact).
+            for (const unsigned int p : patches_of[a])
+              row.weights.emplace_back(p, patch_area[p] / disc.volume()[a]);
+            if (!row.weights.empty())
+              rows.push_back(std::move(row));
+            continue;
+          }
         for (unsigned int k = nb.start[a]; k < nb.start[a + 1]; ++k)
           {
             const unsigned int b = nb.index[k];

@@ -183,7 +183,7 @@ namespace elastosph
     guarded("Output", [&] { output.parse_parameters(prm); });
 
     // The ablation switches belong to the paper's scheme.
-    if (sph.scheme == Scheme::consistent)
+    if (sph.scheme != Scheme::paper)
       for (const char *entry : {"Volume correction",
                                 "Area correction",
                                 "Kernel correction",
@@ -194,9 +194,13 @@ namespace elastosph
             std::string::npos)
           fail("SPH",
                entry,
-               "applies to Scheme = paper only (it selects an ablation of the "
-               "paper's scheme); the consistent scheme has its own "
-               "quadrature. Remove the line or set Scheme = paper.");
+               std::string("applies to Scheme = paper only (it selects an "
+                           "ablation of the paper's scheme); the ") +
+                 (sph.scheme == Scheme::weak_form
+                    ? "weak form uses lumped volumes, no virtual particles, "
+                      "no kernel correction and the nodal load"
+                    : "consistent scheme has its own quadrature") +
+                 ". Remove the line or set Scheme = paper.");
 
     // Values that the patterns cannot express.
     if (!(material.density > 0))

@@ -136,7 +136,11 @@ namespace elastosph
       {
         // Protection from the stability analysis (doc/stability.md).
         const double ratio = scene.sph.h() / scene.sph.particle_spacing;
-        if ((scene.sph.kernel == KernelType::cubic_spline ||
+        // (The weak form's operator is symmetric and semidefinite at any h:
+        // the checks on the very-weak lattice symbol do not apply.)
+        const bool very_weak = scene.sph.scheme != Scheme::weak_form;
+        if (very_weak &&
+            (scene.sph.kernel == KernelType::cubic_spline ||
              scene.sph.kernel == KernelType::quintic_spline) &&
             ratio >= 1.5 - 1e-12 && !scene.sph.allow_unstable)
           scene.fail("SPH",
@@ -152,7 +156,7 @@ namespace elastosph
         for (const auto &a : domain->boundary_areas())
           free_face =
             free_face || scene.boundary.kind(a.first) == BoundaryKind::free;
-        if (free_face)
+        if (free_face && very_weak)
           out << "  Warning: free faces have growing boundary modes in both "
                  "SPH schemes (doc/stability.md: rate about 0.5 c_s / "
                  "spacing on small free boxes); long runs may be stopped by "

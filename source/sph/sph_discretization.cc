@@ -19,9 +19,10 @@ namespace elastosph
     const auto &index = neighbor_list.index;
 
     // Shepard volumes over real and virtual neighbours (eq. 4, 25); the
-    // consistent scheme uses the exact (trapezoidal) lumped volumes.
+    // consistent scheme and the weak form use the exact (trapezoidal)
+    // lumped volumes.
     volumes.resize(n);
-    if (prm.scheme == Scheme::consistent)
+    if (prm.scheme != Scheme::paper)
       volumes = particle_set.lumped_volume;
     else
 #pragma omp parallel for schedule(static)

@@ -47,7 +47,7 @@ namespace elastosph
     prm.declare_entry(
       "Scheme",
       "consistent",
-      Patterns::Selection("consistent|paper"),
+      Patterns::Selection("consistent|paper|weak form"),
       "paper: exactly the seed paper's scheme (Shepard volumes and areas with "
       "the FV/FA corrections, kernel correction of boundary particles, "
       "virtual particles, traction at the particle, filter 0.1, "
@@ -57,7 +57,15 @@ namespace elastosph
       "corrected to be exact for quadratic displacements, boundary rows "
       "included, with lumped volumes, exact face areas and the traction "
       "quadrature of eq. (16) (doc/theory.md); the ablation entries must then "
-      "stay at their defaults.");
+      "stay at their defaults. weak form: the classic weak-form SPH baseline "
+      "(strain from a corrected kernel-gradient sum, stress by Hooke's law, "
+      "force as the adjoint divergence sum; symmetric and stable, traction-"
+      "free surface), matrix-free; it uses the lumped volumes, exact face "
+      "areas and the nodal load A_p T_p / V_b, so the ablation entries must "
+      "stay at their defaults (no Shepard volumes or FV/FA corrections, no "
+      "virtual particles: the gradient correction is exact for linear "
+      "fields without them; no kernel correction alpha: it would break the "
+      "symmetry).");
     prm.declare_entry("Particle spacing",
                       "0.5",
                       Patterns::Double(0.0),
@@ -75,13 +83,16 @@ namespace elastosph
                         "cubic spline|quintic spline|wendland c2|wendland c4"),
                       "Smoothing kernel W; cubic spline is the paper's "
                       "eq. (38).");
-    prm.declare_entry("Filter coefficient",
-                      "auto",
-                      Patterns::Anything(),
-                      "alpha_f of the conservative smoothing (eq. 33) applied "
-                      "after each step, in [0, 1]; 0 switches the pass off; "
-                      "auto: the scheme's default (paper 0.1, consistent 0). "
-                      "0.5 over-smooths.");
+    prm.declare_entry(
+      "Filter coefficient",
+      "auto",
+      Patterns::Anything(),
+      "alpha_f of the conservative smoothing (eq. 33) applied "
+      "after each step, in [0, 1]; 0 switches the pass off; "
+      "auto: the scheme's default (paper 0.1; consistent 0; weak form 0: "
+      "its operator is stable without it, and on the Lamb scene the filter "
+      "changes the errors by a few per cent either way while dissipating a "
+      "quarter of the energy by t = 8, doc/theory.md). 0.5 over-smooths.");
     prm.declare_entry("Filter field",
                       "velocity",
                       Patterns::Selection("velocity|displacement"),
@@ -92,8 +103,9 @@ namespace elastosph
                       "Sharpen receiver output and snapshots by one "
                       "deconvolution step (eq. 35). Never applied to the "
                       "state; raw values are written too. auto: the scheme's "
-                      "default (paper true, consistent false: its particle "
-                      "values are point values, not kernel averages).");
+                      "default (paper true; consistent and weak form false: "
+                      "their particle values are point values, not kernel "
+                      "averages).");
     prm.declare_entry("Volume correction",
                       "true",
                       Patterns::Bool(),
@@ -131,7 +143,8 @@ namespace elastosph
                       "with Smoothing length >= 1.5 Particle spacing: the "
                       "lattice symbol is indefinite, doc/stability.md), "
                       "for stability experiments; otherwise they are "
-                      "refused.");
+                      "refused. Not needed for Scheme = weak form, whose "
+                      "operator is semidefinite at every h.");
     prm.declare_entry("Area rule",
                       "shepard",
                       Patterns::Selection("shepard|geometric"),
@@ -144,11 +157,14 @@ namespace elastosph
   SPHParameters::parse_parameters(dealii::ParameterHandler &prm)
   {
     prm.enter_subsection("SPH");
-    scheme = prm.get("Scheme") == "paper" ? Scheme::paper : Scheme::consistent;
-    particle_spacing         = prm.get_double("Particle spacing");
-    smoothing_length         = prm.get_double("Smoothing length");
-    kernel                   = kernel_type_from_string(prm.get("Kernel"));
-    const std::string filter = prm.get("Filter coefficient");
+    const std::string scheme_name = prm.get("Scheme");
+    scheme                        = scheme_name == "paper"       ? Scheme::paper
+                                    : scheme_name == "weak form" ? Scheme::weak_form
+                                                                 : Scheme::consistent;
+    particle_spacing              = prm.get_double("Particle spacing");
+    smoothing_length              = prm.get_double("Smoothing length");
+    kernel                        = kernel_type_from_string(prm.get("Kernel"));
+    const std::string filter      = prm.get("Filter coefficient");
     if (filter == "auto")
       filter_coefficient = scheme == Scheme::paper ? 0.1 : 0.0;
     else
@@ -177,14 +193,17 @@ namespace elastosph
     area_rule           = prm.get("Area rule") == "shepard" ? AreaRule::shepard
                                                             : AreaRule::geometric;
     allow_unstable      = prm.get_bool("Allow unstable settings");
-    if (scheme == Scheme::consistent)
+    if (scheme != Scheme::paper)
       {
-        // The consistent scheme's own quadrature (doc/theory.md).
+        // The consistent scheme's and the weak form's own quadrature
+        // (doc/theory.md).
         volume_correction   = false;
         area_correction     = false;
         kernel_correction   = false;
         virtual_layers      = 0;
-        traction_quadrature = TractionQuadrature::neighbour;
+        traction_quadrature = scheme == Scheme::weak_form
+                                ? TractionQuadrature::nodal
+                                : TractionQuadrature::neighbour;
         area_rule           = AreaRule::geometric;
       }
     prm.leave_subsection();

@@ -30,9 +30,9 @@ namespace elastosph
                                                     domain,
                                                     generate_particles(scene,
                                                                        domain));
-    op       = std::make_unique<VeryWeakOperator<dim>>(*disc, scene.material);
-    load     = std::make_unique<SurfaceLoad<dim>>(scene, *disc);
-    dashpots = std::make_unique<Dashpots<dim>>(scene, *disc);
+    op                     = create_sph_operator(*disc, scene.material);
+    load                   = std::make_unique<SurfaceLoad<dim>>(scene, *disc);
+    dashpots               = std::make_unique<Dashpots<dim>>(scene, *disc);
 
     const unsigned int n   = disc->n_particles();
     const auto        &ps  = disc->particles();
@@ -102,13 +102,13 @@ namespace elastosph
       }
 
     // W_ab V_b on the operator's pattern (b != a): filter and deconvolution.
-    const auto &matrix = op->block_matrix();
-    smoothing_weight.resize(matrix.n_blocks());
+    const auto &row_start = op->row_start();
+    const auto &col       = op->col();
+    smoothing_weight.resize(col.size());
     for (unsigned int a = 0; a < n; ++a)
-      for (unsigned int k = matrix.row_start[a]; k < matrix.row_start[a + 1];
-           ++k)
+      for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
         {
-          const unsigned int b = matrix.col[k];
+          const unsigned int b = col[k];
           smoothing_weight[k] =
             b == a
               ? 0.0
@@ -157,10 +157,8 @@ namespace elastosph
             const double       alpha = disc->alpha()[c];
             const double scale = w.second / (alpha * W0 * disc->volume()[c]);
             sharp[c] += scale;
-            for (unsigned int k = matrix.row_start[c];
-                 k < matrix.row_start[c + 1];
-                 ++k)
-              sharp[matrix.col[k]] -= scale * alpha * smoothing_weight[k];
+            for (unsigned int k = row_start[c]; k < row_start[c + 1]; ++k)
+              sharp[col[k]] -= scale * alpha * smoothing_weight[k];
           }
         st.sharp.assign(sharp.begin(), sharp.end());
         stencils.push_back(std::move(st));
@@ -218,23 +216,23 @@ namespace elastosph
     // consistent scheme uses its quadratic-reproducing MLS weights, so the
     // filter leaves quadratic fields untouched and only damps the rough
     // part.
-    const double              af     = scene.sph.filter_coefficient;
-    const auto               &matrix = op->block_matrix();
-    const auto               &phi    = op->reproducing_weights();
-    const bool                mls    = !phi.empty();
-    const unsigned int        n      = disc->n_particles();
-    const std::vector<double> old    = field;
+    const double              af        = scene.sph.filter_coefficient;
+    const auto               &row_start = op->row_start();
+    const auto               &col       = op->col();
+    const auto               &phi       = op->reproducing_weights();
+    const bool                mls       = !phi.empty();
+    const unsigned int        n         = disc->n_particles();
+    const std::vector<double> old       = field;
 #pragma omp parallel for schedule(static)
     for (unsigned int a = 0; a < n; ++a)
       {
         double mean[dim] = {}, wsum = 0;
-        for (unsigned int k = matrix.row_start[a]; k < matrix.row_start[a + 1];
-             ++k)
+        for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
           {
             const double w = mls ? phi[k] : smoothing_weight[k];
             wsum += w;
             for (unsigned int d = 0; d < dim; ++d)
-              mean[d] += w * old[matrix.col[k] * dim + d];
+              mean[d] += w * old[col[k] * dim + d];
           }
         if (wsum != 0)
           for (unsigned int d = 0; d < dim; ++d)
@@ -246,9 +244,10 @@ namespace elastosph
   std::vector<double>
   SPHSolver<dim>::deconvolve(const std::vector<double> &field) const
   {
-    const auto         &matrix = op->block_matrix();
-    const unsigned int  n      = disc->n_particles();
-    const double        W0     = disc->kernel().value(0.0);
+    const auto         &row_start = op->row_start();
+    const auto         &col       = op->col();
+    const unsigned int  n         = disc->n_particles();
+    const double        W0        = disc->kernel().value(0.0);
     std::vector<double> result(field.size());
 #pragma omp parallel for schedule(static)
     for (unsigned int a = 0; a < n; ++a)
@@ -260,11 +259,9 @@ namespace elastosph
         double       s[dim];
         for (unsigned int d = 0; d < dim; ++d)
           s[d] = field[a * dim + d];
-        for (unsigned int k = matrix.row_start[a]; k < matrix.row_start[a + 1];
-             ++k)
+        for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
           for (unsigned int d = 0; d < dim; ++d)
-            s[d] -=
-              alpha * smoothing_weight[k] * field[matrix.col[k] * dim + d];
+            s[d] -= alpha * smoothing_weight[k] * field[col[k] * dim + d];
         for (unsigned int d = 0; d < dim; ++d)
           result[a * dim + d] = s[d] / (alpha * W0 * disc->volume()[a]);
       }
@@ -441,6 +438,11 @@ namespace elastosph
     if (dt > time_step_bound())
       msg << "the time step " << dt << " exceeds the stability bound "
           << time_step_bound() << ".";
+    else if (scene.sph.scheme == Scheme::weak_form)
+      msg << "the weak form's operator is symmetric and negative "
+             "semidefinite, so only the time step, a prescribed motion or "
+             "the loads can feed a growth; check them (and Safety "
+             "factor).";
     else if (scene.sph.filter_coefficient == 0)
       msg << "a growing mode of the operator (its boundary terms are not "
              "symmetric, see doc/stability.md); raise Filter coefficient "
@@ -591,21 +593,21 @@ namespace elastosph
             << stencils[r].weight_sum << "," << stencils[r].nearest << "\n";
     }
     output_s += std::chrono::duration<double>(clock::now() - t_out).count();
-    summary_values = {
-      {"particles", n},
-      {"virtual_particles", disc->particles().n_virtual()},
-      {"neighbors_min", nmin},
-      {"neighbors_mean", double(nb.index.size()) / n},
-      {"neighbors_max", nmax},
-      {"dt", dt},
-      {"dt_bound", time_step_bound()},
-      {"dt_ratio", dt / time_step_bound()},
-      {"steps", n_steps},
-      {"setup_s", setup_s},
-      {"stepping_s", stepping_s},
-      {"output_s", output_s},
-      {"particle_steps_per_s", n * double(n_steps) / stepping_s},
-      {"operator_bytes", double(op->block_matrix().memory_consumption())}};
+    summary_values = {{"particles", n},
+                      {"virtual_particles", disc->particles().n_virtual()},
+                      {"neighbors_min", nmin},
+                      {"neighbors_mean", double(nb.index.size()) / n},
+                      {"neighbors_max", nmax},
+                      {"dt", dt},
+                      {"dt_bound", time_step_bound()},
+                      {"dt_ratio", dt / time_step_bound()},
+                      {"steps", n_steps},
+                      {"setup_s", setup_s},
+                      {"stepping_s", stepping_s},
+                      {"output_s", output_s},
+                      {"particle_steps_per_s",
+                       n * double(n_steps) / stepping_s},
+                      {"operator_bytes", double(op->memory_consumption())}};
     {
       std::ofstream out(dir + "/summary.json");
       out << std::setprecision(10) << "{\n  \"method\": \"sph\"";

@@ -76,6 +76,38 @@ namespace
     state.counters["blocks/row"] = double(M.n_blocks()) / n;
   }
 
+  // One time step of the classic weak form (Scheme = weak form): matrix-free,
+  // two neighbour passes per operator application.
+  void
+  sph_step_weak_form(benchmark::State &state)
+  {
+    const unsigned int  cells = state.range(0);
+    const Scene         scene = cube(cells, "weak form");
+    const Domain<3>     domain(scene);
+    SPHSolver<3>        solver(scene, domain);
+    const unsigned int  n = solver.discretization().n_particles();
+    std::vector<double> u(3 * n, 0.0), v(3 * n, 0.0);
+    for (unsigned int i = 0; i < u.size(); ++i)
+      u[i] = 1e-3 * std::sin(0.1 * i);
+    solver.set_state(u, v);
+    for (auto _ : state)
+      solver.advance(false);
+    const auto  &op    = solver.spatial_operator();
+    const double pairs = op.col().size();
+    // Both passes stream the pair data (column, V_b g_ab); pass 1 reads B
+    // and writes P, pass 2 reads P; plus the update's six vectors.
+    const double bytes =
+      2 * pairs * (4 + 8 * 3) + 8.0 * n * (9 + 9 + 9) + 8.0 * 3 * n * 6;
+    state.counters["particles"] = n;
+    state.counters["Mparticle-steps/s"] =
+      benchmark::Counter(1e-6 * n * state.iterations(),
+                         benchmark::Counter::kIsRate);
+    state.counters["GB/s"]      = benchmark::Counter(bytes * state.iterations(),
+                                                benchmark::Counter::kIsRate);
+    state.counters["pairs/row"] = pairs / n;
+    state.counters["operator_MB"] = 1e-6 * op.memory_consumption();
+  }
+
   // The alternative representation: the paper's operator applied without
   // storing it, recomputing K (and Gamma) from the cached neighbour lists
   // every application. Compared with sph_step's assembled product.
@@ -206,6 +238,7 @@ BENCHMARK_CAPTURE(sph_step, consistent, std::string("consistent"))
   ->Arg(21)
   ->Arg(46)
   ->Unit(benchmark::kMillisecond);
+BENCHMARK(sph_step_weak_form)->Arg(21)->Arg(46)->Unit(benchmark::kMillisecond);
 BENCHMARK(assembled_apply)->Arg(46)->Unit(benchmark::kMillisecond);
 BENCHMARK(matrix_free_apply)->Arg(46)->Unit(benchmark::kMillisecond);
 BENCHMARK(neighbour_search)

@@ -24,6 +24,8 @@ namespace elastosph
    *
    *   neighbour quadrature: F_a = alpha_a sum_p W_ab A_p T_p(t)
    *   particle  quadrature: F_a = alpha_a T_a(t) sum_p W_ab A_p   (eq. 19)
+   *   nodal     quadrature: F_a = sum_{p of a} A_p T_p(t) / V_a
+   *                         (the weak form's virtual work of the traction)
    *
    * F_a is a force per volume (rho u_tt = L u + F). The square's traction
    * on a patch is its average over the patch's rectangle (exact overlap of

@@ -26,7 +26,10 @@ namespace elastosph
     paper,
     /// Moment-corrected very weak form: quadratic-exact rows, boundary
     /// rows included (doc/theory.md).
-    consistent
+    consistent,
+    /// The classic weak form (double kernel estimate) with corrected
+    /// kernel gradients, the baseline (doc/theory.md, "The weak form").
+    weak_form
   };
 
   /// Which field the conservative smoothing (eq. 33) acts on.
@@ -42,7 +45,11 @@ namespace elastosph
     /// sum_b W_ab A_b T(x_b): the natural quadrature of eq. (16).
     neighbour,
     /// T(x_a) sum_b W_ab A_b: the paper's eq. (19).
-    particle
+    particle,
+    /// sum_{patches p of a} A_p T_p / V_a: the weak form's own load (the
+    /// nodal quadrature of the virtual work of the traction); not
+    /// selectable, Scheme = weak form sets it.
+    nodal
   };
 
   /// How boundary particles get their surface area.

@@ -5,7 +5,7 @@
 #include <elastosph/boundary/surface_load.h>
 #include <elastosph/io/receiver_series.h>
 #include <elastosph/sph/sph_discretization.h>
-#include <elastosph/sph/very_weak_operator.h>
+#include <elastosph/sph/sph_operator.h>
 
 #include <functional>
 #include <iosfwd>
@@ -41,9 +41,9 @@ namespace elastosph
   };
 
   /**
-   * The very-weak-form SPH solver: set-up (particles, quadrature data,
-   * operator, boundary terms, step size) and explicit central differences
-   * in the leapfrog form
+   * The SPH solver: set-up (particles, quadrature data, the scheme's
+   * operator: very-weak form or matrix-free weak form, boundary terms,
+   * step size) and explicit central differences in the leapfrog form
    *
    *   v^{n+1/2} = v^{n-1/2} + dt (L u^n + F^n - D_a v^n) / rho,
    *   v^n = (v^{n+1/2} + v^{n-1/2}) / 2 (implicit only in the row's own
@@ -82,7 +82,7 @@ namespace elastosph
     {
       return *disc;
     }
-    const VeryWeakOperator<dim> &
+    const SPHOperator<dim> &
     spatial_operator() const
     {
       return *op;
@@ -162,7 +162,7 @@ namespace elastosph
 
     const Scene                            &scene;
     std::unique_ptr<SPHDiscretization<dim>> disc;
-    std::unique_ptr<VeryWeakOperator<dim>>  op;
+    std::unique_ptr<SPHOperator<dim>>       op;
     std::unique_ptr<SurfaceLoad<dim>>       load;
     std::unique_ptr<Dashpots<dim>>          dashpots;
     std::vector<dealii::Tensor<2, dim>>     dashpot_inverse;

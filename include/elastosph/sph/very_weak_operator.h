@@ -3,6 +3,7 @@
 
 #include <elastosph/base/material.h>
 #include <elastosph/sph/block_sparse_matrix.h>
+#include <elastosph/sph/sph_operator.h>
 
 #include <vector>
 
@@ -30,7 +31,7 @@ namespace elastosph
    * corrections of H and grad W per row) slot in between.
    */
   template <int dim>
-  class VeryWeakOperator
+  class VeryWeakOperator : public SPHOperator<dim>
   {
   public:
     VeryWeakOperator(const SPHDiscretization<dim> &discretization,
@@ -38,21 +39,37 @@ namespace elastosph
 
     /// dst = L src.
     void
-    vmult(std::vector<double> &dst, const std::vector<double> &src) const
+    vmult(std::vector<double>       &dst,
+          const std::vector<double> &src) const override
     {
       matrix.vmult(dst, src);
     }
 
-    const BlockSparseMatrix<dim> &
-    block_matrix() const
+    const BlockSparseMatrix<dim> *
+    stored_matrix() const override
     {
-      return matrix;
+      return &matrix;
     }
 
     unsigned int
-    n_particles() const
+    n_particles() const override
     {
       return matrix.n_rows();
+    }
+    const std::vector<unsigned int> &
+    row_start() const override
+    {
+      return matrix.row_start;
+    }
+    const std::vector<unsigned int> &
+    col() const override
+    {
+      return matrix.col;
+    }
+    std::size_t
+    memory_consumption() const override
+    {
+      return matrix.memory_consumption();
     }
 
     /**
@@ -61,7 +78,7 @@ namespace elastosph
      * for the paper's scheme.
      */
     const std::vector<double> &
-    reproducing_weights() const
+    reproducing_weights() const override
     {
       return reproducing;
     }
