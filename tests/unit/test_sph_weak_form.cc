@@ -414,6 +414,20 @@ TEST(SPHWeakForm, StepBoundFromPowerIterationMatchesSpectrum)
   std::cout << "[measured] weak form, free 7^3 box: lambda_max " << lmax
             << " (power iteration " << solver.largest_eigenvalue()
             << "), lambda_min " << lmin << "\n";
+  // Exactly the 6 rigid-body modes at zero: on a finite box the boundary
+  // rows restrain the interior's hourglass modes (measured: the smallest
+  // non-zero eigenvalue is 1.2 % of the maximum, none lies between).
+  unsigned int n_zero = 0, n_soft = 0;
+  for (unsigned int i = 0; i < n; ++i)
+    {
+      n_zero += es.eigenvalues()(i) < 1e-10 * lmax;
+      n_soft += es.eigenvalues()(i) < 1e-2 * lmax;
+    }
+  std::cout << "[measured] weak form, free 7^3 box: " << n_zero
+            << " zero eigenvalues, " << n_soft
+            << " below 1 % of lambda_max, smallest non-zero "
+            << es.eigenvalues()(6) / lmax << " of lambda_max\n";
+  EXPECT_EQ(n_zero, 6u);
   // Negative semidefinite: no eigenvalue of -L below round-off.
   EXPECT_GT(lmin, -1e-10 * lmax);
   // Measured 6.3007 against 6.3136: 200 power iterations approach the

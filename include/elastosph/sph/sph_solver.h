@@ -6,6 +6,8 @@
 #include <elastosph/io/receiver_series.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/sph_operator.h>
+#include <elastosph/sph/very_weak_operator.h>
+#include <elastosph/sph/weak_form_operator.h>
 
 #include <functional>
 #include <iosfwd>
