@@ -454,6 +454,20 @@ TEST(SPHWeakForm, NodalLoadHasTheExactTotalForce)
   // The square |x|, |y| <= 0.5 with unit amplitude pushes with force 1.
   EXPECT_NEAR(Fp[2], -1.0, 1e-12);
   EXPECT_NEAR((Fa - Fp).norm(), 0.0, 1e-12);
+
+  // Why not the consistent scheme's kernel-spread weights W_ab A_p (same
+  // lumped volumes and areas): L transmits no net force, and those weights
+  // deliver only part of the force to the momentum.
+  const Scene consistent = elastosph_test::paper_scene(
+    "subsection SPH\n set Scheme = consistent\nend\n");
+  const SPHDiscretization<3> cdisc(consistent.sph,
+                                   domain,
+                                   generate_particles(consistent, domain));
+  const SurfaceLoad<3>       spread(consistent, cdisc);
+  const double               share = -spread.total_particle_force(t)[2];
+  std::cout << "[measured] Lamb load at spacing 0.5: sum V F = 1 (nodal), "
+            << share << " (kernel-spread weights W_ab A_p)\n";
+  EXPECT_LT(share, 0.7);
 }
 
 TEST(SPHWeakForm, AblationEntriesAreRejected)
