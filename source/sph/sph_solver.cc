@@ -203,8 +203,12 @@ namespace elastosph
   SPHSolver<dim>::compute_forces(const double t)
   {
     op->vmult(Lu, u);
-    force = Lu;
-    load->add_to(t, force);
+    // Without loads the force is L u itself: no copy on the stepping path.
+    if (load->active())
+      {
+        force = Lu;
+        load->add_to(t, force);
+      }
   }
 
   template <int dim>
@@ -216,43 +220,48 @@ namespace elastosph
     // consistent scheme uses its quadratic-reproducing MLS weights, so the
     // filter leaves quadratic fields untouched and only damps the rough
     // part.
-    const double              af        = scene.sph.filter_coefficient;
-    const auto               &row_start = op->row_start();
-    const auto               &col       = op->col();
-    const auto               &phi       = op->reproducing_weights();
-    const bool                mls       = !phi.empty();
-    const unsigned int        n         = disc->n_particles();
-    const std::vector<double> old       = field;
-#pragma omp parallel for schedule(static)
+    const double       af        = scene.sph.filter_coefficient;
+    const auto        &row_start = op->row_start();
+    const auto        &col       = op->col();
+    const auto        &phi       = op->reproducing_weights();
+    const bool         mls       = !phi.empty();
+    const unsigned int n         = disc->n_particles();
+    // The new values go to a scratch vector that is then swapped in: no
+    // allocation and no copy per call.
+    const std::vector<double> &old = field;
+    filter_scratch.resize(field.size());
+#pragma omp                   parallel for schedule(static)
     for (unsigned int a = 0; a < n; ++a)
       {
-        double mean[dim] = {}, wsum = 0;
-        for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
+                          double mean[dim] = {}, wsum = 0;
+                          for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
           {
-            const double w = mls ? phi[k] : smoothing_weight[k];
-            wsum += w;
-            for (unsigned int d = 0; d < dim; ++d)
+                              const double w = mls ? phi[k] : smoothing_weight[k];
+                              wsum += w;
+                              for (unsigned int d = 0; d < dim; ++d)
               mean[d] += w * old[col[k] * dim + d];
           }
-        if (wsum != 0)
-          for (unsigned int d = 0; d < dim; ++d)
-            field[a * dim + d] += af * (mean[d] / wsum - old[a * dim + d]);
+                          for (unsigned int d = 0; d < dim; ++d)
+          filter_scratch[a * dim + d] =
+            old[a * dim + d] +
+            (wsum != 0 ? af * (mean[d] / wsum - old[a * dim + d]) : 0.0);
       }
+    field.swap(filter_scratch);
   }
 
   template <int dim>
   std::vector<double>
   SPHSolver<dim>::deconvolve(const std::vector<double> &field) const
   {
-    const auto         &row_start = op->row_start();
-    const auto         &col       = op->col();
-    const unsigned int  n         = disc->n_particles();
-    const double        W0        = disc->kernel().value(0.0);
-    std::vector<double> result(field.size());
+                      const auto         &row_start = op->row_start();
+                      const auto         &col       = op->col();
+                      const unsigned int  n         = disc->n_particles();
+                      const double        W0        = disc->kernel().value(0.0);
+                      std::vector<double> result(field.size());
 #pragma omp parallel for schedule(static)
     for (unsigned int a = 0; a < n; ++a)
       {
-        // With the boundary kernel correction alpha_a the smoothed field
+                          // With the boundary kernel correction alpha_a the smoothed field
         // of a particle is sum_b alpha_a W_ab V_b u_b, so alpha_a enters
         // both the neighbour sum and the self weight.
         const double alpha = disc->alpha()[a];
@@ -268,11 +277,11 @@ namespace elastosph
     return result;
   }
 
-  template <int dim>
+                    template <int dim>
   void
   SPHSolver<dim>::advance(const bool with_energy)
   {
-    advance(with_energy, {});
+                      advance(with_energy, {});
   }
 
   template <int dim>
@@ -280,28 +289,32 @@ namespace elastosph
   SPHSolver<dim>::advance(const bool                   with_energy,
                           const std::function<void()> &at_level_n)
   {
-    const unsigned int n   = disc->n_particles();
-    const double       rho = scene.material.density;
-    compute_forces(time);
+                      const unsigned int n   = disc->n_particles();
+                      const double       rho = scene.material.density;
+                      compute_forces(time);
+                      const std::vector<double> &f = load->active() ? force : Lu;
 
-    // Explicit rows, then the dashpot rows with their own small solve.
-    for (std::size_t i = 0; i < u.size(); ++i)
-      v_new[i] = v_half[i] + dt / rho * force[i];
+                      // Explicit rows, then the dashpot rows with their own small solve.
+                      const std::size_t n_values = u.size();
+#pragma omp parallel for simd schedule(static)
+    for (std::size_t i = 0; i < n_values; ++i)
+      v_new[i] = v_half[i] + dt / rho * f[i];
     const auto &rows = dashpots->rows();
     for (unsigned int r = 0; r < rows.size(); ++r)
       {
-        const unsigned int     a = rows[r].a;
-        dealii::Tensor<1, dim> rhs, vm;
-        for (unsigned int d = 0; d < dim; ++d)
+                          const unsigned int     a = rows[r].a;
+                          dealii::Tensor<1, dim> rhs, vm;
+                          for (unsigned int d = 0; d < dim; ++d)
           vm[d] = v_half[a * dim + d];
         for (unsigned int d = 0; d < dim; ++d)
-          rhs[d] = rho / dt * vm[d] + force[a * dim + d];
+          rhs[d] = rho / dt * vm[d] + f[a * dim + d];
         rhs -= 0.5 * (rows[r].D * vm);
-        const auto vp = dashpot_inverse[r] * rhs;
-        for (unsigned int d = 0; d < dim; ++d)
+                          const auto vp = dashpot_inverse[r] * rhs;
+                          for (unsigned int d = 0; d < dim; ++d)
           v_new[a * dim + d] = vp[d];
       }
-    for (std::size_t i = 0; i < u.size(); ++i)
+                  #pragma omp parallel for simd schedule(static)
+    for (std::size_t i = 0; i < n_values; ++i)
       v_now[i] = 0.5 * (v_new[i] + v_half[i]);
 
     // Power of the loads and dashpots at level n, integrated every step
@@ -311,30 +324,29 @@ namespace elastosph
     if (load->active())
       for (unsigned int a = 0; a < n; ++a)
         for (unsigned int d = 0; d < dim; ++d)
-          pw +=
-            V[a] * (force[a * dim + d] - Lu[a * dim + d]) * v_now[a * dim + d];
+          pw += V[a] * (f[a * dim + d] - Lu[a * dim + d]) * v_now[a * dim + d];
     for (const auto &row : rows)
       {
-        dealii::Tensor<1, dim> va;
-        for (unsigned int d = 0; d < dim; ++d)
+                          dealii::Tensor<1, dim> va;
+                          for (unsigned int d = 0; d < dim; ++d)
           va[d] = v_now[row.a * dim + d];
         pd += V[row.a] * (va * (row.D * va));
       }
     if (with_energy)
       {
-        double ke = 0, se = 0;
-        for (unsigned int a = 0; a < n; ++a)
+                          double ke = 0, se = 0;
+                          for (unsigned int a = 0; a < n; ++a)
           for (unsigned int d = 0; d < dim; ++d)
             {
-              const std::size_t i = a * dim + d;
-              ke += 0.5 * rho * V[a] * v_now[i] * v_now[i];
-              se -= 0.5 * V[a] * u[i] * Lu[i];
+                                const std::size_t i = a * dim + d;
+                                ke += 0.5 * rho * V[a] * v_now[i] * v_now[i];
+                                se -= 0.5 * V[a] * u[i] * Lu[i];
             }
         last_energy = {step_number, time, ke, se, load_work, absorbed};
-        if (step_number == 0)
+                          if (step_number == 0)
           reference_energy = std::abs(ke + se);
       }
-    load_work += dt * pw;
+                      load_work += dt * pw;
     absorbed += dt * pd;
 
     if (at_level_n)
@@ -344,7 +356,8 @@ namespace elastosph
     if (scene.sph.filter_coefficient > 0 &&
         scene.sph.filter_field == FilterField::velocity)
       apply_filter(v_half);
-    for (std::size_t i = 0; i < u.size(); ++i)
+#pragma omp parallel for simd schedule(static)
+    for (std::size_t i = 0; i < n_values; ++i)
       u[i] += dt * v_half[i];
     if (scene.sph.filter_coefficient > 0 &&
         scene.sph.filter_field == FilterField::displacement)
@@ -352,20 +365,20 @@ namespace elastosph
 
     if (!fixed.empty())
       {
-        for (const unsigned int a : fixed)
+                          for (const unsigned int a : fixed)
           for (unsigned int d = 0; d < dim; ++d)
             {
-              const auto  &x  = disc->particles().position[a];
-              const double g0 = fixed_displacement(x, d, time);
-              const double g1 = fixed_displacement(x, d, time + dt);
-              // Work of the reaction that imposes the motion: after the
-              // swap v_new holds v^{n-1/2}.
-              const std::size_t i  = a * dim + d;
-              const double      vm = v_new[i], vp = (g1 - g0) / dt;
-              const double      reaction = rho * (vp - vm) / dt - force[i];
-              load_work += dt * disc->volume()[a] * reaction * 0.5 * (vp + vm);
-              u[i]      = g1;
-              v_half[i] = vp;
+                                const auto  &x  = disc->particles().position[a];
+                                const double g0 = fixed_displacement(x, d, time);
+                                const double g1 = fixed_displacement(x, d, time + dt);
+                                // Work of the reaction that imposes the motion: after the
+                                // swap v_new holds v^{n-1/2}.
+                                const std::size_t i = a * dim + d;
+                                const double      vm = v_new[i], vp = (g1 - g0) / dt;
+                                const double      reaction = rho * (vp - vm) / dt - f[i];
+                                load_work += dt * disc->volume()[a] * reaction * 0.5 * (vp + vm);
+                                u[i]      = g1;
+                                v_half[i] = vp;
             }
       }
     time += dt;
@@ -376,9 +389,9 @@ namespace elastosph
   void
   SPHSolver<dim>::record_receivers()
   {
-    sample_times.push_back(time);
-    const auto sample =
-      [this](const std::vector<std::pair<unsigned int, double>> &weights,
+                      sample_times.push_back(time);
+                      const auto sample =
+                        [this](const std::vector<std::pair<unsigned int, double>> &weights,
              std::vector<double>                                &out) {
         double uu[dim] = {}, vv[dim] = {};
         for (const auto &w : weights)
@@ -390,52 +403,52 @@ namespace elastosph
         out.insert(out.end(), uu, uu + dim);
         out.insert(out.end(), vv, vv + dim);
       };
-    for (const auto &st : stencils)
+                      for (const auto &st : stencils)
       {
-        sample(st.raw, samples_raw);
-        sample(st.sharp, samples_sharp);
+                          sample(st.raw, samples_raw);
+                          sample(st.sharp, samples_sharp);
       }
   }
 
-  template <int dim>
+                    template <int dim>
   void
   SPHSolver<dim>::record_surface()
   {
-    const auto &times = scene.receivers.surface_times;
-    if (times.empty())
+                      const auto &times = scene.receivers.surface_times;
+                      if (times.empty())
       return;
     const auto &ps = disc->particles();
-    if (surface.points.empty())
+                      if (surface.points.empty())
       {
-        surface.resolution = ps.spacing;
-        for (unsigned int a = 0; a < disc->n_particles(); ++a)
+                          surface.resolution = ps.spacing;
+                          for (unsigned int a = 0; a < disc->n_particles(); ++a)
           for (unsigned int p = ps.patch_start[a]; p < ps.patch_start[a + 1];
                ++p)
             if (scene.boundary.kind(ps.patches[p].boundary_id) ==
                 BoundaryKind::free)
               {
-                surface_particles.push_back(a);
-                surface.points.push_back(ps.position[a]);
-                break;
+                                  surface_particles.push_back(a);
+                                  surface.points.push_back(ps.position[a]);
+                                  break;
               }
       }
     // Each requested time once, at the level nearest to it: u(T) = u^n +
     // (T - t_n) v^n, second order like the scheme.
     std::vector<double> sharp;
-    for (const double T : times)
+                      for (const double T : times)
       if (std::abs(T - time) <= 0.5 * dt * (1 + 1e-9) &&
           std::find(surface.times.begin(), surface.times.end(), T) ==
             surface.times.end())
         {
-          if (scene.sph.deconvolution && sharp.empty())
+                            if (scene.sph.deconvolution && sharp.empty())
             {
-              std::vector<double> moved(u);
-              for (std::size_t i = 0; i < u.size(); ++i)
+                                std::vector<double> moved(u);
+                                for (std::size_t i = 0; i < u.size(); ++i)
                 moved[i] += (T - time) * v_now[i];
               sharp = deconvolve(moved);
             }
           surface.times.push_back(T);
-          for (const unsigned int a : surface_particles)
+                            for (const unsigned int a : surface_particles)
             surface.values.push_back(
               scene.sph.deconvolution
                 ? sharp[a * dim + dim - 1]
@@ -445,59 +458,59 @@ namespace elastosph
   }
 
   template <int dim>
-  void
+                    void
   SPHSolver<dim>::check_stability(const EnergyRow &e) const
   {
-    const double total = e.kinetic + e.strain;
-    const double scale = std::max({reference_energy, e.load_work, 1e-300});
-    if (std::isfinite(total) && total < 1e3 * scale)
+                      const double total = e.kinetic + e.strain;
+                      const double scale = std::max({reference_energy, e.load_work, 1e-300});
+                      if (std::isfinite(total) && total < 1e3 * scale)
       return;
     // Where: the particle with the largest velocity.
-    unsigned int worst = 0;
-    double       vmax  = -1;
-    for (unsigned int a = 0; a < disc->n_particles(); ++a)
+                      unsigned int worst = 0;
+                      double       vmax  = -1;
+                      for (unsigned int a = 0; a < disc->n_particles(); ++a)
       {
-        double s = 0;
-        for (unsigned int d = 0; d < dim; ++d)
+                          double s = 0;
+                          for (unsigned int d = 0; d < dim; ++d)
           s += v_now[a * dim + d] * v_now[a * dim + d];
         if (!std::isfinite(s))
           s = 1e308;
         if (s > vmax)
           {
-            vmax  = s;
-            worst = a;
+                              vmax  = s;
+                              worst = a;
           }
       }
-    std::ostringstream msg;
-    const auto        &x = disc->particles().position[worst];
-    msg << "at step " << e.step << ", t = " << e.time << ", the energy is "
-        << total
-        << (std::isfinite(total)
-              ? " (more than 1000 times the initial energy and the work of "
-                "the loads, " +
+                      std::ostringstream msg;
+                      const auto        &x = disc->particles().position[worst];
+                      msg << "at step " << e.step << ", t = " << e.time << ", the energy is "
+                          << total
+                          << (std::isfinite(total)
+                                ? " (more than 1000 times the initial energy and the work of "
+                                  "the loads, " +
                   format_number(std::max(reference_energy, e.load_work)) + ")"
-              : std::string(" (not a number)"))
-        << ". It grows fastest at particle " << worst << " at (";
-    for (unsigned int d = 0; d < dim; ++d)
+                                : std::string(" (not a number)"))
+                          << ". It grows fastest at particle " << worst << " at (";
+                      for (unsigned int d = 0; d < dim; ++d)
       msg << (d ? ", " : "") << x[d];
     msg << ")" << (disc->on_boundary(worst) ? ", on the boundary" : "")
-        << ". Likely cause: ";
-    if (dt > time_step_bound())
+                          << ". Likely cause: ";
+                      if (dt > time_step_bound())
       msg << "the time step " << dt << " exceeds the stability bound "
           << time_step_bound() << ".";
     else if (scene.sph.scheme == Scheme::weak_form)
       msg << "the weak form's operator is symmetric and negative "
-             "semidefinite, so only the time step, a prescribed motion or "
-             "the loads can feed a growth; check them (and Safety "
-             "factor).";
+                               "semidefinite, so only the time step, a prescribed motion or "
+                               "the loads can feed a growth; check them (and Safety "
+                               "factor).";
     else if (scene.sph.filter_coefficient == 0)
       msg << "a growing mode of the operator (its boundary terms are not "
-             "symmetric, see doc/stability.md); raise Filter coefficient "
-             "(the paper uses 0.1).";
+                               "symmetric, see doc/stability.md); raise Filter coefficient "
+                               "(the paper uses 0.1).";
     else
       msg << "a growing mode of the operator that the filter does not damp "
-             "(see doc/stability.md); raise Filter coefficient or reduce "
-             "Smoothing length / Particle spacing.";
+                               "(see doc/stability.md); raise Filter coefficient or reduce "
+                               "Smoothing length / Particle spacing.";
     throw InstabilityError(msg.str());
   }
 
@@ -505,31 +518,31 @@ namespace elastosph
   void
   SPHSolver<dim>::run(std::ostream &log)
   {
-    using clock                = std::chrono::steady_clock;
-    const unsigned int n_steps = std::lround(scene.time.end_time / dt);
-    const unsigned int n       = disc->n_particles();
-    const auto        &nb      = disc->neighbors();
-    unsigned int       nmin = 1u << 31, nmax = 0;
-    for (unsigned int a = 0; a < n; ++a)
+                      using clock                = std::chrono::steady_clock;
+                      const unsigned int n_steps = std::lround(scene.time.end_time / dt);
+                      const unsigned int n    = disc->n_particles();
+                      const auto        &nb   = disc->neighbors();
+                      unsigned int       nmin = 1u << 31, nmax = 0;
+                      for (unsigned int a = 0; a < n; ++a)
       {
-        nmin = std::min(nmin, nb.n_neighbors(a));
-        nmax = std::max(nmax, nb.n_neighbors(a));
+                          nmin = std::min(nmin, nb.n_neighbors(a));
+                          nmax = std::max(nmax, nb.n_neighbors(a));
       }
     log << "SPH: " << n << " particles (+" << disc->particles().n_virtual()
-        << " virtual), neighbours per particle " << nmin << " / "
-        << double(nb.index.size()) / n << " / " << nmax
-        << " (min / mean / max)\n"
-        << "SPH: dt = " << dt << ", stability bound " << time_step_bound()
-        << " (ratio " << dt / time_step_bound() << "), " << n_steps
-        << " steps to t = " << scene.time.end_time << std::endl;
+                          << " virtual), neighbours per particle " << nmin << " / "
+                          << double(nb.index.size()) / n << " / " << nmax
+                          << " (min / mean / max)\n"
+                          << "SPH: dt = " << dt << ", stability bound " << time_step_bound()
+                          << " (ratio " << dt / time_step_bound() << "), " << n_steps
+                          << " steps to t = " << scene.time.end_time << std::endl;
 
-    const std::string dir = scene.output.directory +
-                            (scene.output.directory.empty() ? "" : "/") + "sph";
-    const double sample_interval = scene.receivers.interval;
-    const double snap_interval   = scene.output.snapshot_interval;
-    double       next_sample = 0, next_snap = 0;
-    std::vector<std::pair<double, std::string>> pvd;
-    const auto                                  snapshot = [&]() {
+                      const std::string dir = scene.output.directory +
+                                              (scene.output.directory.empty() ? "" : "/") + "sph";
+                      const double sample_interval = scene.receivers.interval;
+                      const double snap_interval = scene.output.snapshot_interval;
+                      double       next_sample = 0, next_snap = 0;
+                      std::vector<std::pair<double, std::string>> pvd;
+                      const auto                                  snapshot = [&]() {
       std::filesystem::create_directories(dir);
       std::vector<double> id(n, -1), vol = disc->volume(), area(n, 0);
       const auto         &ps = disc->particles();
@@ -558,21 +571,21 @@ namespace elastosph
       pvd.emplace_back(time, name);
     };
 
-    const double setup_s       = setup_seconds;
-    double       output_s      = 0;
-    auto         last_progress = clock::now();
-    const auto   step_start    = clock::now();
-    // Steps 0 .. n_steps-1 move to t_end; the last pass computes level
-    // n_steps (v^n needs the next half step) and samples it.
-    for (unsigned int s = 0; s <= n_steps; ++s)
+                      const double setup_s       = setup_seconds;
+                      double       output_s      = 0;
+                      auto         last_progress = clock::now();
+                      const auto   step_start    = clock::now();
+                      // Steps 0 .. n_steps-1 move to t_end; the last pass computes level
+                      // n_steps (v^n needs the next half step) and samples it.
+                      for (unsigned int s = 0; s <= n_steps; ++s)
       {
-        const bool want_sample =
-          sample_interval == 0 || time >= next_sample - 1e-9 * dt;
-        const bool want_energy =
-          scene.output.energy_interval > 0 &&
-          (s % scene.output.energy_interval == 0 || s == n_steps);
-        const bool check = want_energy || s % 50 == 0 || s == n_steps;
-        advance(check, [&]() {
+                          const bool want_sample =
+                            sample_interval == 0 || time >= next_sample - 1e-9 * dt;
+                          const bool want_energy =
+                            scene.output.energy_interval > 0 &&
+                            (s % scene.output.energy_interval == 0 || s == n_steps);
+                          const bool check = want_energy || s % 50 == 0 || s == n_steps;
+                          advance(check, [&]() {
           record_surface();
           if (!want_sample)
             return;
@@ -587,113 +600,113 @@ namespace elastosph
             sample_interval * (std::floor(time / sample_interval + 1e-6) + 1);
           output_s += std::chrono::duration<double>(clock::now() - t0).count();
         });
-        if (check)
+                          if (check)
           {
-            check_stability(last_energy);
-            if (want_energy)
+                              check_stability(last_energy);
+                              if (want_energy)
               energy_rows.push_back(last_energy);
           }
-        const auto now = clock::now();
-        if (std::chrono::duration<double>(now - last_progress).count() > 2.0)
+                          const auto now = clock::now();
+                          if (std::chrono::duration<double>(now - last_progress).count() > 2.0)
           {
-            const double elapsed =
-              std::chrono::duration<double>(now - step_start).count();
-            log << "  step " << s << " / " << n_steps
-                << ", t = " << std::setprecision(4) << time << " ("
-                << std::setprecision(3) << 100.0 * s / n_steps << " %), ETA "
-                << elapsed * (n_steps - s) / std::max(1u, s) << " s, energy "
-                << last_energy.kinetic + last_energy.strain
-                << std::setprecision(6) << "\n";
-            last_progress = now;
+                              const double elapsed =
+                                std::chrono::duration<double>(now - step_start).count();
+                              log << "  step " << s << " / " << n_steps
+                                  << ", t = " << std::setprecision(4) << time << " ("
+                                  << std::setprecision(3) << 100.0 * s / n_steps << " %), ETA "
+                                  << elapsed * (n_steps - s) / std::max(1u, s) << " s, energy "
+                                  << last_energy.kinetic + last_energy.strain
+                                  << std::setprecision(6) << "\n";
+                              last_progress = now;
           }
       }
-    const double stepping_s =
-      std::chrono::duration<double>(clock::now() - step_start).count() -
-      output_s;
+                      const double stepping_s =
+                        std::chrono::duration<double>(clock::now() - step_start).count() -
+                        output_s;
 
-    // Outputs, written only after the run succeeded.
-    const auto t_out = clock::now();
-    std::filesystem::create_directories(dir);
-    {
-      const auto raw = traces(false);
-      raw.write_csv(dir + "/receivers_raw.csv");
-      const auto out = traces(scene.sph.deconvolution);
-      out.write_csv(dir + "/receivers.csv");
-      out.write_hdf5(dir + "/receivers.h5", &raw);
+                      // Outputs, written only after the run succeeded.
+                      const auto t_out = clock::now();
+                      std::filesystem::create_directories(dir);
+                      {
+                        const auto raw = traces(false);
+                        raw.write_csv(dir + "/receivers_raw.csv");
+                        const auto out = traces(scene.sph.deconvolution);
+                        out.write_csv(dir + "/receivers.csv");
+                        out.write_hdf5(dir + "/receivers.h5", &raw);
     }
-    if (!surface.empty())
+                      if (!surface.empty())
       surface.write_csv(dir + "/surface.csv");
     if (!energy_rows.empty())
       {
-        std::ofstream out(dir + "/energy.csv");
-        out << "step,t,kinetic,strain,load_work,absorbed,total\n"
-            << std::setprecision(12);
-        for (const auto &e : energy_rows)
+                          std::ofstream out(dir + "/energy.csv");
+                          out << "step,t,kinetic,strain,load_work,absorbed,total\n"
+                              << std::setprecision(12);
+                          for (const auto &e : energy_rows)
           out << e.step << "," << e.time << "," << e.kinetic << "," << e.strain
               << "," << e.load_work << "," << e.absorbed << ","
               << e.kinetic + e.strain << "\n";
       }
-    if (!pvd.empty())
+                      if (!pvd.empty())
       write_pvd(dir + "/particles.pvd", pvd);
     {
-      std::ofstream out(dir + "/receiver_stencils.csv");
-      out << "receiver,n_particles,weight_sum,nearest_distance\n";
-      for (unsigned int r = 0; r < stencils.size(); ++r)
+                        std::ofstream out(dir + "/receiver_stencils.csv");
+                        out << "receiver,n_particles,weight_sum,nearest_distance\n";
+                        for (unsigned int r = 0; r < stencils.size(); ++r)
         out << r << "," << stencils[r].n_particles << ","
             << stencils[r].weight_sum << "," << stencils[r].nearest << "\n";
     }
-    output_s += std::chrono::duration<double>(clock::now() - t_out).count();
-    summary_values = {{"particles", n},
-                      {"virtual_particles", disc->particles().n_virtual()},
-                      {"neighbors_min", nmin},
-                      {"neighbors_mean", double(nb.index.size()) / n},
-                      {"neighbors_max", nmax},
-                      {"dt", dt},
-                      {"dt_bound", time_step_bound()},
-                      {"dt_ratio", dt / time_step_bound()},
-                      {"steps", n_steps},
-                      {"setup_s", setup_s},
-                      {"stepping_s", stepping_s},
-                      {"output_s", output_s},
-                      {"particle_steps_per_s",
-                       n * double(n_steps) / stepping_s},
-                      {"operator_bytes", double(op->memory_consumption())}};
-    {
-      std::ofstream out(dir + "/summary.json");
-      out << std::setprecision(10) << "{\n  \"method\": \"sph\"";
-      for (const auto &v : summary_values)
+                      output_s += std::chrono::duration<double>(clock::now() - t_out).count();
+                      summary_values = {{"particles", n},
+                                        {"virtual_particles", disc->particles().n_virtual()},
+                                        {"neighbors_min", nmin},
+                                        {"neighbors_mean", double(nb.index.size()) / n},
+                                        {"neighbors_max", nmax},
+                                        {"dt", dt},
+                                        {"dt_bound", time_step_bound()},
+                                        {"dt_ratio", dt / time_step_bound()},
+                                        {"steps", n_steps},
+                                        {"setup_s", setup_s},
+                                        {"stepping_s", stepping_s},
+                                        {"output_s", output_s},
+                                        {"particle_steps_per_s",
+                                         n * double(n_steps) / stepping_s},
+                                        {"operator_bytes", double(op->memory_consumption())}};
+                      {
+                        std::ofstream out(dir + "/summary.json");
+                        out << std::setprecision(10) << "{\n  \"method\": \"sph\"";
+                        for (const auto &v : summary_values)
         out << ",\n  \"" << v.first << "\": " << v.second;
       out << "\n}\n";
     }
-    log << "SPH: " << n_steps << " steps in " << stepping_s << " s ("
-        << n * double(n_steps) / stepping_s / 1e6
-        << " M particle-steps/s), set-up " << setup_s << " s, output "
-        << output_s << " s; results in " << dir << "/\n";
+                      log << "SPH: " << n_steps << " steps in " << stepping_s << " s ("
+                          << n * double(n_steps) / stepping_s / 1e6
+                          << " M particle-steps/s), set-up " << setup_s << " s, output "
+                          << output_s << " s; results in " << dir << "/\n";
   }
 
   template <int dim>
   ReceiverSeries<dim>
   SPHSolver<dim>::traces(const bool sharpened) const
   {
-    std::vector<dealii::Point<dim>> points;
-    for (const auto &p : scene.receivers.points)
+                      std::vector<dealii::Point<dim>> points;
+                      for (const auto &p : scene.receivers.points)
       {
-        dealii::Point<dim> x;
-        for (unsigned int d = 0; d < dim; ++d)
+                          dealii::Point<dim> x;
+                          for (unsigned int d = 0; d < dim; ++d)
           x[d] = p[d];
         points.push_back(x);
       }
     ReceiverSeries<dim> series(points);
-    const unsigned int  n_r = stencils.size();
-    const auto         &src = sharpened ? samples_sharp : samples_raw;
-    for (unsigned int k = 0; k < sample_times.size(); ++k)
+                      const unsigned int  n_r = stencils.size();
+                      const auto         &src = sharpened ? samples_sharp : samples_raw;
+                      for (unsigned int k = 0; k < sample_times.size(); ++k)
       {
-        std::vector<dealii::Tensor<1, dim>> u(n_r), v(n_r);
-        for (unsigned int r = 0; r < n_r; ++r)
+                          std::vector<dealii::Tensor<1, dim>> u(n_r), v(n_r);
+                          for (unsigned int r = 0; r < n_r; ++r)
           for (unsigned int d = 0; d < dim; ++d)
             {
-              u[r][d] = src[(k * n_r + r) * 2 * dim + d];
-              v[r][d] = src[(k * n_r + r) * 2 * dim + dim + d];
+                                u[r][d] = src[(k * n_r + r) * 2 * dim + d];
+                                v[r][d] = src[(k * n_r + r) * 2 * dim + dim + d];
             }
         series.add_sample(sample_times[k], u, v);
       }

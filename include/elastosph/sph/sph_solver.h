@@ -166,7 +166,8 @@ namespace elastosph
     void
     compute_forces(double t);
     void
-    apply_filter(std::vector<double> &field) const;
+                                apply_filter(std::vector<double> &field) const;
+    mutable std::vector<double> filter_scratch;
     void
     check_stability(const EnergyRow &e) const;
 
