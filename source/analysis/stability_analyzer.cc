@@ -280,6 +280,7 @@ namespace elastosph
         box.surface_load.boundary_id = -1;
         box.traction                 = TractionParameters();
         box.receivers.points.clear();
+        box.geometry.jitter = 0; // the symbol needs the exact lattice
         // Complete Shepard sums everywhere (the scene's layers may be
         // fewer than the support needs at large h / spacing).
         box.sph.virtual_layers = std::max(box.sph.virtual_layers, reach);
@@ -630,19 +631,14 @@ namespace elastosph
                const StabilityOptions &options)
   {
     const Domain<dim> domain(box);
-    auto              particles = generate_particles(box, domain);
+    // The generator's jitter (off-boundary particles only, so the faces
+    // stay faces); options.jitter overrides the scene's.
+    Scene jittered = box;
     if (options.jitter > 0)
-      {
-        // Only particles off the boundary move, so the faces stay faces.
-        std::mt19937                           rng(20260601);
-        std::uniform_real_distribution<double> u(-options.jitter,
-                                                 options.jitter);
-        for (unsigned int a = 0; a < particles.n_real(); ++a)
-          if (!particles.on_boundary(a))
-            for (unsigned int d = 0; d < dim; ++d)
-              particles.position[a][d] += u(rng) * particles.spacing;
-      }
-    const SPHDiscretization<dim> disc(box.sph, domain, std::move(particles));
+      jittered.geometry.jitter = options.jitter;
+    const SPHDiscretization<dim> disc(box.sph,
+                                      domain,
+                                      generate_particles(jittered, domain));
     const VeryWeakOperator<dim>  op(disc, box.material);
     const Dashpots<dim>          dashpots(box, disc);
     const auto                  &ps  = disc.particles();

@@ -1,7 +1,10 @@
+#include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
 #include <elastosph/geometry/geometry_parameters.h>
 
 #include <deal.II/base/parameter_handler.h>
+
+#include <cstdlib>
 
 namespace elastosph
 {
@@ -33,6 +36,21 @@ namespace elastosph
                       Patterns::Anything(),
                       "Gmsh .msh file for Shape = gmsh; a relative path is "
                       "taken relative to the scene file's folder.");
+    prm.declare_entry("Particle jitter",
+                      "0",
+                      Patterns::Anything(),
+                      "Random displacement of the SPH particles that are not "
+                      "on the boundary, as a fraction of the Particle "
+                      "spacing, in [0, 0.45]: each coordinate moves by a "
+                      "uniform random amount in [-jitter, jitter] spacing "
+                      "(stability experiments, doc/stability.md). Boundary "
+                      "and virtual particles stay on the lattice. Shape = "
+                      "box only. 0: the exact lattice.");
+    prm.declare_entry("Jitter seed",
+                      "1",
+                      Patterns::Integer(0),
+                      "Seed of the Particle jitter: the same seed gives the "
+                      "same particles.");
     prm.leave_subsection();
   }
 
@@ -45,6 +63,20 @@ namespace elastosph
     lower_corner = parse_numbers(prm.get("Lower corner"), "Lower corner", dim);
     upper_corner = parse_numbers(prm.get("Upper corner"), "Upper corner", dim);
     mesh_file    = prm.get("Mesh file");
+    const std::string text = prm.get("Particle jitter");
+    char             *end  = nullptr;
+    jitter                 = std::strtod(text.c_str(), &end);
+    // 0.45: two neighbours moving towards each other stay 0.1 s apart, and
+    // a particle next to a face stays inside the box.
+    if (end == text.c_str() || *end != '\0' || !(jitter >= 0 && jitter <= 0.45))
+      throw InputError("Entry 'Particle jitter': '" + text +
+                       "' is not allowed; use a fraction of the Particle "
+                       "spacing in [0, 0.45].");
+    if (jitter > 0 && shape != Shape::box)
+      throw InputError("Entry 'Particle jitter': '" + text +
+                       "' needs Shape = box (mesh vertices can be closer "
+                       "than the Particle spacing); use 0 with Shape = gmsh.");
+    jitter_seed = prm.get_integer("Jitter seed");
     prm.leave_subsection();
   }
 } // namespace elastosph

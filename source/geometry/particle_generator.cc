@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <random>
 
 namespace elastosph
 {
@@ -199,14 +200,49 @@ namespace elastosph
           }
       return particles;
     }
+
+    /**
+     * Move every real particle that is not on the boundary by a uniform
+     * random amount in [-jitter, jitter] spacing per coordinate. Boundary
+     * particles stay where they are: they carry the face patches (the
+     * quadrature of the Gamma terms, tractions and dashpots), so moving
+     * them would put the surface quadrature off the surface and could take
+     * them out of the domain. Virtual particles stay on the lattice too
+     * (they only complete the kernel sums outside the body). The lumped
+     * volumes stay the lattice's, so the total volume is unchanged. The
+     * numbers come straight from std::mt19937, whose sequence the standard
+     * fixes (unlike the distributions), so a seed gives the same particles
+     * with any standard library.
+     */
+    template <int dim>
+    void
+    jitter_particles(ParticleSet<dim>  &particles,
+                     const double       jitter,
+                     const unsigned int seed)
+    {
+      std::mt19937 rng(seed);
+      const double amplitude = jitter * particles.spacing;
+      for (unsigned int a = 0; a < particles.n_real(); ++a)
+        if (!particles.on_boundary(a))
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              const double unit = (rng() + 0.5) / 4294967296.0; // in (0, 1)
+              particles.position[a][d] += amplitude * (2 * unit - 1);
+            }
+    }
   } // namespace
 
   template <int dim>
   ParticleSet<dim>
   generate_particles(const Scene &scene, const Domain<dim> &domain)
   {
-    return domain.is_box() ? box_lattice(scene, domain)
-                           : mesh_vertices(scene, domain);
+    auto particles = domain.is_box() ? box_lattice(scene, domain)
+                                     : mesh_vertices(scene, domain);
+    if (scene.geometry.jitter > 0)
+      jitter_particles(particles,
+                       scene.geometry.jitter,
+                       scene.geometry.jitter_seed);
+    return particles;
   }
 
   template ParticleSet<2>

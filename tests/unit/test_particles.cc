@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <random>
 
 using namespace elastosph;
@@ -118,6 +119,94 @@ TEST(Particles, SpacingMustDivideTheBox)
       EXPECT_NE(msg.find("Particle spacing"), std::string::npos) << msg;
       EXPECT_NE(msg.find("0.3"), std::string::npos) << msg;
       EXPECT_NE(msg.find("lamb_3d.prm:"), std::string::npos) << msg;
+    }
+}
+
+TEST(Particles, JitterMovesOnlyInteriorParticlesWithinTheBound)
+{
+  // Geometry / Particle jitter = 0.3: every coordinate of a particle off
+  // the boundary moves by a uniform amount in [-0.3, 0.3] s; boundary and
+  // virtual particles and the lumped volumes stay the lattice's; the same
+  // seed gives the same particles.
+  const auto jittered = [](const std::string &seed) {
+    const Scene scene =
+      paper_scene("subsection Geometry\n set Particle jitter = 0.3\n"
+                  " set Jitter seed = " +
+                  seed + "\nend\n");
+    return generate_particles(scene, Domain<3>(scene));
+  };
+  const Scene  plain_scene = paper_scene();
+  const auto   plain = generate_particles(plain_scene, Domain<3>(plain_scene));
+  const auto   a7    = jittered("7");
+  const auto   b7    = jittered("7");
+  const auto   a8    = jittered("8");
+  const double s     = plain.spacing;
+  ASSERT_EQ(a7.size(), plain.size());
+  ASSERT_EQ(a7.n_real(), plain.n_real());
+  double       largest = 0, sum = 0, sum_sq = 0, seed_change = 0;
+  unsigned int interior = 0, boundary = 0;
+  for (unsigned int a = 0; a < plain.size(); ++a)
+    {
+      EXPECT_EQ(a7.position[a], b7.position[a]) << "particle " << a;
+      const auto dx = a7.position[a] - plain.position[a];
+      if (a >= plain.n_real() || plain.on_boundary(a))
+        {
+          // Exactly where they were (the faces stay faces).
+          EXPECT_EQ(dx.norm(), 0.0) << "particle " << a;
+          boundary += a < plain.n_real();
+          continue;
+        }
+      ++interior;
+      seed_change =
+        std::max(seed_change, (a8.position[a] - a7.position[a]).norm());
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          largest = std::max(largest, std::abs(dx[d]));
+          sum += dx[d];
+          sum_sq += dx[d] * dx[d];
+        }
+    }
+  for (unsigned int a = 0; a < plain.n_real(); ++a)
+    EXPECT_EQ(a7.lumped_volume[a], plain.lumped_volume[a]);
+  EXPECT_EQ(interior, 13u * 13u * 13u);
+  EXPECT_EQ(boundary, 15u * 15u * 15u - 13u * 13u * 13u);
+  const double n = 3.0 * interior;
+  std::cout << "[measured] jitter 0.3, seed 7: largest |dx_d| / s "
+            << largest / s << ", mean dx_d / s " << sum / n / s
+            << ", rms dx_d / s " << std::sqrt(sum_sq / n) / s
+            << " (uniform: 0.3 / sqrt(3) = 0.1732); seed 8 moves particles by "
+               "up to "
+            << seed_change / s << " s\n";
+  // The bound, and nearly reached (6591 draws: P(all < 0.29) ~ 1e-97).
+  EXPECT_LE(largest, 0.3 * s * (1 + 1e-12));
+  EXPECT_GT(largest, 0.29 * s);
+  // Uniform statistics: mean 0 (sigma 0.0021 s), rms 0.3 / sqrt(3) s
+  // (sigma 1.1 %); tolerances about 5 sigma.
+  EXPECT_LT(std::abs(sum / n), 0.01 * s);
+  EXPECT_NEAR(std::sqrt(sum_sq / n),
+              0.3 / std::sqrt(3.0) * s,
+              0.05 * 0.1732 * s);
+  EXPECT_GT(seed_change, 0.1 * s);
+}
+
+TEST(Particles, JitterOutOfRangeIsRefused)
+{
+  for (const char *value : {"0.5", "-0.1", "abc"})
+    {
+      try
+        {
+          paper_scene(std::string("subsection Geometry\n set Particle jitter "
+                                  "= ") +
+                      value + "\nend\n");
+          FAIL() << "no error for Particle jitter = " << value;
+        }
+      catch (const InputError &e)
+        {
+          const std::string msg = e.what();
+          EXPECT_NE(msg.find("Particle jitter"), std::string::npos) << msg;
+          EXPECT_NE(msg.find(value), std::string::npos) << msg;
+          EXPECT_NE(msg.find("[0, 0.45]"), std::string::npos) << msg;
+        }
     }
 }
 

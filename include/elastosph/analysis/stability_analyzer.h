@@ -188,7 +188,9 @@ namespace elastosph
     /// Also power-iterate the scene's own operator (for the log).
     bool scene_operator = true;
     /// Random displacement of the non-boundary particles of the small box
-    /// (fraction of the spacing, fixed seed; continuous spectrum only).
+    /// for box_spectrum (fraction of the spacing; > 0 overrides the scene's
+    /// Geometry / Particle jitter, which the box spectra and runs use
+    /// otherwise; the lattice symbol always uses the exact lattice).
     double jitter = 0;
   };
 

@@ -28,6 +28,10 @@ namespace elastosph
     std::vector<double> lower_corner;
     std::vector<double> upper_corner;
     std::string         mesh_file;
+    /// Random displacement of the particles off the boundary, as a
+    /// fraction of the Particle spacing (0: the exact lattice).
+    double       jitter      = 0;
+    unsigned int jitter_seed = 1; ///< seed of the jitter (deterministic)
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

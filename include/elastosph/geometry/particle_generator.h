@@ -24,6 +24,10 @@ namespace elastosph
    *   the face normal summed over the boundary faces at a vertex, per id.
    *   Virtual particles: each boundary vertex moved outward along its
    *   normal by k s, k = 1..N.
+   * - Geometry / Particle jitter > 0 (box only): every real particle off the
+   *   boundary is moved by a uniform random amount in [-jitter, jitter] s
+   *   per coordinate, deterministic for the Jitter seed; boundary and
+   *   virtual particles and all lumped volumes stay as above.
    *
    * Throws InputError when the spacing does not fit the box.
    */
