@@ -1,4 +1,5 @@
 #include <elastosph/analysis/lamb_reference.h>
+#include <elastosph/analysis/stability_guard.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
 #include <elastosph/fem/fem_solver.h>
@@ -134,29 +135,11 @@ namespace elastosph
         << scene.material.poisson_ratio() << ")\n";
     if (scene.run_sph)
       {
-        // Protection from the stability analysis (doc/stability.md).
-        const double ratio = scene.sph.h() / scene.sph.particle_spacing;
-        if ((scene.sph.kernel == KernelType::cubic_spline ||
-             scene.sph.kernel == KernelType::quintic_spline) &&
-            ratio >= 1.5 - 1e-12 && !scene.sph.allow_unstable)
-          scene.fail("SPH",
-                     "Smoothing length",
-                     format_number(scene.sph.h()) + " is " +
-                       format_number(ratio) + " particle spacings; with the " +
-                       to_string(scene.sph.kernel) +
-                       " kernel the interior operator has growing modes "
-                       "from h/spacing = 1.5 on (indefinite lattice symbol, "
-                       "doc/stability.md). Use h/spacing < 1.5, a Wendland "
-                       "kernel, or set Allow unstable settings = true.");
-        bool free_face = false;
+        // Protection from the stability map (doc/stability.md).
+        std::vector<BoundaryKind> kinds;
         for (const auto &a : domain->boundary_areas())
-          free_face =
-            free_face || scene.boundary.kind(a.first) == BoundaryKind::free;
-        if (free_face)
-          out << "  Warning: free faces have growing boundary modes in both "
-                 "SPH schemes (doc/stability.md: rate about 0.5 c_s / "
-                 "spacing on small free boxes); long runs may be stopped by "
-                 "the blow-up check.\n";
+          kinds.push_back(scene.boundary.kind(a.first));
+        check_sph_stability(scene, kinds, out);
       }
     if (scene.run_sph && report_particles)
       {

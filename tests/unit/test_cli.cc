@@ -133,6 +133,11 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("set Methods = sph, xfem\n", {"Methods", "xfem"});
   expect_error("subsection SPH\n set Smoothing length = 0.75\nend\n",
                {"Smoothing length", "0.75", "1.5", "Allow unstable settings"});
+  expect_error("subsection Geometry\n set Particle jitter = 0.5\nend\n",
+               {"Particle jitter", "0.5", "[0, 0.45]"});
+  expect_error("subsection Geometry\n set Particle jitter = 0.1\n set Shape = "
+               "gmsh\n set Mesh file = x.msh\nend\n",
+               {"Particle jitter", "Shape = box"});
   expect_error("subsection SPH\n set Virtual layers = 1\nend\n",
                {"Virtual layers", "Scheme = paper"});
   expect_error("subsection SPH\n set Filter coefficient = 2\nend\n",
