@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Regenerate the figures and error tables of doc/validation.md.
+# Regenerate the figures and error tables of doc/validation.md, the
+# reference plot of doc/analytic.md and the dispersion plot of
+# doc/stability.md.
 # Usage: scripts/make_figures.sh   (after scripts/run.sh or a build)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -24,3 +26,13 @@ run compare_sph_fem lamb_3d_compare.prm ""
 "$root/build/elastosph-lamb" --receiver 2,0 --t0 0 --t1 8 --n 801 > "$out/ref_outside.csv"
 /usr/bin/python3 "$root/scripts/plot_reference.py" "$out/ref_centre.csv" \
   "$out/ref_outside.csv" "$root/doc/figures/lamb_reference.png"
+# Dispersion of the paper's settings and of the consistent scheme next to
+# lumped FEM Q1/Q2 (doc/stability.md): the analyser's lattice symbols.
+for scene in lamb_3d_paper lamb_3d; do
+  { cat "$root/prm/$scene.prm"
+    printf 'subsection Output\n set Directory = %s\nend\n' "$out/analysis_$scene"; } \
+    | "$bin" --analyze - > "$out/analysis_$scene.log"
+done
+/usr/bin/python3 "$root/scripts/plot_dispersion.py" \
+  "$out/analysis_lamb_3d_paper/analysis/dispersion.csv" \
+  "$out/analysis_lamb_3d/analysis/dispersion.csv" "$root/doc/figures/dispersion.png"
