@@ -6,6 +6,7 @@
 #include <elastosph/base/text.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/sph/kernel.h>
+#include <elastosph/sph/sph_parameters.h>
 
 #include <algorithm>
 #include <ostream>
@@ -33,6 +34,31 @@ namespace elastosph
                    "from h/spacing = 1.5 on (indefinite lattice symbol, "
                    "doc/stability.md). Use h/spacing < 1.5, a Wendland "
                    "kernel, or set Allow unstable settings = true.");
+
+    // Paper scheme, quintic spline (h/s < 1.5, the rest is refused above):
+    // on the Lamb box (top free, the rest transmitting) its boundary rows
+    // grow at every Poisson ratio and h/s with the real stepping at 0.5 and
+    // 0.95 of the bound, where the cubic spline and the Wendland kernels
+    // decay (2D map, s = 0.5: rate 0.04-0.12 per unit time, 2-7 growing
+    // modes of the box spectrum; cubic: 0).
+    if (sph.scheme == Scheme::paper &&
+        sph.kernel == KernelType::quintic_spline && !sph.allow_unstable)
+      scene.fail("SPH",
+                 "Kernel",
+                 "quintic spline with Scheme = paper: its boundary terms "
+                 "have growing modes also with transmitting faces, at any "
+                 "time step (stability map, doc/stability.md: growth rate "
+                 "0.04-0.12 per unit time at spacing 0.5, i.e. about "
+                 "0.02-0.06 c_s / spacing, where the cubic spline and the "
+                 "Wendland kernels decay). Use the cubic spline or a "
+                 "Wendland kernel, or set Allow unstable settings = true.");
+
+    // Paper scheme without the filter: the boundary modes are not damped.
+    if (sph.scheme == Scheme::paper && sph.filter_coefficient == 0)
+      out << "  Warning: Scheme = paper with Filter coefficient = 0: the "
+             "boundary modes grow also with transmitting faces, at any time "
+             "step (stability map, doc/stability.md: about 0.04-0.14 per "
+             "unit time at spacing 0.5); the paper's 0.1 damps them.\n";
 
     const bool free_face =
       std::count(face_kinds.begin(), face_kinds.end(), BoundaryKind::free) > 0;

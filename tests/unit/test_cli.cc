@@ -138,6 +138,13 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Geometry\n set Particle jitter = 0.1\n set Shape = "
                "gmsh\n set Mesh file = x.msh\nend\n",
                {"Particle jitter", "Shape = box"});
+  expect_error("subsection SPH\n set Scheme = paper\n set Kernel = quintic "
+               "spline\nend\n",
+               {"Kernel",
+                "quintic spline",
+                "Scheme = paper",
+                "growth rate",
+                "Allow unstable settings"});
   expect_error("subsection SPH\n set Virtual layers = 1\nend\n",
                {"Virtual layers", "Scheme = paper"});
   expect_error("subsection SPH\n set Filter coefficient = 2\nend\n",
@@ -145,6 +152,31 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Traction\n set Boundary ids = 5\n"
                " set Expression = 0; 0; sin(\nend\n",
                {"Expression", "sin("});
+}
+
+TEST(CommandLine, StabilityProtection)
+{
+  // The paper scheme's quintic spline is refused (above); Allow unstable
+  // settings lets it through, and the paper scheme without the filter
+  // validates with a warning naming the cause (doc/stability.md).
+  const auto validate = [](const std::string &lines) {
+    return run("--validate -", scene_with(lines));
+  };
+  auto r = validate("subsection SPH\n set Scheme = paper\n set Kernel = "
+                    "quintic spline\n set Allow unstable settings = true\n"
+                    "end\n");
+  EXPECT_EQ(r.status, 0) << r.output;
+  r = validate(
+    "subsection SPH\n set Scheme = paper\n set Filter coefficient = 0\nend\n");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Warning: Scheme = paper with Filter coefficient = "
+                          "0"),
+            std::string::npos)
+    << r.output;
+  r = validate("subsection SPH\n set Scheme = paper\nend\n");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("Filter coefficient = 0"), std::string::npos)
+    << r.output;
 }
 
 TEST(CommandLine, UnknownOptionAndMissingFile)
