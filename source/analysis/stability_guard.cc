@@ -53,12 +53,36 @@ namespace elastosph
                  "Wendland kernels decay). Use the cubic spline or a "
                  "Wendland kernel, or set Allow unstable settings = true.");
 
-    // Paper scheme without the filter: the boundary modes are not damped.
+    // Paper scheme, spline kernel, nearly incompressible: at nu = 0.49 the
+    // 3D lattice symbol is indefinite (cubic, h = s: 200 growing modes,
+    // rate 3.78 at spacing 0.5) and the Lamb box grows at any step (2D
+    // 0.45-0.5, 3D 1.2-1.6); at nu = 0.45 (2D) it still decays. The
+    // Wendland kernels decay on the 2D Lamb box at nu = 0.49.
+    const double nu = scene.material.poisson_ratio();
+    if (sph.scheme == Scheme::paper && spline && nu > 0.45 + 1e-12 &&
+        !sph.allow_unstable)
+      scene.fail("Material",
+                 "Lame lambda",
+                 "Poisson ratio " + format_number(nu) +
+                   " with Scheme = paper "
+                   "and the " +
+                   to_string(sph.kernel) +
+                   " kernel: growing modes at any time step (stability map, "
+                   "doc/stability.md, spacing 0.5, h = spacing: at nu = 0.49 "
+                   "the 3D interior symbol is indefinite, growth rate 3.78, "
+                   "and the Lamb box grows at 1.2-1.6 per unit time in 3D, "
+                   "0.45-0.5 in 2D; measured stable up to nu = 0.45). Use "
+                   "nu <= 0.45, a Wendland kernel, or set SPH / Allow unstable "
+                   "settings = true.");
+
+    // Paper scheme without the filter: nothing damps the boundary modes.
     if (sph.scheme == Scheme::paper && sph.filter_coefficient == 0)
-      out << "  Warning: Scheme = paper with Filter coefficient = 0: the "
-             "boundary modes grow also with transmitting faces, at any time "
-             "step (stability map, doc/stability.md: about 0.04-0.14 per "
-             "unit time at spacing 0.5); the paper's 0.1 damps them.\n";
+      out << "  Warning: Scheme = paper with Filter coefficient = 0: nothing "
+             "damps the boundary modes (stability map, doc/stability.md, "
+             "spacing 0.5: the Lamb box grows at 0.5-0.95 of the bound at "
+             "nu = 0, rate 0.08-0.14, and at h/spacing >= 1.5, rate "
+             "0.02-0.11; a free box at 0.4-0.6); the paper's 0.1 damps them "
+             "on the Lamb box.\n";
 
     const bool free_face =
       std::count(face_kinds.begin(), face_kinds.end(), BoundaryKind::free) > 0;

@@ -145,6 +145,12 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                 "Scheme = paper",
                 "growth rate",
                 "Allow unstable settings"});
+  expect_error("subsection SPH\n set Scheme = paper\nend\nsubsection "
+               "Material\n set Lame lambda = 49\nend\n",
+               {"Lame lambda",
+                "Poisson ratio 0.49",
+                "indefinite",
+                "Allow unstable settings"});
   expect_error("subsection SPH\n set Virtual layers = 1\nend\n",
                {"Virtual layers", "Scheme = paper"});
   expect_error("subsection SPH\n set Filter coefficient = 2\nend\n",
