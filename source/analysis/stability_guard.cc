@@ -53,27 +53,26 @@ namespace elastosph
                  "Wendland kernels decay). Use the cubic spline or a "
                  "Wendland kernel, or set Allow unstable settings = true.");
 
-    // Paper scheme, spline kernel, nearly incompressible: at nu = 0.49 the
-    // 3D lattice symbol is indefinite (cubic, h = s: 200 growing modes,
-    // rate 3.78 at spacing 0.5) and the Lamb box grows at any step (2D
-    // 0.45-0.5, 3D 1.2-1.6); at nu = 0.45 (2D) it still decays. The
-    // Wendland kernels decay on the 2D Lamb box at nu = 0.49.
+    // Spline kernel, nearly incompressible: at nu = 0.49 the 3D lattice
+    // symbol is indefinite in both schemes (cubic, h = s, spacing 0.5:
+    // paper 200 growing modes, rate 3.78; consistent 528, rate 5.15) and
+    // the Lamb box grows at any step (paper: 3D 1.2-1.6, 2D 0.45-0.5); the
+    // paper scheme at nu = 0.45 (2D) still decays. The Wendland kernels
+    // decay on the paper's 2D Lamb box at nu = 0.49.
     const double nu = scene.material.poisson_ratio();
-    if (sph.scheme == Scheme::paper && spline && nu > 0.45 + 1e-12 &&
-        !sph.allow_unstable)
+    if (spline && nu > 0.45 + 1e-12 && !sph.allow_unstable)
       scene.fail("Material",
                  "Lame lambda",
-                 "Poisson ratio " + format_number(nu) +
-                   " with Scheme = paper "
-                   "and the " +
+                 "Poisson ratio " + format_number(nu) + " with the " +
                    to_string(sph.kernel) +
-                   " kernel: growing modes at any time step (stability map, "
-                   "doc/stability.md, spacing 0.5, h = spacing: at nu = 0.49 "
-                   "the 3D interior symbol is indefinite, growth rate 3.78, "
-                   "and the Lamb box grows at 1.2-1.6 per unit time in 3D, "
-                   "0.45-0.5 in 2D; measured stable up to nu = 0.45). Use "
-                   "nu <= 0.45, a Wendland kernel, or set SPH / Allow unstable "
-                   "settings = true.");
+                   " kernel: growing modes at any time step (stability "
+                   "map, doc/stability.md, spacing 0.5, h = spacing: at "
+                   "nu = 0.49 the 3D interior symbol is indefinite, growth "
+                   "rate 3.78 (paper) / 5.15 (consistent), and the paper's "
+                   "Lamb box grows at 1.2-1.6 per unit time in 3D, 0.45-0.5 "
+                   "in 2D; the paper scheme is stable up to nu = 0.45). Use "
+                   "nu <= 0.45, a Wendland kernel, or set SPH / Allow "
+                   "unstable settings = true.");
 
     // Paper scheme without the filter: nothing damps the boundary modes.
     if (sph.scheme == Scheme::paper && sph.filter_coefficient == 0)

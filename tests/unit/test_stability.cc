@@ -442,9 +442,9 @@ TEST(Stability, TransmittingBoundaryStepLoadDrift)
 
 TEST(StabilitySlowJitter, JitteredFreeBoxSpectrum)
 {
-  // The particle generator has no jitter; the analyser moves the
-  // non-boundary particles of its small box by up to +-jitter spacing
-  // (fixed seed) before the quadrature data are built. Measured: the
+  // StabilityOptions::jitter: the particle generator's Particle jitter
+  // (non-boundary particles of the small box moved by up to +-jitter
+  // spacing, seed 1) before the quadrature data are built. Measured: the
   // growing modes of the free box and the bound, per jitter.
   for (const unsigned int dim : {2u, 3u})
     for (const double jitter : {0.0, 0.1, 0.2, 0.3})
