@@ -57,13 +57,18 @@ def main():
                 series.setdefault(label, []).append(
                     (t, e, number(r["spacing_or_cell"])))
         everything = []
-        for label, pts in sorted(series.items()):
+        colours = plt.get_cmap("tab20").colors
+        for number_, (label, pts) in enumerate(sorted(series.items())):
             pts.sort()
             ts = [p[0] for p in pts]
             es = [p[1] for p in pts]
             everything += [(p[0], p[1]) for p in pts]
-            style = "o-" if len(pts) > 1 else "s"
-            ax.loglog(ts, es, style, label=label, markersize=5)
+            # FEM dashed with squares, SPH solid with circles; single
+            # points (ablations) as triangles.
+            fem = label.startswith("fem")
+            style = ("s--" if fem else "o-") if len(pts) > 1 else "^"
+            ax.loglog(ts, es, style, label=label, markersize=5,
+                      color=colours[number_ % len(colours)])
             for p in pts:
                 ax.annotate("%g" % p[2], (p[0], p[1]), fontsize=6,
                             textcoords="offset points", xytext=(3, 3))
