@@ -399,28 +399,19 @@ namespace elastosph
       pt::ptree tree;
       pt::read_json(file, tree);
       const auto &c = row.config;
-      if (c.method == "sph")
-        {
-          const auto &s = tree.get_child("sph");
-          row.n_points  = s.get<double>("particles");
-          row.n_steps   = s.get<double>("steps");
-          row.dt        = s.get<double>("dt");
-          row.setup_s   = s.get<double>("setup_s");
-          row.solve_s   = s.get<double>("stepping_s");
-          row.total_s =
-            row.setup_s + row.solve_s + s.get<double>("output_s", 0.0);
-        }
-      else
-        {
-          const auto &s = tree.get_child("fem");
-          row.n_points  = s.get<double>("n_dofs");
-          row.n_steps   = s.get<double>("n_steps");
-          row.dt        = s.get<double>("time_step");
-          row.setup_s   = s.get<double>("setup_seconds");
-          row.solve_s   = s.get<double>("stepping_seconds");
-          row.total_s =
-            row.setup_s + row.solve_s + s.get<double>("output_seconds", 0.0);
-        }
+      // The two summaries name the same figures differently.
+      const bool sph = c.method == "sph";
+      const auto key = [sph](const char *sph_key, const char *fem_key) {
+        return std::string(sph ? sph_key : fem_key);
+      };
+      const auto &s = tree.get_child(c.method);
+      row.n_points  = s.get<double>(key("particles", "n_dofs"));
+      row.n_steps   = s.get<double>(key("steps", "n_steps"));
+      row.dt        = s.get<double>(key("dt", "time_step"));
+      row.setup_s   = s.get<double>(key("setup_s", "setup_seconds"));
+      row.solve_s   = s.get<double>(key("stepping_s", "stepping_seconds"));
+      row.total_s   = row.setup_s + row.solve_s +
+                    s.get<double>(key("output_s", "output_seconds"), 0.0);
       // v_z errors of the method's own output (SPH: deconvolved when on).
       double outside = -1, worst = -1;
       for (const auto &e : tree.get_child("errors"))

@@ -3,8 +3,14 @@
 #ifndef elastosph_tests_sph_test_tools_h
 #define elastosph_tests_sph_test_tools_h
 
+#include <elastosph/analysis/lamb_reference.h>
+#include <elastosph/geometry/domain.h>
 #include <elastosph/scene/scene.h>
+#include <elastosph/sph/sph_solver.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -21,6 +27,34 @@ namespace elastosph_test
     text << in.rdbuf() << "\nsubsection SPH\n set Scheme = paper\nend\n"
          << overrides;
     return elastosph::read_scene_from_string(text.str(), "lamb_3d.prm");
+  }
+
+  /**
+   * Run the SPH solver on paper_scene(@p overrides) and return the relative
+   * L2 errors of v_z (raw or sharpened output) at the load centre and at
+   * (2, 0, 0) against the exact solution.
+   */
+  inline std::pair<double, double>
+  lamb_errors(const std::string &overrides, const bool sharpened)
+  {
+    using namespace elastosph;
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("elastosph_lamb_" + std::to_string(::getpid()));
+    Scene scene = paper_scene(
+      overrides + "\nsubsection Output\n set Directory = " + dir.string() +
+      "\n set Plot = false\nend\n");
+    const Domain<3>    domain(scene);
+    SPHSolver<3>       solver(scene, domain);
+    std::ostringstream log;
+    solver.run(log);
+    std::vector<double> times;
+    for (unsigned int k = 0; k <= 400; ++k)
+      times.push_back(k * scene.time.end_time / 400);
+    const auto ref = lamb_reference<3>(scene, times);
+    const auto rows =
+      compare_traces(scene, ref, solver.traces(sharpened), "sph");
+    std::filesystem::remove_all(dir);
+    return {rows[1].rel_l2, rows[3].rel_l2}; // vz of receivers 0 and 1
   }
 
   /// A free box [0, n s]^dim (all faces free, no load, no receivers), the

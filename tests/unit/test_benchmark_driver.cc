@@ -6,6 +6,7 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include "cli_test_tools.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -35,19 +36,7 @@ namespace
     return dir;
   }
 
-  std::pair<int, std::string>
-  run_program(const std::string &args)
-  {
-    const std::string command =
-      std::string(ELASTOSPH_BINARY) + " " + args + " 2>&1";
-    FILE                  *pipe = popen(command.c_str(), "r");
-    std::array<char, 4096> buffer;
-    std::string            output;
-    while (fgets(buffer.data(), buffer.size(), pipe))
-      output += buffer.data();
-    const int status = pclose(pipe);
-    return {WEXITSTATUS(status), output};
-  }
+  using elastosph_test::run_program;
 
   BenchmarkParameters
   parse_sweep(const std::string &body, const std::filesystem::path &dir)

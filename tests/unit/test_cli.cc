@@ -1,6 +1,7 @@
 // The program on real scene files: bad input gives a message that names
 // the entry, line and value, a non-zero exit, and no output; the parameter
 // reference in doc/ is what --print-parameters prints.
+#include "cli_test_tools.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -12,30 +13,12 @@
 
 namespace
 {
-  struct Result
-  {
-    int         status;
-    std::string output; // stdout and stderr together
-  };
+  using Result = elastosph_test::ProgramResult;
 
-  // Run elastosph with @p args, feeding @p input on standard input.
   Result
   run(const std::string &args, const std::string &input = "")
   {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("elastosph_cli_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    const auto in_file = dir / "stdin.prm";
-    std::ofstream(in_file) << input;
-    const std::string command = std::string(ELASTOSPH_BINARY) + " " + args +
-                                " < " + in_file.string() + " 2>&1";
-    FILE                  *pipe = popen(command.c_str(), "r");
-    std::array<char, 4096> buffer;
-    std::string            output;
-    while (fgets(buffer.data(), buffer.size(), pipe))
-      output += buffer.data();
-    const int status = pclose(pipe);
-    return {WEXITSTATUS(status), output};
+    return elastosph_test::run_program(args, input);
   }
 
   std::string

@@ -12,32 +12,7 @@
 #include <sstream>
 
 using namespace elastosph;
-
-namespace
-{
-  // Relative L2 errors of v_z at the load centre and at (2, 0, 0).
-  std::pair<double, double>
-  lamb_errors(const std::string &overrides, const bool sharpened)
-  {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("elastosph_lamb_" + std::to_string(::getpid()));
-    Scene scene = elastosph_test::paper_scene(
-      overrides + "\nsubsection Output\n set Directory = " + dir.string() +
-      "\n set Plot = false\nend\n");
-    const Domain<3>    domain(scene);
-    SPHSolver<3>       solver(scene, domain);
-    std::ostringstream log;
-    solver.run(log);
-    std::vector<double> times;
-    for (unsigned int k = 0; k <= 400; ++k)
-      times.push_back(k * scene.time.end_time / 400);
-    const auto ref = lamb_reference<3>(scene, times);
-    const auto rows =
-      compare_traces(scene, ref, solver.traces(sharpened), "sph");
-    std::filesystem::remove_all(dir);
-    return {rows[1].rel_l2, rows[3].rel_l2}; // vz of receivers 0 and 1
-  }
-} // namespace
+using elastosph_test::lamb_errors;
 
 TEST(SPHLamb, PaperSchemeAtItsOwnResolution)
 {

@@ -27,28 +27,6 @@ using namespace elastosph;
 
 namespace
 {
-  // Relative L2 errors of v_z (raw output) at the load centre and at
-  // (2, 0, 0) on the Lamb scene with @p overrides.
-  std::pair<double, double>
-  lamb_errors(const std::string &overrides)
-  {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("elastosph_weak_lamb_" + std::to_string(::getpid()));
-    Scene scene = elastosph_test::paper_scene(
-      overrides + "\nsubsection Output\n set Directory = " + dir.string() +
-      "\n set Plot = false\nend\n");
-    const Domain<3>    domain(scene);
-    SPHSolver<3>       solver(scene, domain);
-    std::ostringstream log;
-    solver.run(log);
-    std::vector<double> times;
-    for (unsigned int k = 0; k <= 400; ++k)
-      times.push_back(k * scene.time.end_time / 400);
-    const auto ref  = lamb_reference<3>(scene, times);
-    const auto rows = compare_traces(scene, ref, solver.traces(false), "sph");
-    std::filesystem::remove_all(dir);
-    return {rows[1].rel_l2, rows[3].rel_l2};
-  }
 
   template <int dim>
   struct WeakSetup
@@ -512,11 +490,12 @@ TEST(SPHWeakForm, LambSpacingHalf)
 {
   // The Lamb scene with the weak form, spacing 0.5 = h, smooth C6 pulse
   // (T = 2), window to t = 6, the auto filter, raw output.
-  const auto e = lamb_errors(
+  const auto e = elastosph_test::lamb_errors(
     "subsection SPH\n set Scheme = weak form\n set Particle spacing = 0.5\n"
     " set Smoothing length = 0.5\nend\n"
     "subsection Surface load\n set Time function = c6 bump\nend\n"
-    "subsection Time\n set End time = 6\nend\n");
+    "subsection Time\n set End time = 6\nend\n",
+    false);
   std::cout << "[measured] weak form, spacing 0.5, c6 bump, auto filter: "
             << "rel. L2 of v_z centre " << e.first << ", (2,0,0) " << e.second
             << "\n";
