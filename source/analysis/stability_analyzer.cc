@@ -671,7 +671,11 @@ namespace elastosph
                 A(dof[a] * dim + i, dof[M.col[k]] * dim + j) =
                   M.block(k)[i * dim + j] / rho;
     dealii::LAPACKFullMatrix<double> system;
-    const bool                       damped = dashpots.active();
+    const double                     stab =
+      box.sph.stabilization > 0
+                            ? box.sph.stabilization * box.material.p_wave_speed() / box.sph.h()
+                            : 0.0;
+    const bool damped = dashpots.active() || stab > 0;
     if (damped)
       {
         system.reinit(2 * n, 2 * n);
@@ -687,6 +691,25 @@ namespace elastosph
               for (unsigned int j = 0; j < dim; ++j)
                 system(n + dof[row.a] * dim + i, n + dof[row.a] * dim + j) =
                   -row.D[i][j] / rho;
+        // The MLS-residual damping beta (c_p / h) R (SPH/Stabilization).
+        if (stab > 0)
+          {
+            const auto &phi = op->reproducing_weights();
+            for (unsigned int a = 0; a < np; ++a)
+              if (dof[a] >= 0)
+                {
+                  for (unsigned int k = op->row_start()[a];
+                       k < op->row_start()[a + 1];
+                       ++k)
+                    if (dof[op->col()[k]] >= 0)
+                      for (unsigned int i = 0; i < dim; ++i)
+                        system(n + dof[a] * dim + i,
+                               n + dof[op->col()[k]] * dim + i) +=
+                          stab * phi[k];
+                  for (unsigned int i = 0; i < dim; ++i)
+                    system(n + dof[a] * dim + i, n + dof[a] * dim + i) -= stab;
+                }
+          }
       }
 
     A.compute_eigenvalues(false, false);

@@ -202,6 +202,13 @@ namespace elastosph
                     : "consistent scheme has its own quadrature") +
                  ". Remove the line or set Scheme = paper.");
 
+    if (sph.stabilization > 0 && sph.scheme != Scheme::consistent)
+      fail("SPH",
+           "Stabilization",
+           format_number(sph.stabilization) +
+             " needs Scheme = consistent (it damps by the residual of that "
+             "scheme's quadratic-reproducing weights); use 0.");
+
     // Values that the patterns cannot express.
     if (!(material.density > 0))
       fail("Material", "Density", "must be > 0, got 0.");

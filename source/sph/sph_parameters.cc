@@ -145,6 +145,17 @@ namespace elastosph
                       "for stability experiments; otherwise they are "
                       "refused. Not needed for Scheme = weak form, whose "
                       "operator is semidefinite at every h.");
+    prm.declare_entry("Stabilization",
+                      "0",
+                      Patterns::Double(0.0, 10.0),
+                      "beta of the consistent scheme's damping by the MLS "
+                      "residual: rho u_tt = L u + beta (c_p / h) rho R u_t, "
+                      "(R v)_a = sum_b phi_ab v_b - v_a, zero for quadratic "
+                      "fields, so the scheme stays consistent (doc/theory.md). "
+                      "0: off. Measured on 7^dim boxes at s = h = 0.5: 0.3 "
+                      "removes every growing mode in 2D (free and Lamb "
+                      "boxes); it does not remove the static edge/corner "
+                      "modes of 3D boxes. Scheme = consistent only.");
     prm.declare_entry("Area rule",
                       "shepard",
                       Patterns::Selection("shepard|geometric"),
@@ -193,6 +204,7 @@ namespace elastosph
     area_rule           = prm.get("Area rule") == "shepard" ? AreaRule::shepard
                                                             : AreaRule::geometric;
     allow_unstable      = prm.get_bool("Allow unstable settings");
+    stabilization       = prm.get_double("Stabilization");
     if (scheme != Scheme::paper)
       {
         // The consistent scheme's and the weak form's own quadrature

@@ -213,14 +213,39 @@ namespace elastosph
 
   template <int dim>
   void
+  SPHSolver<dim>::compute_stabilization()
+  {
+    // beta (c_p / h) rho R v^{n-1/2}, lagged by half a step like the
+    // explicit part of the scheme (doc/theory.md).
+    const auto        &row_start = op->row_start();
+    const auto        &col       = op->col();
+    const auto        &phi       = op->reproducing_weights();
+    const unsigned int n         = disc->n_particles();
+    const double eta = scene.sph.stabilization * scene.material.p_wave_speed() /
+                       scene.sph.h() * scene.material.density;
+    stab_force.resize(n * dim);
+#pragma omp                   parallel for schedule(static)
+    for (unsigned int a = 0; a < n; ++a)
+      {
+                          double r[dim] = {};
+                          for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
+          for (unsigned int d = 0; d < dim; ++d)
+            r[d] += phi[k] * v_half[col[k] * dim + d];
+        for (unsigned int d = 0; d < dim; ++d)
+          stab_force[a * dim + d] = eta * (r[d] - v_half[a * dim + d]);
+      }
+  }
+
+                    template <int dim>
+  void
   SPHSolver<dim>::apply_filter(std::vector<double> &field) const
   {
-    // Conservative smoothing (eq. 33), Jacobi-style from a copy: U += alpha
+                      // Conservative smoothing (eq. 33), Jacobi-style from a copy: U += alpha
     // (mean - U). The paper's mean is the Shepard average over b != a; the
     // consistent scheme uses its quadratic-reproducing MLS weights, so the
     // filter leaves quadratic fields untouched and only damps the rough
     // part.
-    const double       af        = scene.sph.filter_coefficient;
+    const double       af = scene.sph.filter_coefficient;
     const auto        &row_start = op->row_start();
     const auto        &col       = op->col();
     const auto        &phi       = op->reproducing_weights();
@@ -230,7 +255,7 @@ namespace elastosph
     // allocation and no copy per call.
     const std::vector<double> &old = field;
     filter_scratch.resize(field.size());
-#pragma omp                   parallel for schedule(static)
+#pragma omp parallel for schedule(static)
     for (unsigned int a = 0; a < n; ++a)
       {
                           double mean[dim] = {}, wsum = 0;
@@ -293,12 +318,15 @@ namespace elastosph
                       const double       rho = scene.material.density;
                       compute_forces(time);
                       const std::vector<double> &f = load->active() ? force : Lu;
+                      if (scene.sph.stabilization > 0)
+      compute_stabilization();
 
-                      // Explicit rows, then the dashpot rows with their own small solve.
+    // Explicit rows, then the dashpot rows with their own small solve.
                       const std::size_t n_values = u.size();
 #pragma omp parallel for simd schedule(static)
     for (std::size_t i = 0; i < n_values; ++i)
-      v_new[i] = v_half[i] + dt / rho * f[i];
+      v_new[i] = v_half[i] + dt / rho * f[i] +
+                 (stab_force.empty() ? 0.0 : dt / rho * stab_force[i]);
     const auto &rows = dashpots->rows();
     for (unsigned int r = 0; r < rows.size(); ++r)
       {
@@ -307,7 +335,8 @@ namespace elastosph
                           for (unsigned int d = 0; d < dim; ++d)
           vm[d] = v_half[a * dim + d];
         for (unsigned int d = 0; d < dim; ++d)
-          rhs[d] = rho / dt * vm[d] + f[a * dim + d];
+          rhs[d] = rho / dt * vm[d] + f[a * dim + d] +
+                   (stab_force.empty() ? 0.0 : stab_force[a * dim + d]);
         rhs -= 0.5 * (rows[r].D * vm);
                           const auto vp = dashpot_inverse[r] * rhs;
                           for (unsigned int d = 0; d < dim; ++d)
@@ -325,6 +354,10 @@ namespace elastosph
       for (unsigned int a = 0; a < n; ++a)
         for (unsigned int d = 0; d < dim; ++d)
           pw += V[a] * (f[a * dim + d] - Lu[a * dim + d]) * v_now[a * dim + d];
+    // The stabilization's dissipation counts as absorbed energy.
+    if (!stab_force.empty())
+      for (unsigned int i = 0; i < n * dim; ++i)
+        pd -= V[i / dim] * stab_force[i] * v_now[i];
     for (const auto &row : rows)
       {
                           dealii::Tensor<1, dim> va;

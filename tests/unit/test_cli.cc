@@ -114,6 +114,11 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                "nothere.msh\nend\n",
                {"Mesh file", "nothere.msh"});
   expect_error("set Methods = sph, xfem\n", {"Methods", "xfem"});
+  expect_error("subsection SPH\n set Scheme = paper\n set Stabilization = "
+               "0.3\nend\n",
+               {"Stabilization", "0.3", "Scheme = consistent"});
+  expect_error("subsection Receivers\n set Surface times = 2, 9\nend\n",
+               {"Surface times", "9", "End time = 8"});
   expect_error("subsection SPH\n set Smoothing length = 0.75\nend\n",
                {"Smoothing length", "0.75", "1.5", "Allow unstable settings"});
   expect_error("subsection Geometry\n set Particle jitter = 0.5\nend\n",

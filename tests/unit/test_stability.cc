@@ -492,3 +492,70 @@ TEST(StabilitySlowLongRun, UndampedFreeBox)
           }
       }
 }
+
+TEST(Stability, ResidualDampingRemoves2DGrowingModes)
+{
+  // Consistent scheme, free 7 x 7 box, s = h = 0.5, no filter: its growing
+  // modes are oscillatory (complex pairs, doc/theory.md). The damping by
+  // the MLS residual (SPH/Stabilization = 0.3) removes all of them; the
+  // rigid modes stay undamped (R is zero on them), so the spectrum keeps
+  // eigenvalues at 0 and none with a positive real part.
+  const auto spectrum = [](const std::string &beta) {
+    const Scene box = elastosph_test::free_box(
+      2,
+      6,
+      " set Scheme = consistent\n set Filter coefficient = 0\n"
+      " set Stabilization = " +
+        beta + "\n",
+      0.5);
+    return box_spectrum<2>(box, "free");
+  };
+  const BoxSpectrum without = spectrum("0"), with = spectrum("0.3");
+  std::cout << "[measured] 2D consistent free box: growing modes "
+            << without.row.growing_modes << " (rate "
+            << without.row.max_growth_rate << ") without, "
+            << with.row.growing_modes << " (rate " << with.row.max_growth_rate
+            << ") with Stabilization = 0.3\n";
+  EXPECT_GT(without.row.growing_modes, 0u);
+  EXPECT_GT(without.row.max_growth_rate, 0.05);
+  EXPECT_EQ(with.row.growing_modes, 0u);
+  // The undamped operator is the same: the time-step bound does not move.
+  EXPECT_DOUBLE_EQ(with.row.dt_max, without.row.dt_max);
+}
+
+TEST(Stability, ResidualDampingKeepsQuadraticMotionUndamped)
+{
+  // A quadratic velocity field feels no stabilization force: one step of
+  // the consistent scheme on a free box gives the same velocity with and
+  // without it (R reproduces quadratics to round-off).
+  const auto step = [](const std::string &beta) {
+    const Scene box = elastosph_test::free_box(
+      2,
+      6,
+      " set Scheme = consistent\n set Filter coefficient = 0\n"
+      " set Stabilization = " +
+        beta + "\n",
+      0.5);
+    const Domain<2>     domain(box);
+    SPHSolver<2>        solver(box, domain);
+    const auto         &x = solver.discretization().particles().position;
+    const unsigned int  n = solver.discretization().n_particles();
+    std::vector<double> u(2 * n, 0.0), v(2 * n);
+    for (unsigned int a = 0; a < n; ++a)
+      {
+        v[2 * a]     = 0.1 + 0.2 * x[a][0] - 0.05 * x[a][0] * x[a][1];
+        v[2 * a + 1] = -0.3 * x[a][1] * x[a][1] + 0.1 * x[a][0];
+      }
+    solver.set_state(u, v);
+    solver.advance(false);
+    return solver.velocity();
+  };
+  const auto plain = step("0"), damped = step("1");
+  double     diff = 0, scale = 0;
+  for (unsigned int i = 0; i < plain.size(); ++i)
+    {
+      diff  = std::max(diff, std::abs(plain[i] - damped[i]));
+      scale = std::max(scale, std::abs(plain[i]));
+    }
+  EXPECT_LT(diff, 1e-10 * scale);
+}

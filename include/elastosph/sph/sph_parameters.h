@@ -86,6 +86,8 @@ namespace elastosph
     TractionQuadrature traction_quadrature = TractionQuadrature::particle;
     AreaRule           area_rule           = AreaRule::shepard;
     bool               allow_unstable      = false;
+    /// beta of the MLS-residual damping (consistent scheme); 0: off.
+    double stabilization = 0.0;
 
     /// The smoothing length h actually used.
     double

@@ -168,6 +168,10 @@ namespace elastosph
     void
                                 apply_filter(std::vector<double> &field) const;
     mutable std::vector<double> filter_scratch;
+    /// beta (c_p / h) rho R v (Stabilization > 0).
+    void
+                        compute_stabilization();
+    std::vector<double> stab_force;
     void
     check_stability(const EnergyRow &e) const;
 
