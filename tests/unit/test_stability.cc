@@ -493,6 +493,23 @@ TEST(StabilitySlowLongRun, UndampedFreeBox)
       }
 }
 
+namespace
+{
+  // The consistent scheme's free 7 x 7 box, s = h = 0.5, no filter, with
+  // SPH/Stabilization = @p beta.
+  Scene
+  consistent_box_2d(const std::string &beta)
+  {
+    return elastosph_test::free_box(
+      2,
+      6,
+      " set Scheme = consistent\n set Filter coefficient = 0\n"
+      " set Stabilization = " +
+        beta + "\n",
+      0.5);
+  }
+} // namespace
+
 TEST(Stability, ResidualDampingRemoves2DGrowingModes)
 {
   // Consistent scheme, free 7 x 7 box, s = h = 0.5, no filter: its growing
@@ -501,14 +518,7 @@ TEST(Stability, ResidualDampingRemoves2DGrowingModes)
   // rigid modes stay undamped (R is zero on them), so the spectrum keeps
   // eigenvalues at 0 and none with a positive real part.
   const auto spectrum = [](const std::string &beta) {
-    const Scene box = elastosph_test::free_box(
-      2,
-      6,
-      " set Scheme = consistent\n set Filter coefficient = 0\n"
-      " set Stabilization = " +
-        beta + "\n",
-      0.5);
-    return box_spectrum<2>(box, "free");
+    return box_spectrum<2>(consistent_box_2d(beta), "free");
   };
   const BoxSpectrum without = spectrum("0"), with = spectrum("0.3");
   std::cout << "[measured] 2D consistent free box: growing modes "
@@ -529,13 +539,7 @@ TEST(Stability, ResidualDampingKeepsQuadraticMotionUndamped)
   // the consistent scheme on a free box gives the same velocity with and
   // without it (R reproduces quadratics to round-off).
   const auto step = [](const std::string &beta) {
-    const Scene box = elastosph_test::free_box(
-      2,
-      6,
-      " set Scheme = consistent\n set Filter coefficient = 0\n"
-      " set Stabilization = " +
-        beta + "\n",
-      0.5);
+    const Scene         box = consistent_box_2d(beta);
     const Domain<2>     domain(box);
     SPHSolver<2>        solver(box, domain);
     const auto         &x = solver.discretization().particles().position;
