@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <ostream>
 
 namespace elastosph
@@ -20,8 +21,13 @@ namespace elastosph
   {
     const analytic::Material    material = lamb_material(scene);
     const analytic::SurfaceLoad load     = lamb_load(scene);
-    const analytic::Lamb3D      lamb3(material, load);
-    const analytic::Lamb2D      lamb2(material, load);
+    // Only the solution of this dimension is built.
+    std::optional<analytic::Lamb3D> lamb3;
+    std::optional<analytic::Lamb2D> lamb2;
+    if (dim == 3)
+      lamb3.emplace(material, load);
+    else
+      lamb2.emplace(material, load);
 
     // Kept points: away from the load and off the other (absorbing) faces.
     const auto  &lower = scene.geometry.lower_corner;
@@ -73,8 +79,8 @@ namespace elastosph
                 const double y = load.centre[1] + std::min(dx, dy);
                 it             = cache
                        .emplace(key,
-                                dim == 3 ? lamb3.displacement_z(x, y, t)
-                                         : lamb2.displacement_z(x, t))
+                                dim == 3 ? lamb3->displacement_z(x, y, t)
+                                         : lamb2->displacement_z(x, t))
                        .first;
               }
             const double exact = it->second;

@@ -339,6 +339,27 @@ namespace elastosph
   }
 
   template <int dim>
+  std::vector<unsigned int>
+  fem_box_subdivisions(const Scene &scene, const Domain<dim> &domain)
+  {
+    // Cell size 0 means the particle spacing: name the entry in use.
+    return scene.fem.cell_size > 0
+             ? domain.box_subdivisions(scene,
+                                       scene.fem.cell_size,
+                                       "FEM",
+                                       "Cell size")
+             : domain.box_subdivisions(scene,
+                                       scene.sph.particle_spacing,
+                                       "SPH",
+                                       "Particle spacing");
+  }
+
+  template std::vector<unsigned int>
+  fem_box_subdivisions(const Scene &, const Domain<2> &);
+  template std::vector<unsigned int>
+  fem_box_subdivisions(const Scene &, const Domain<3> &);
+
+  template <int dim>
   void
   FEMSolver<dim>::Impl::make_mesh()
   {
@@ -346,11 +367,7 @@ namespace elastosph
                                              : scene.sph.particle_spacing;
     if (domain.is_box())
       {
-        // Cell size 0 means the particle spacing: name the entry in use.
-        const auto repetitions =
-          scene.fem.cell_size > 0
-            ? domain.box_subdivisions(scene, h, "FEM", "Cell size")
-            : domain.box_subdivisions(scene, h, "SPH", "Particle spacing");
+        const auto repetitions = fem_box_subdivisions(scene, domain);
         dealii::GridGenerator::subdivided_hyper_rectangle(tria,
                                                           repetitions,
                                                           domain.lower(),

@@ -136,13 +136,8 @@ namespace elastosph
         << scene.material.poisson_ratio() << ")\n";
     if (scene.run_fem && domain->is_box())
       {
-        // The cell size must divide the box (FEM/Cell size 0: the spacing).
-        const bool own = scene.fem.cell_size > 0;
-        domain->box_subdivisions(scene,
-                                 own ? scene.fem.cell_size
-                                     : scene.sph.particle_spacing,
-                                 own ? "FEM" : "SPH",
-                                 own ? "Cell size" : "Particle spacing");
+        // The cell size must divide the box.
+        fem_box_subdivisions(scene, *domain);
       }
     if (scene.run_sph)
       {

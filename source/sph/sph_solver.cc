@@ -467,31 +467,25 @@ namespace elastosph
       }
     // Each requested time once, at the level nearest to it: u(T) = u^n +
     // (T - t_n) v^n, second order like the scheme.
-    std::vector<double> sharp;
-                      for (const double T : times)
+    for (const double T : times)
       if (std::abs(T - time) <= 0.5 * dt * (1 + 1e-9) &&
           std::find(surface.times.begin(), surface.times.end(), T) ==
             surface.times.end())
         {
-                            if (scene.sph.deconvolution && sharp.empty())
-            {
-                                std::vector<double> moved(u);
-                                for (std::size_t i = 0; i < u.size(); ++i)
-                moved[i] += (T - time) * v_now[i];
-              sharp = deconvolve(moved);
-            }
+                            // The method's output field at T, deconvolved when that is on.
+          std::vector<double> field(u);
+          for (std::size_t i = 0; i < u.size(); ++i)
+            field[i] += (T - time) * v_now[i];
+          if (scene.sph.deconvolution)
+            field = deconvolve(field);
           surface.times.push_back(T);
-                            for (const unsigned int a : surface_particles)
-            surface.values.push_back(
-              scene.sph.deconvolution
-                ? sharp[a * dim + dim - 1]
-                : u[a * dim + dim - 1] + (T - time) * v_now[a * dim + dim - 1]);
-          sharp.clear();
+          for (const unsigned int a : surface_particles)
+            surface.values.push_back(field[a * dim + dim - 1]);
         }
   }
 
-  template <int dim>
-                    void
+                    template <int dim>
+  void
   SPHSolver<dim>::check_stability(const EnergyRow &e) const
   {
                       const double total = e.kinetic + e.strain;

@@ -23,6 +23,15 @@ namespace elastosph
   struct SurfaceSamples;
   class EnergySeries;
 
+  /**
+   * Cells per side of the FEM box mesh: `FEM/Cell size`, or the particle
+   * spacing when it is 0. Throws InputError naming the entry in use when it
+   * does not divide the box. Used by the solver and by the scene checks.
+   */
+  template <int dim>
+  std::vector<unsigned int>
+  fem_box_subdivisions(const Scene &scene, const Domain<dim> &domain);
+
   /// How the stiffness operator K u is applied (see doc/fem.md).
   enum class FEMOperatorKind
   {
