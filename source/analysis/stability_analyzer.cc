@@ -270,7 +270,12 @@ namespace elastosph
     // ends reach + 1 cells before the boundary; a scheme whose rows depend
     // on the neighbours' sums (corrections) may need twice that, which the
     // comparison with the neighbours' rows detects.
-    for (const unsigned int m : {reach + 2, 2 * reach + 2})
+    // Summation by parts: the interior row couples 4 spacings along the
+    // axes and the boundary closures are 4 deep, so the centre row and its
+    // neighbours are interior from m = 10 on.
+    const bool         sbp = scene.sph.scheme == Scheme::summation_by_parts;
+    const unsigned int m0  = sbp ? 10 : reach + 2;
+    for (const unsigned int m : {m0, sbp ? m0 + 2 : 2 * reach + 2})
       {
         Scene box          = scene;
         box.geometry.shape = Shape::box;
@@ -598,9 +603,12 @@ namespace elastosph
     Scene              box = scene;
     const double       s   = scene.sph.particle_spacing;
     const unsigned int dim = scene.dimension;
-    box.geometry.shape     = Shape::box;
+    // The summation-by-parts closures need at least 8 spacings per side.
+    const unsigned int particles =
+      scene.sph.scheme == Scheme::summation_by_parts ? std::max(n, 9u) : n;
+    box.geometry.shape = Shape::box;
     box.geometry.lower_corner.assign(dim, 0.0);
-    box.geometry.upper_corner.assign(dim, (n - 1) * s);
+    box.geometry.upper_corner.assign(dim, (particles - 1) * s);
     BoundaryParameters b;
     for (unsigned int id = 0; id < 2 * dim; ++id)
       switch (scene_boundaries ? scene.boundary.kind(id) : BoundaryKind::free)

@@ -19,10 +19,11 @@ namespace elastosph
                       std::ostream                    &out)
   {
     const auto &sph = scene.sph;
-    // The weak form's operator is symmetric and negative semidefinite at
-    // any h and Poisson ratio (doc/theory.md): the very weak form's rules
-    // do not apply to it.
-    if (sph.scheme == Scheme::weak_form)
+    // The weak form's and the summation-by-parts operators are symmetric
+    // and negative semidefinite at any h and Poisson ratio (doc/theory.md):
+    // the very weak form's rules do not apply to them.
+    if (sph.scheme == Scheme::weak_form ||
+        sph.scheme == Scheme::summation_by_parts)
       return;
     const double ratio  = sph.h() / sph.particle_spacing;
     const bool   spline = sph.kernel == KernelType::cubic_spline ||

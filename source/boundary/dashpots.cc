@@ -34,6 +34,17 @@ namespace elastosph
                   (cp * nrm[i] * nrm[j] + cs * ((i == j) - nrm[i] * nrm[j]));
             has[b] = true;
           }
+    if (scene.sph.traction_quadrature == TractionQuadrature::nodal)
+      {
+        // The nodal quadrature of the dashpot's virtual work, like the
+        // loads: rho C A_p v_b / V_b at the patch's own particle, so the
+        // dissipation is exactly the (negative) work in the V-weighted
+        // energy.
+        for (unsigned int b = 0; b < n; ++b)
+          if (has[b])
+            row_list.push_back(Row{b, damping[b] / disc.volume()[b]});
+        return;
+      }
     for (unsigned int a = 0; a < n; ++a)
       {
         Row  row{a, {}};

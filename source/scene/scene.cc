@@ -199,6 +199,9 @@ namespace elastosph
                  (sph.scheme == Scheme::weak_form
                     ? "weak form uses lumped volumes, no virtual particles, "
                       "no kernel correction and the nodal load"
+                  : sph.scheme == Scheme::summation_by_parts
+                    ? "summation-by-parts scheme uses its norm as volumes "
+                      "and face weights and the nodal load"
                     : "consistent scheme has its own quadrature") +
                  ". Remove the line or set Scheme = paper.");
 
@@ -209,6 +212,12 @@ namespace elastosph
              " needs Scheme = consistent (it damps by the residual of that "
              "scheme's quadratic-reproducing weights); use 0.");
 
+    if (sph.hourglass_control != 0.1 &&
+        sph.scheme != Scheme::summation_by_parts)
+      fail("SPH",
+           "Hourglass control",
+           format_number(sph.hourglass_control) +
+             " needs Scheme = summation by parts; remove the line.");
     // Values that the patterns cannot express.
     if (!(material.density > 0))
       fail("Material", "Density", "must be > 0, got 0.");

@@ -134,6 +134,35 @@ namespace elastosph
         << " (c_p " << scene.material.p_wave_speed() << ", c_s "
         << scene.material.s_wave_speed() << ", nu "
         << scene.material.poisson_ratio() << ")\n";
+    if (scene.run_sph && scene.sph.scheme == Scheme::summation_by_parts)
+      {
+        // Its operators run along the lines of a box lattice.
+        if (!domain->is_box())
+          scene.fail("SPH",
+                     "Scheme",
+                     "summation by parts needs Geometry/Shape = box (its "
+                     "operators run along the lattice lines); use Scheme = "
+                     "consistent for a mesh.");
+        if (scene.geometry.jitter > 0)
+          scene.fail("Geometry",
+                     "Particle jitter",
+                     format_number(scene.geometry.jitter) +
+                       " is not allowed with Scheme = summation by parts (it "
+                       "needs the exact lattice); use 0 or Scheme = "
+                       "consistent.");
+        const double s = scene.sph.particle_spacing;
+        for (unsigned int d = 0; d < dim; ++d)
+          if (domain->upper()[d] - domain->lower()[d] < 8 * s * (1 - 1e-9))
+            scene.fail("SPH",
+                       "Particle spacing",
+                       format_number(s) +
+                         " leaves fewer than 8 spacings "
+                         "along axis " +
+                         std::to_string(d) +
+                         " of the box; Scheme = summation by parts needs "
+                         "at least 8 (its boundary closures are 4 points "
+                         "deep).");
+      }
     if (scene.run_fem && domain->is_box())
       {
         // The cell size must divide the box.

@@ -1,5 +1,7 @@
 #include <elastosph/geometry/domain.h>
+#include <elastosph/sph/sbp_derivative.h>
 #include <elastosph/sph/sph_discretization.h>
+#include <elastosph/sph/summation_by_parts_operator.h>
 
 namespace elastosph
 {
@@ -70,6 +72,45 @@ namespace elastosph
                               : 1.0;
           patch_areas[p]  = fa / sum;
         }
+
+    // Summation by parts: volumes and face weights from the (2,4) norm,
+    // H_a = prod_d h(i_d) and A_p = prod_{e != d} h(i_e) on a face normal
+    // to axis d (the quadrature that makes the scheme symmetric and exact).
+    if (prm.scheme == Scheme::summation_by_parts)
+      {
+        const auto cells =
+          SummationByPartsOperator<dim>::lattice_shape(particle_set);
+        std::vector<SBPDerivative>    sbp;
+        std::array<unsigned int, dim> stride;
+        unsigned int                  st = 1;
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            sbp.emplace_back(cells[d], particle_set.spacing);
+            stride[d] = st;
+            st *= cells[d] + 1;
+          }
+        for (unsigned int a = 0; a < n; ++a)
+          {
+            std::array<unsigned int, dim> i;
+            volumes[a] = 1;
+            for (unsigned int d = 0; d < dim; ++d)
+              {
+                i[d] = (a / stride[d]) % (cells[d] + 1);
+                volumes[a] *= sbp[d].weight(i[d]);
+              }
+            for (unsigned int p = particle_set.patch_start[a];
+                 p < particle_set.patch_start[a + 1];
+                 ++p)
+              {
+                const auto nrm  = patch_normal(p);
+                double     area = 1;
+                for (unsigned int e = 0; e < dim; ++e)
+                  if (std::abs(nrm[e]) < 0.5)
+                    area *= sbp[e].weight(i[e]);
+                patch_areas[p] = area;
+              }
+          }
+      }
 
     // Kernel correction of boundary particles (eq. 28-29).
     alphas.assign(n, 1.0);

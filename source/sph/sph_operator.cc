@@ -1,5 +1,6 @@
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/sph_operator.h>
+#include <elastosph/sph/summation_by_parts_operator.h>
 #include <elastosph/sph/very_weak_operator.h>
 #include <elastosph/sph/weak_form_operator.h>
 
@@ -18,8 +19,8 @@ namespace elastosph
     const auto *M = stored_matrix();
     if (M == nullptr)
       throw std::logic_error("This SPH operator is matrix-free (Scheme = weak "
-                             "form) and stores no block matrix; use "
-                             "assemble_operator().");
+                             "form or summation by parts) and stores no "
+                             "block matrix; use assemble_operator().");
     return *M;
   }
 
@@ -30,6 +31,11 @@ namespace elastosph
   {
     if (disc.parameters().scheme == Scheme::weak_form)
       return std::make_unique<WeakFormOperator<dim>>(disc, material);
+    if (disc.parameters().scheme == Scheme::summation_by_parts)
+      return std::make_unique<SummationByPartsOperator<dim>>(
+        disc,
+        material,
+        disc.parameters().hourglass_control);
     return std::make_unique<VeryWeakOperator<dim>>(disc, material);
   }
 

@@ -46,9 +46,17 @@ namespace elastosph
     prm.enter_subsection("SPH");
     prm.declare_entry(
       "Scheme",
-      "consistent",
-      Patterns::Selection("consistent|paper|weak form"),
-      "paper: exactly the seed paper's scheme (Shepard volumes and areas with "
+      "summation by parts",
+      Patterns::Selection("summation by parts|consistent|paper|weak form"),
+      "summation by parts (the default): the energy form with the (2,4) "
+      "summation-by-parts gradient along the lattice lines and its diagonal "
+      "norm as particle volumes and face weights; symmetric and negative "
+      "semidefinite (no growing mode, no filter needed), exact for "
+      "quadratic displacements at every particle, fourth-order interior "
+      "dispersion, nodal loads and dashpots (doc/theory.md, section 4). "
+      "Needs a box lattice (Shape = box, Particle jitter = 0, at least 8 "
+      "spacings per side); Smoothing length and Kernel only enter its "
+      "hourglass scale h. paper: exactly the seed paper's scheme (Shepard volumes and areas with "
       "the FV/FA corrections, kernel correction of boundary particles, "
       "virtual particles, traction at the particle, filter 0.1, "
       "deconvolution); the entries Volume correction, Area correction, "
@@ -89,7 +97,8 @@ namespace elastosph
       Patterns::Anything(),
       "alpha_f of the conservative smoothing (eq. 33) applied "
       "after each step, in [0, 1]; 0 switches the pass off; "
-      "auto: the scheme's default (paper 0.1; consistent 0; weak form 0: "
+      "auto: the scheme's default (paper 0.1; summation by parts 0: it is "
+      "stable by construction; consistent 0; weak form 0: "
       "its operator is stable without it, and on the Lamb scene the filter "
       "changes the errors by a few per cent either way while dissipating a "
       "quarter of the energy by t = 8, doc/theory.md). 0.5 over-smooths.");
@@ -103,7 +112,7 @@ namespace elastosph
                       "Sharpen receiver output and snapshots by one "
                       "deconvolution step (eq. 35). Never applied to the "
                       "state; raw values are written too. auto: the scheme's "
-                      "default (paper true; consistent and weak form false: "
+                      "default (paper true; the other schemes false: "
                       "their particle values are point values, not kernel "
                       "averages).");
     prm.declare_entry("Volume correction",
@@ -156,6 +165,17 @@ namespace elastosph
                       "removes every growing mode in 2D (free and Lamb "
                       "boxes); it does not remove the static edge/corner "
                       "modes of 3D boxes. Scheme = consistent only.");
+    prm.declare_entry("Hourglass control",
+                      "0.1",
+                      Patterns::Double(0.0, 10.0),
+                      "gamma of the summation-by-parts scheme's consistent "
+                      "hourglass control: -gamma (c_p / h)^2 H^-1 R^T H R u, "
+                      "R the residual of the 5-point quadratic fit along "
+                      "each lattice axis (zero on quadratics, so the scheme "
+                      "stays exact and symmetric). It lifts the odd-even "
+                      "modes of the wide D^T D stencil out of the physical "
+                      "spectrum (doc/theory.md, section 4); 0: off (still "
+                      "stable). Scheme = summation by parts only.");
     prm.declare_entry("Area rule",
                       "shepard",
                       Patterns::Selection("shepard|geometric"),
@@ -171,7 +191,8 @@ namespace elastosph
     const std::string scheme_name = prm.get("Scheme");
     scheme                        = scheme_name == "paper"       ? Scheme::paper
                                     : scheme_name == "weak form" ? Scheme::weak_form
-                                                                 : Scheme::consistent;
+                                    : scheme_name == "consistent" ? Scheme::consistent
+                                                                  : Scheme::summation_by_parts;
     particle_spacing              = prm.get_double("Particle spacing");
     smoothing_length              = prm.get_double("Smoothing length");
     kernel                        = kernel_type_from_string(prm.get("Kernel"));
@@ -205,6 +226,7 @@ namespace elastosph
                                                             : AreaRule::geometric;
     allow_unstable      = prm.get_bool("Allow unstable settings");
     stabilization       = prm.get_double("Stabilization");
+    hourglass_control   = prm.get_double("Hourglass control");
     if (scheme != Scheme::paper)
       {
         // The consistent scheme's and the weak form's own quadrature
@@ -213,9 +235,9 @@ namespace elastosph
         area_correction     = false;
         kernel_correction   = false;
         virtual_layers      = 0;
-        traction_quadrature = scheme == Scheme::weak_form
-                                ? TractionQuadrature::nodal
-                                : TractionQuadrature::neighbour;
+        traction_quadrature = scheme == Scheme::consistent
+                                ? TractionQuadrature::neighbour
+                                : TractionQuadrature::nodal;
         area_rule           = AreaRule::geometric;
       }
     prm.leave_subsection();

@@ -525,8 +525,9 @@ namespace elastosph
                       if (dt > time_step_bound())
       msg << "the time step " << dt << " exceeds the stability bound "
           << time_step_bound() << ".";
-    else if (scene.sph.scheme == Scheme::weak_form)
-      msg << "the weak form's operator is symmetric and negative "
+    else if (scene.sph.scheme == Scheme::weak_form ||
+             scene.sph.scheme == Scheme::summation_by_parts)
+      msg << "the operator of this scheme is symmetric and negative "
                                "semidefinite, so only the time step, a prescribed motion or "
                                "the loads can feed a growth; check them (and Safety "
                                "factor).";

@@ -119,7 +119,8 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Stabilization", "0.3", "Scheme = consistent"});
   expect_error("subsection Receivers\n set Surface times = 2, 9\nend\n",
                {"Surface times", "9", "End time = 8"});
-  expect_error("subsection SPH\n set Smoothing length = 0.75\nend\n",
+  expect_error("subsection SPH\n set Scheme = consistent\n set Smoothing "
+               "length = 0.75\nend\n",
                {"Smoothing length", "0.75", "1.5", "Allow unstable settings"});
   expect_error("subsection Geometry\n set Particle jitter = 0.5\nend\n",
                {"Particle jitter", "0.5", "[0, 0.45]"});

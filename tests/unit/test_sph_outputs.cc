@@ -22,8 +22,8 @@ namespace
     return "set Dimension = 2\n"
            "subsection Geometry\n set Lower corner = 0, 0\n"
            " set Upper corner = 2, 1\nend\n"
-           "subsection SPH\n set Particle spacing = 0.25\n"
-           " set Smoothing length = 0.25\nend\n"
+           "subsection SPH\n set Particle spacing = 0.125\n"
+           " set Smoothing length = 0.125\nend\n"
            "subsection Surface load\n set Boundary id = -1\n"
            " set Center = 0, 0\nend\n"
            "subsection Receivers\n set Points = 1, 1\nend\n"
@@ -64,9 +64,9 @@ TEST(SPHOutputs, DirichletAndSnapshots)
                     0.01 * t * x[a][0],
                     1e-12);
       }
-  EXPECT_EQ(n_fixed, 9u);
+  EXPECT_EQ(n_fixed, 17u);
   // Snapshots at t = 0, 0.5, 1: three VTU files listed in the .pvd, each
-  // with all 45 particles.
+  // with all 153 particles.
   std::ifstream pvd(dir + "/sph/particles.pvd");
   ASSERT_TRUE(pvd.good());
   std::stringstream text;
@@ -80,7 +80,7 @@ TEST(SPHOutputs, DirichletAndSnapshots)
   std::ifstream     vtu(dir + "/sph/particles_1.vtu");
   std::stringstream v;
   v << vtu.rdbuf();
-  EXPECT_NE(v.str().find("NumberOfPoints=\"45\""), std::string::npos);
+  EXPECT_NE(v.str().find("NumberOfPoints=\"153\""), std::string::npos);
   EXPECT_NE(v.str().find("displacement"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir + "/sph/receivers.h5"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/sph/energy.csv"));

@@ -29,7 +29,11 @@ namespace elastosph
     consistent,
     /// The classic weak form (double kernel estimate) with corrected
     /// kernel gradients, the baseline (doc/theory.md, "The weak form").
-    weak_form
+    weak_form,
+    /// The default: energy form with the (2,4) summation-by-parts gradient
+    /// on the box lattice, symmetric and quadratic-exact (doc/theory.md,
+    /// section 4).
+    summation_by_parts
   };
 
   /// Which field the conservative smoothing (eq. 33) acts on.
@@ -46,9 +50,9 @@ namespace elastosph
     neighbour,
     /// T(x_a) sum_b W_ab A_b: the paper's eq. (19).
     particle,
-    /// sum_{patches p of a} A_p T_p / V_a: the weak form's own load (the
-    /// nodal quadrature of the virtual work of the traction); not
-    /// selectable, Scheme = weak form sets it.
+    /// sum_{patches p of a} A_p T_p / V_a: the weak form's and the
+    /// summation-by-parts scheme's own load (the nodal quadrature of the
+    /// virtual work of the traction); not selectable, those schemes set it.
     nodal
   };
 
@@ -72,7 +76,7 @@ namespace elastosph
    */
   struct SPHParameters
   {
-    Scheme             scheme              = Scheme::consistent;
+    Scheme             scheme              = Scheme::summation_by_parts;
     double             particle_spacing    = 0.5;
     double             smoothing_length    = 0.0; ///< 0: equal to spacing
     KernelType         kernel              = KernelType::cubic_spline;
@@ -88,6 +92,8 @@ namespace elastosph
     bool               allow_unstable      = false;
     /// beta of the MLS-residual damping (consistent scheme); 0: off.
     double stabilization = 0.0;
+    /// gamma of the summation-by-parts scheme's hourglass control.
+    double hourglass_control = 0.1;
 
     /// The smoothing length h actually used.
     double

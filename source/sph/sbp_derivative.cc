@@ -1,0 +1,92 @@
+#include <elastosph/sph/sbp_derivative.h>
+
+#include <Eigen/Dense>
+
+#include <stdexcept>
+#include <string>
+
+namespace elastosph
+{
+  SBPDerivative::SBPDerivative(const unsigned int n, const double s)
+  {
+    if (n < 8 || !(s > 0))
+      throw std::invalid_argument(
+        "The summation-by-parts operator needs at least 8 spacings per side "
+        "(got " +
+        std::to_string(n) + ")");
+    const unsigned int N = n + 1;
+    // Boundary closure of the (2,4) operator: rows 0..3, columns 0..5.
+    static const double closure[4][6] = {
+      {-24. / 17, 59. / 34, -4. / 17, -3. / 34, 0, 0},
+      {-1. / 2, 0, 1. / 2, 0, 0, 0},
+      {4. / 43, -59. / 86, 0, 59. / 86, -4. / 43, 0},
+      {3. / 98, 0, -59. / 98, 0, 32. / 49, -4. / 49}};
+    static const double h[4] = {17. / 48, 59. / 48, 43. / 48, 49. / 48};
+    Eigen::MatrixXd     D    = Eigen::MatrixXd::Zero(N, N);
+    for (unsigned int r = 0; r < 4; ++r)
+      for (unsigned int c = 0; c < 6; ++c)
+        {
+          D(r, c)         = closure[r][c] / s;
+          D(n - r, n - c) = -closure[r][c] / s;
+        }
+    for (unsigned int r = 4; r + 4 <= n; ++r)
+      {
+        D(r, r - 2) = 1. / (12 * s);
+        D(r, r - 1) = -2. / (3 * s);
+        D(r, r + 1) = 2. / (3 * s);
+        D(r, r + 2) = -1. / (12 * s);
+      }
+    norm.assign(N, s);
+    for (unsigned int k = 0; k < 4; ++k)
+      norm[k] = norm[n - k] = h[k] * s;
+
+    // Compressed rows and columns (the band without its zeros at the ends).
+    const auto compress = [N](const Eigen::MatrixXd     &M,
+                              std::vector<unsigned int> &first,
+                              std::vector<unsigned int> &start,
+                              std::vector<double>       &values) {
+      start.assign(1, 0);
+      for (unsigned int r = 0; r < N; ++r)
+        {
+          unsigned int lo = N, hi = 0;
+          for (unsigned int c = 0; c < N; ++c)
+            if (M(r, c) != 0)
+              {
+                lo = std::min(lo, c);
+                hi = c;
+              }
+          first.push_back(lo);
+          for (unsigned int c = lo; c <= hi; ++c)
+            values.push_back(M(r, c));
+          start.push_back(values.size());
+        }
+    };
+    compress(D, row_first, row_start, entries);
+    const Eigen::MatrixXd Dt = D.transpose();
+    compress(Dt, col_first, col_start, tentries);
+
+    // Quadratic-fit residuals on 5-point windows.
+    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(N, N);
+    for (unsigned int i = 0; i < N; ++i)
+      {
+        const unsigned int          f = i < 2 ? 0 : (i + 2 > n ? n - 4 : i - 2);
+        Eigen::Matrix<double, 5, 3> V;
+        for (unsigned int k = 0; k < 5; ++k)
+          {
+            const double t = double(f + k) - double(i);
+            V(k, 0)        = 1;
+            V(k, 1)        = t;
+            V(k, 2)        = t * t;
+          }
+        // Fitted value at i: e_0^T (V^T V)^{-1} V^T u.
+        const Eigen::Matrix<double, 3, 1> c =
+          (V.transpose() * V).ldlt().solve(Eigen::Vector3d(1, 0, 0));
+        const Eigen::Matrix<double, 5, 1> fit = V * c;
+        for (unsigned int k = 0; k < 5; ++k)
+          R(i, f + k) = (f + k == i ? 1.0 : 0.0) - fit(k);
+      }
+    compress(R, r_first, r_start, r_entries);
+    const Eigen::MatrixXd Rt = R.transpose();
+    compress(Rt, rt_first, rt_start, rt_entries);
+  }
+} // namespace elastosph

@@ -1,0 +1,356 @@
+#include <elastosph/base/exceptions.h>
+#include <elastosph/sph/sph_discretization.h>
+#include <elastosph/sph/summation_by_parts_operator.h>
+
+#include <cmath>
+#include <string>
+
+namespace elastosph
+{
+  template <int dim>
+  std::array<unsigned int, dim>
+  SummationByPartsOperator<dim>::lattice_shape(const ParticleSet<dim> &ps)
+  {
+    const unsigned int n    = ps.n_real();
+    const double       s    = ps.spacing;
+    const auto         fail = [](const std::string &why) {
+      throw InputError(
+        "Scheme = summation by parts needs the particles of a box lattice "
+                "(Geometry/Shape = box, Geometry/Particle jitter = 0, at least 8 "
+                "Particle spacings per side; use Scheme = consistent otherwise): " +
+        why);
+    };
+    if (n == 0 || !(s > 0))
+      fail("no particles");
+    dealii::Point<dim> lo = ps.position[0], hi = ps.position[0];
+    for (unsigned int a = 0; a < n; ++a)
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          lo[d] = std::min(lo[d], ps.position[a][d]);
+          hi[d] = std::max(hi[d], ps.position[a][d]);
+        }
+    std::array<unsigned int, dim> cells;
+    std::size_t                   total = 1;
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        cells[d] = std::lround((hi[d] - lo[d]) / s);
+        total *= cells[d] + 1;
+        if (cells[d] < 8)
+          fail("a side has " + std::to_string(cells[d]) + " spacings");
+      }
+    if (total != n)
+      fail("the particles are not a full box lattice");
+    unsigned int                  stride = 1;
+    std::array<unsigned int, dim> strides;
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        strides[d] = stride;
+        stride *= cells[d] + 1;
+      }
+    for (unsigned int a = 0; a < n; ++a)
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          const unsigned int i        = (a / strides[d]) % (cells[d] + 1);
+          const double       expected = i == cells[d] ? hi[d] : lo[d] + i * s;
+          if (std::abs(ps.position[a][d] - expected) > 1e-9 * s)
+            fail("particle " + std::to_string(a) +
+                 " is off the lattice (jittered?)");
+        }
+    return cells;
+  }
+
+  template <int dim>
+  SummationByPartsOperator<dim>::SummationByPartsOperator(
+    const SPHDiscretization<dim> &disc,
+    const Material               &material,
+    const double                  hourglass)
+    : n(disc.n_particles())
+    , cells(lattice_shape(disc.particles()))
+    , lambda(material.lame_lambda)
+    , mu(material.lame_mu)
+  {
+    const double s = disc.particles().spacing;
+    const double h = disc.parameters().h();
+    penalty =
+      hourglass * material.p_wave_speed() * material.p_wave_speed() / (h * h);
+    unsigned int st = 1;
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        stride[d] = st;
+        st *= cells[d] + 1;
+        derivative.emplace_back(cells[d], s);
+      }
+    inverse_norm.resize(n);
+    for (unsigned int a = 0; a < n; ++a)
+      inverse_norm[a] = 1.0 / disc.volume()[a];
+    scratch.assign(std::size_t(n) * dim * dim, 0.0);
+  }
+
+  template <int dim>
+  void
+  SummationByPartsOperator<dim>::build_pattern() const
+  {
+    if (!starts.empty())
+      return;
+    // Every coupling of the operator: offsets along one axis up to 6
+    // (D_j^T D_j, R_j^T R_j) or in one coordinate plane up to 3 per axis
+    // (D_j^T D_k); sorted because x runs fastest.
+    starts.assign(1, 0);
+    for (unsigned int a = 0; a < n; ++a)
+      {
+        std::array<int, 3> i{{0, 0, 0}}, lo{{0, 0, 0}}, hi{{0, 0, 0}};
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            i[d]  = (a / stride[d]) % (cells[d] + 1);
+            lo[d] = std::max(0, i[d] - 6);
+            hi[d] = std::min(int(cells[d]), i[d] + 6);
+          }
+        for (int z = lo[2]; z <= hi[2]; ++z)
+          for (int y = lo[1]; y <= hi[1]; ++y)
+            for (int x = lo[0]; x <= hi[0]; ++x)
+              {
+                const int    c[3] = {x, y, z};
+                unsigned int b = 0, moved = 0;
+                int          widest = 0;
+                for (unsigned int d = 0; d < dim; ++d)
+                  {
+                    b += c[d] * stride[d];
+                    const int o = std::abs(c[d] - i[d]);
+                    moved += o > 0;
+                    widest = std::max(widest, o);
+                  }
+                if (moved <= 1 || (moved == 2 && widest <= 3))
+                  cols.push_back(b);
+              }
+        starts.push_back(cols.size());
+      }
+  }
+
+  // The passes run over lattice lines along x (contiguous particles). Along
+  // an axis j > 0 the stencil depends only on the line's own index i_j, so a
+  // whole line block (all x, all components) is one contiguous AXPY; along x
+  // the stencil depends on x only near the two ends. Fields of several
+  // components are stored component-major per line-free array (SoA) so
+  // that every inner loop is contiguous and vectorises.
+  template <int dim>
+  void
+  SummationByPartsOperator<dim>::vmult(std::vector<double>       &dst,
+                                       const std::vector<double> &src) const
+  {
+    const unsigned int  nx      = cells[0] + 1;
+    const unsigned int  n_lines = n / nx;
+    const double        lam = lambda, m = mu;
+    double *const       P = scratch.data(); // P[(i * dim + j) * n + a]
+    const double *const u = src.data();
+
+    // Index of a line's particles along axis j (j > 0).
+    const auto line_index = [&](const unsigned int base, const unsigned int j) {
+      return (base / stride[j]) % (cells[j] + 1);
+    };
+
+    // Pass 1: P_ij = H sigma_ij(grad u) on every line.
+#pragma omp parallel
+    {
+      std::vector<double> g(dim * dim * nx); // g[(i*dim+j)*nx+x]
+#pragma omp for schedule(static)
+      for (unsigned int line = 0; line < n_lines; ++line)
+        {
+          const unsigned int base = line * nx;
+          std::fill(g.begin(), g.end(), 0.0);
+          // Along x.
+          const SBPDerivative &D0 = derivative[0];
+          for (unsigned int x = 0; x < nx; ++x)
+            {
+              const unsigned int f = D0.first(x), w = D0.width(x);
+              const double      *v = D0.values(x);
+              for (unsigned int i = 0; i < dim; ++i)
+                {
+                  double sum = 0;
+                  for (unsigned int k = 0; k < w; ++k)
+                    sum += v[k] * u[(base + f + k) * dim + i];
+                  g[(i * dim + 0) * nx + x] = sum;
+                }
+            }
+          // Along y (and z): contiguous blocks of the interleaved field.
+          for (unsigned int j = 1; j < dim; ++j)
+            {
+              const SBPDerivative &D  = derivative[j];
+              const unsigned int   ij = line_index(base, j);
+              const unsigned int   f = D.first(ij), w = D.width(ij);
+              const double        *v = D.values(ij);
+              for (unsigned int k = 0; k < w; ++k)
+                {
+                  const double *ub =
+                    u +
+                    std::size_t(base + (f + k) * stride[j] - ij * stride[j]) *
+                      dim;
+                  const double c = v[k];
+                  for (unsigned int i = 0; i < dim; ++i)
+                    {
+                      double *gi = g.data() + (i * dim + j) * nx;
+#pragma omp simd
+                      for (unsigned int x = 0; x < nx; ++x)
+                        gi[x] += c * ub[x * dim + i];
+                    }
+                }
+            }
+            // Hooke's law times the norm.
+#pragma omp simd
+          for (unsigned int x = 0; x < nx; ++x)
+            {
+              const unsigned int a  = base + x;
+              const double       H  = 1.0 / inverse_norm[a];
+              double             tr = 0;
+              for (unsigned int i = 0; i < dim; ++i)
+                tr += g[(i * dim + i) * nx + x];
+              for (unsigned int i = 0; i < dim; ++i)
+                for (unsigned int j = 0; j < dim; ++j)
+                  P[std::size_t(i * dim + j) * n + a] =
+                    H * (m * (g[(i * dim + j) * nx + x] +
+                              g[(j * dim + i) * nx + x]) +
+                         (i == j ? lam * tr : 0.0));
+            }
+        }
+    }
+
+    // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j)_b.
+    apply_transposed(dst, P, false);
+
+    if (penalty == 0)
+      return;
+      // Hourglass control: T_ji = H (R_j u_i), then dst -= penalty H^{-1}
+      // sum_j R_j^T T_j.
+#pragma omp parallel for schedule(static)
+    for (unsigned int line = 0; line < n_lines; ++line)
+      {
+        const unsigned int base = line * nx;
+        for (unsigned int j = 0; j < dim; ++j)
+          for (unsigned int i = 0; i < dim; ++i)
+            {
+              double *T = P + std::size_t(i * dim + j) * n + base;
+              if (j == 0)
+                {
+                  const SBPDerivative &D0 = derivative[0];
+                  for (unsigned int x = 0; x < nx; ++x)
+                    {
+                      const unsigned int f = D0.rfirst(x), w = D0.rwidth(x);
+                      const double      *v   = D0.rvalues(x);
+                      double             sum = 0;
+                      for (unsigned int k = 0; k < w; ++k)
+                        sum += v[k] * u[(base + f + k) * dim + i];
+                      T[x] = sum;
+                    }
+                }
+              else
+                {
+                  const SBPDerivative &D  = derivative[j];
+                  const unsigned int   ij = line_index(base, j);
+                  const unsigned int   f = D.rfirst(ij), w = D.rwidth(ij);
+                  const double        *v = D.rvalues(ij);
+#pragma omp simd
+                  for (unsigned int x = 0; x < nx; ++x)
+                    T[x] = 0;
+                  for (unsigned int k = 0; k < w; ++k)
+                    {
+                      const double *ub =
+                        u + std::size_t(base + (f + k) * stride[j] -
+                                        ij * stride[j]) *
+                              dim;
+                      const double c = v[k];
+#pragma omp simd
+                      for (unsigned int x = 0; x < nx; ++x)
+                        T[x] += c * ub[x * dim + i];
+                    }
+                }
+#pragma omp simd
+              for (unsigned int x = 0; x < nx; ++x)
+                T[x] /= inverse_norm[base + x];
+            }
+      }
+    apply_transposed(dst, P, true);
+  }
+
+  template <int dim>
+  void
+  SummationByPartsOperator<dim>::apply_transposed(std::vector<double> &dst,
+                                                  const double        *P,
+                                                  const bool residual) const
+  {
+    const unsigned int nx      = cells[0] + 1;
+    const unsigned int n_lines = n / nx;
+    const double       scale   = residual ? -penalty : -1.0;
+#pragma omp parallel
+    {
+      std::vector<double> f(dim * nx); // f[i * nx + x]
+#pragma omp for schedule(static)
+      for (unsigned int line = 0; line < n_lines; ++line)
+        {
+          const unsigned int base = line * nx;
+          std::fill(f.begin(), f.end(), 0.0);
+          const SBPDerivative &D0 = derivative[0];
+          for (unsigned int i = 0; i < dim; ++i)
+            {
+              const double *Pi = P + std::size_t(i * dim + 0) * n + base;
+              for (unsigned int x = 0; x < nx; ++x)
+                {
+                  const unsigned int r =
+                    residual ? D0.rtfirst(x) : D0.tfirst(x);
+                  const unsigned int w =
+                    residual ? D0.rtwidth(x) : D0.twidth(x);
+                  const double *v   = residual ? D0.rtvalues(x) : D0.tvalues(x);
+                  double        sum = 0;
+                  for (unsigned int k = 0; k < w; ++k)
+                    sum += v[k] * Pi[r + k];
+                  f[i * nx + x] = sum;
+                }
+            }
+          for (unsigned int j = 1; j < dim; ++j)
+            {
+              const SBPDerivative &D  = derivative[j];
+              const unsigned int   ij = (base / stride[j]) % (cells[j] + 1);
+              const unsigned int   r  = residual ? D.rtfirst(ij) : D.tfirst(ij);
+              const unsigned int   w  = residual ? D.rtwidth(ij) : D.twidth(ij);
+              const double *v = residual ? D.rtvalues(ij) : D.tvalues(ij);
+              for (unsigned int k = 0; k < w; ++k)
+                {
+                  const std::size_t other =
+                    base + (r + k) * stride[j] - ij * stride[j];
+                  const double c = v[k];
+                  for (unsigned int i = 0; i < dim; ++i)
+                    {
+                      const double *Pi =
+                        P + std::size_t(i * dim + j) * n + other;
+                      double *fi = f.data() + i * nx;
+#pragma omp simd
+                      for (unsigned int x = 0; x < nx; ++x)
+                        fi[x] += c * Pi[x];
+                    }
+                }
+            }
+          double *d = dst.data() + std::size_t(base) * dim;
+          for (unsigned int x = 0; x < nx; ++x)
+            {
+              const double s = scale * inverse_norm[base + x];
+              for (unsigned int i = 0; i < dim; ++i)
+                {
+                  if (residual)
+                    d[x * dim + i] += s * f[i * nx + x];
+                  else
+                    d[x * dim + i] = s * f[i * nx + x];
+                }
+            }
+        }
+    }
+  }
+
+  template <int dim>
+  std::size_t
+  SummationByPartsOperator<dim>::memory_consumption() const
+  {
+    return (inverse_norm.size() + scratch.size()) * sizeof(double) +
+           (starts.size() + cols.size()) * sizeof(unsigned int);
+  }
+
+  template class SummationByPartsOperator<2>;
+  template class SummationByPartsOperator<3>;
+} // namespace elastosph

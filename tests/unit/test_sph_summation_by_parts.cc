@@ -1,0 +1,365 @@
+// The default scheme (Scheme = summation by parts): the 1D operator's
+// defining properties, the quadratic patch test at every particle, symmetry
+// and semidefiniteness in the norm, no growing mode in free and Lamb boxes,
+// bounded energy over 10^5 steps, and bad input.
+#include <elastosph/analysis/stability_analyzer.h>
+#include <elastosph/base/exceptions.h>
+#include <elastosph/geometry/domain.h>
+#include <elastosph/geometry/particle_generator.h>
+#include <elastosph/scene/scene.h>
+#include <elastosph/scene/simulation.h>
+#include <elastosph/sph/sbp_derivative.h>
+#include <elastosph/sph/sph_discretization.h>
+#include <elastosph/sph/sph_operator.h>
+#include <elastosph/sph/sph_solver.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#ifdef _OPENMP
+#  include <omp.h>
+#endif
+
+#include "sph_test_tools.h"
+
+using namespace elastosph;
+
+namespace
+{
+  const std::string sbp = " set Scheme = summation by parts\n";
+
+  template <int dim>
+  struct SbpSetup
+  {
+    Scene                                   scene;
+    std::unique_ptr<Domain<dim>>            domain;
+    std::unique_ptr<SPHDiscretization<dim>> disc;
+    std::unique_ptr<SPHOperator<dim>>       op;
+
+    explicit SbpSetup(const Scene &s)
+      : scene(s)
+      , domain(std::make_unique<Domain<dim>>(scene))
+      , disc(std::make_unique<SPHDiscretization<dim>>(
+          scene.sph,
+          *domain,
+          generate_particles(scene, *domain)))
+      , op(create_sph_operator(*disc, scene.material))
+    {}
+  };
+
+  // Dense D of the 1D operator.
+  std::vector<std::vector<double>>
+  dense(const SBPDerivative &D)
+  {
+    const unsigned int               N = D.n_points();
+    std::vector<std::vector<double>> M(N, std::vector<double>(N, 0.0));
+    for (unsigned int i = 0; i < N; ++i)
+      for (unsigned int k = 0; k < D.width(i); ++k)
+        M[i][D.first(i) + k] = D.values(i)[k];
+    return M;
+  }
+} // namespace
+
+TEST(SummationByParts, OneDimensionalOperatorProperties)
+{
+  for (const unsigned int n : {8u, 13u, 40u})
+    {
+      const double        s = 0.25;
+      const SBPDerivative D(n, s);
+      const auto          M = dense(D);
+      const unsigned int  N = n + 1;
+      // Exactness: degree 2 in every row, degree 4 in the interior rows.
+      double worst_boundary = 0, worst_interior = 0;
+      for (unsigned int p = 0; p <= 4; ++p)
+        for (unsigned int i = 0; i < N; ++i)
+          {
+            double sum = 0;
+            for (unsigned int j = 0; j < N; ++j)
+              sum += M[i][j] * std::pow(j * s, p);
+            const double exact = p == 0 ? 0.0 : p * std::pow(i * s, p - 1);
+            const double err   = std::abs(sum - exact) / std::pow(n * s, p);
+            if (i >= 4 && i + 4 <= n)
+              worst_interior = std::max(worst_interior, err);
+            else if (p <= 2)
+              worst_boundary = std::max(worst_boundary, err);
+          }
+      EXPECT_LT(worst_boundary, 1e-12) << n;
+      EXPECT_LT(worst_interior, 1e-12) << n;
+      // Summation by parts: H D + (H D)^T = diag(-1, 0, ..., 0, 1).
+      double worst_sbp = 0;
+      for (unsigned int i = 0; i < N; ++i)
+        for (unsigned int j = 0; j < N; ++j)
+          {
+            const double B = (i == j) * ((i == n) - (i == 0.0));
+            worst_sbp      = std::max(worst_sbp,
+                                 std::abs(D.weight(i) * M[i][j] +
+                                          D.weight(j) * M[j][i] - B));
+          }
+      EXPECT_LT(worst_sbp, 1e-14) << n;
+      // The norm integrates cubics exactly; the transposed rows match.
+      for (unsigned int p = 0; p <= 3; ++p)
+        {
+          double sum = 0;
+          for (unsigned int i = 0; i < N; ++i)
+            sum += D.weight(i) * std::pow(i * s, p);
+          EXPECT_NEAR(sum,
+                      std::pow(n * s, p + 1) / (p + 1),
+                      1e-12 * std::pow(n * s, p + 1));
+        }
+      for (unsigned int j = 0; j < N; ++j)
+        for (unsigned int k = 0; k < D.twidth(j); ++k)
+          EXPECT_EQ(D.tvalues(j)[k], M[D.tfirst(j) + k][j]);
+      // Quadratic-fit residual: zero on quadratics, 3/35 delta^4 inside.
+      for (unsigned int i = 0; i < N; ++i)
+        for (unsigned int p = 0; p <= 2; ++p)
+          {
+            double sum = 0;
+            for (unsigned int k = 0; k < D.rwidth(i); ++k)
+              sum += D.rvalues(i)[k] * std::pow((D.rfirst(i) + k) * s, p);
+            EXPECT_NEAR(sum, 0.0, 1e-12);
+          }
+      for (unsigned int j = 0; j < N; ++j)
+        for (unsigned int k = 0; k < D.rtwidth(j); ++k)
+          {
+            const unsigned int i = D.rtfirst(j) + k;
+            ASSERT_TRUE(j >= D.rfirst(i) && j < D.rfirst(i) + D.rwidth(i));
+            EXPECT_EQ(D.rtvalues(j)[k], D.rvalues(i)[j - D.rfirst(i)]);
+          }
+      EXPECT_NEAR(D.rvalues(4)[0], 3.0 / 35, 1e-14);
+      EXPECT_NEAR(D.rvalues(4)[2], 18.0 / 35, 1e-14);
+    }
+  EXPECT_THROW(SBPDerivative(7, 1.0), std::invalid_argument);
+}
+
+TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
+{
+  // (L u)_a = div sigma(u) - (A_a / V_a) sigma(u)(x_a) n_a for every
+  // quadratic u, boundary, edge and corner particles included: a quadratic
+  // field with its own body force and nodal traction stays at rest.
+  for (const unsigned int dim : {2u, 3u})
+    {
+      const Scene  scene      = elastosph_test::free_box(dim, 9, sbp, 0.5);
+      const double lambda     = scene.material.lame_lambda,
+                   mu         = scene.material.lame_mu;
+      const double c[3][3][3] = {
+        {{0.3, -0.2, 0.1}, {-0.2, 0.5, 0.0}, {0.1, 0.0, -0.4}},
+        {{0.2, 0.1, -0.3}, {0.1, -0.6, 0.2}, {-0.3, 0.2, 0.1}},
+        {{-0.1, 0.4, 0.2}, {0.4, 0.3, -0.1}, {0.2, -0.1, 0.6}}};
+      const auto run = [&](auto dim_tag) {
+        constexpr int       d = decltype(dim_tag)::value;
+        const SbpSetup<d>   s(scene);
+        const auto         &disc = *s.disc;
+        const auto         &x    = disc.particles().position;
+        const unsigned      n    = disc.n_particles();
+        std::vector<double> u(n * d), Lu(n * d);
+        for (unsigned int a = 0; a < n; ++a)
+          for (int i = 0; i < d; ++i)
+            {
+              double v = 0.1 * i + 0.2 * x[a][0] - 0.3 * x[a][d - 1];
+              for (int j = 0; j < d; ++j)
+                for (int k = 0; k < d; ++k)
+                  v += 0.5 * c[i][j][k] * x[a][j] * x[a][k];
+              u[a * d + i] = v;
+            }
+        s.op->vmult(Lu, u);
+        dealii::Tensor<1, d> div_sigma;
+        for (int i = 0; i < d; ++i)
+          for (int j = 0; j < d; ++j)
+            div_sigma[i] += (lambda + mu) * c[j][j][i] + mu * c[i][j][j];
+        double worst = 0;
+        for (unsigned int a = 0; a < n; ++a)
+          {
+            dealii::Tensor<2, d> G;
+            for (int i = 0; i < d; ++i)
+              {
+                G[i][0] += 0.2;
+                G[i][d - 1] -= 0.3;
+                for (int j = 0; j < d; ++j)
+                  for (int k = 0; k < d; ++k)
+                    G[i][j] += c[i][j][k] * x[a][k];
+              }
+            dealii::Tensor<1, d> r;
+            for (int i = 0; i < d; ++i)
+              r[i] = Lu[a * d + i];
+            for (unsigned int p = disc.particles().patch_start[a];
+                 p < disc.particles().patch_start[a + 1];
+                 ++p)
+              {
+                const auto nrm = disc.patch_normal(p);
+                for (int i = 0; i < d; ++i)
+                  {
+                    double sn = lambda * trace(G) * nrm[i];
+                    for (int j = 0; j < d; ++j)
+                      sn += mu * (G[i][j] + G[j][i]) * nrm[j];
+                    r[i] += disc.patch_area()[p] / disc.volume()[a] * sn;
+                  }
+              }
+            worst = std::max(worst, (r - div_sigma).norm());
+          }
+        std::cout << "[measured] summation by parts, " << d
+                  << "D: largest quadratic patch-test residual " << worst
+                  << " (|div sigma| " << div_sigma.norm() << ")\n";
+        EXPECT_LT(worst, 1e-10 * div_sigma.norm());
+      };
+      if (dim == 2)
+        run(std::integral_constant<int, 2>());
+      else
+        run(std::integral_constant<int, 3>());
+    }
+}
+
+TEST(SummationByParts, SymmetricSemidefiniteWithRigidNullSpace)
+{
+  // v . V L u = u . V L v, u . V L u <= 0 for random fields, and L kills
+  // the rigid motions (with and without hourglass control).
+  for (const std::string hg : {"0", "0.1"})
+    {
+      const Scene scene =
+        elastosph_test::free_box(3,
+                                 9,
+                                 sbp + " set Hourglass control = " + hg + "\n",
+                                 0.5);
+      const SbpSetup<3>                      s(scene);
+      const auto                            &V = s.disc->volume();
+      const auto                            &x = s.disc->particles().position;
+      const unsigned                         n = s.disc->n_particles();
+      std::mt19937                           rng(7);
+      std::uniform_real_distribution<double> dist(-1, 1);
+      std::vector<double> u(3 * n), v(3 * n), Lu(3 * n), Lv(3 * n);
+      for (auto &e : u)
+        e = dist(rng);
+      for (auto &e : v)
+        e = dist(rng);
+      s.op->vmult(Lu, u);
+      s.op->vmult(Lv, v);
+      double vLu = 0, uLv = 0, uLu = 0, scale = 0;
+      for (unsigned int k = 0; k < 3 * n; ++k)
+        {
+          vLu += V[k / 3] * v[k] * Lu[k];
+          uLv += V[k / 3] * u[k] * Lv[k];
+          uLu += V[k / 3] * u[k] * Lu[k];
+          scale += V[k / 3] * std::abs(u[k] * Lu[k]);
+        }
+      EXPECT_LT(std::abs(vLu - uLv), 1e-12 * scale) << hg;
+      EXPECT_LT(uLu, 0.0) << hg;
+      // Rotation about the z axis plus a translation.
+      for (unsigned int a = 0; a < n; ++a)
+        {
+          u[3 * a]     = 0.3 - x[a][1];
+          u[3 * a + 1] = x[a][0];
+          u[3 * a + 2] = 0.2;
+        }
+      s.op->vmult(Lu, u);
+      double worst = 0;
+      for (const double e : Lu)
+        worst = std::max(worst, std::abs(e));
+      EXPECT_LT(worst, 1e-11) << hg;
+    }
+}
+
+namespace
+{
+  // The analyser's small-box spectra (rows sph_box_free, sph_box_scene of
+  // analysis/stability.csv) for the default settings, no filter: no growing
+  // and no complex mode; the free box's zero modes are exactly the rigid
+  // motions (no hourglass mode).
+  template <int dim>
+  void
+  check_boxes(const Scene &scene)
+  {
+    StabilityOptions options;
+    options.box_particles = 9;
+    for (const bool with_scene : {false, true})
+      {
+        const Scene box      = small_box_scene(scene, 9, with_scene);
+        const auto  spectrum = box_spectrum<dim>(box, "sph", options);
+        std::cout << "[measured] summation by parts " << dim << "D box, "
+                  << (with_scene ? "scene boundaries" : "free")
+                  << ": growing modes " << spectrum.row.growing_modes
+                  << ", largest growth rate " << spectrum.row.max_growth_rate
+                  << ", near-zero " << spectrum.n_near_zero << ", complex "
+                  << spectrum.n_complex << "\n";
+        EXPECT_EQ(spectrum.row.growing_modes, 0u);
+        EXPECT_EQ(spectrum.n_complex, 0u);
+        if (!with_scene)
+          EXPECT_EQ(spectrum.n_near_zero, dim == 2 ? 3u : 6u);
+      }
+  }
+} // namespace
+
+TEST(SummationByParts, NoGrowingMode2DFreeAndLambBoxes)
+{
+  Scene scene                     = elastosph_test::free_box(2, 9, sbp, 0.5);
+  scene.boundary.free_ids         = {3};
+  scene.boundary.transmitting_ids = {0, 1, 2};
+  check_boxes<2>(scene);
+}
+
+// 3D: about 4 minutes on 2 cores (dense 4374 x 4374 eigenproblem), so not
+// in CI; run with --gtest_filter='StabilitySlow*'.
+TEST(StabilitySlow, SummationByPartsNoGrowingMode3DBoxes)
+{
+  check_boxes<3>(elastosph_test::paper_scene(
+    "subsection SPH\n set Scheme = summation by parts\nend\n"));
+}
+
+TEST(SummationByParts, FreeBoxStaysBoundedOver100000Steps)
+{
+  // The real stepping (SPHSolver::advance) of an undamped 2D free box (81
+  // particles) from a random displacement at 0.95 of the solver's time-step
+  // bound: a symmetric semidefinite operator has no growing mode, so the
+  // displacement norm stays bounded (leapfrog conserves a modified energy).
+  const Scene free = elastosph_test::free_box(2, 8, sbp, 0.5);
+  const Scene box  = small_box_scene(free, 9, false);
+#ifdef _OPENMP
+  // 81 particles: threads would only add barrier waits.
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+#endif
+  const auto run = box_run<2>(box, "free", 0.95, 100000);
+#ifdef _OPENMP
+  omp_set_num_threads(threads);
+#endif
+  std::cout << "[measured] 10^5 steps at 0.95 dt_max: norm ratio "
+            << run.amplification << ", growth rate " << run.growth_rate << "\n";
+  EXPECT_EQ(run.steps, 100000u);
+  EXPECT_TRUE(run.stable);
+  EXPECT_LT(run.amplification, 3.0);
+  EXPECT_LT(run.growth_rate, 1e-4);
+}
+
+TEST(SummationByParts, BadInputIsRefused)
+{
+  const auto expect_error = [](const std::string &text,
+                               const std::string &needle) {
+    try
+      {
+        const Scene        scene = read_scene_from_string(text, "bad.prm");
+        std::ostringstream out;
+        validate_scene(scene, out);
+        FAIL() << "accepted: " << needle;
+      }
+    catch (const InputError &e)
+      {
+        EXPECT_NE(std::string(e.what()).find(needle), std::string::npos)
+          << e.what();
+      }
+  };
+  const std::string box = "set Dimension = 2\nsubsection Receivers\n set "
+                          "Points =\nend\nsubsection Geometry\n set Lower "
+                          "corner = 0, 0\n set Upper corner = 3, 3\n";
+  expect_error(box + "end\nsubsection SPH\n set Particle spacing = 0.5\nend\n"
+                     "subsection Surface load\n set Boundary id = -1\n set "
+                     "Center = 0, 0\nend\n",
+               "fewer than 8 spacings");
+  expect_error(box + " set Particle jitter = 0.2\nend\nsubsection SPH\n set "
+                     "Particle spacing = 0.25\nend\nsubsection Surface load\n "
+                     "set Boundary id = -1\n set Center = 0, 0\nend\n",
+               "Particle jitter");
+  expect_error(box + "end\nsubsection SPH\n set Scheme = consistent\n set "
+                     "Particle spacing = 0.25\n set Hourglass control = "
+                     "0.3\nend\nsubsection Surface load\n set Boundary id = "
+                     "-1\n set Center = 0, 0\nend\n",
+               "Hourglass control");
+}
