@@ -65,6 +65,42 @@ namespace elastosph
                       "Boundary ids with Lysmer-Kuhlemeyer viscous dashpots "
                       "(eq. 31-32): sigma_n = -rho c_p v_n, sigma_t = -rho "
                       "c_s v_t.");
+    // The layer's entries: read by boundary/damping_layer.cc, checked
+    // against the geometry in Scene::parse_parameters.
+    prm.declare_entry(
+      "Damping layer width",
+      "0",
+      Patterns::Double(0.0),
+      "Thickness L (length) of a damping layer (sponge) in front of the "
+      "Transmitting faces of a box: the momentum equation gets -rho d(x) v "
+      "with d = d_max xi^p, xi = 1 - (distance to the nearest transmitting "
+      "face) / L, and d = 0 farther in. The layer is part of the domain: "
+      "enlarge the box by L on every transmitting side; receivers inside it "
+      "record damped motion, not the solid's. At the faces the dashpots "
+      "become sigma = -rho C (v + d/2 u), the outgoing condition of the "
+      "damped medium. Both methods apply it (SPH per particle, FEM per node "
+      "of the lumped mass), the damping implicitly like the dashpots, and "
+      "count its dissipation as absorbed energy. Boxes only. 0: no layer "
+      "(no cost). Measured reflections in doc/theory.md.");
+    prm.declare_entry(
+      "Damping layer strength",
+      "6",
+      Patterns::Double(0.0),
+      "a in d_max = a c_p / L (dimensionless), > 0 with a layer. Crossing the "
+      "layer and back, a high-frequency P wave loses the factor "
+      "exp(-a / (p + 1)) in amplitude, an S wave exp(-a c_p / ((p + 1) "
+      "c_s)); a strong layer reflects at its own gradient instead, more so "
+      "when L is short against the wavelength. The default 6 (p = 2) suits "
+      "the SPH schemes, whose dashpots reflect much (0.21 -> 0.017 at normal "
+      "incidence, 0.095 -> 0.018 at 45 degrees with L = 1.2 dominant P "
+      "wavelengths); the FEM's dashpots reflect little, and a = 2 to 3 "
+      "serves it better (doc/theory.md, Damping layer).");
+    prm.declare_entry("Damping layer power",
+                      "2",
+                      Patterns::Double(0.0, 10.0),
+                      "p in d = d_max xi^p, the grading of the layer, in "
+                      "[0, 10]: 0 is a step (reflects at the layer's inner "
+                      "edge), 2 the usual quadratic profile.");
     prm.leave_subsection();
   }
 
@@ -76,7 +112,10 @@ namespace elastosph
     fixed_ids = parse_boundary_ids(prm.get("Fixed"), "Fixed");
     transmitting_ids =
       parse_boundary_ids(prm.get("Transmitting"), "Transmitting");
-    fixed_displacement = prm.get("Fixed displacement");
+    fixed_displacement     = prm.get("Fixed displacement");
+    damping_layer_width    = prm.get_double("Damping layer width");
+    damping_layer_strength = prm.get_double("Damping layer strength");
+    damping_layer_power    = prm.get_double("Damping layer power");
     prm.leave_subsection();
   }
 

@@ -4,10 +4,12 @@
 //   (M + dt/2 C) v^{n+1/2} = (M - dt/2 C) v^{n-1/2} + dt (F^n - K u^n),
 //   u^{n+1} = u^n + dt v^{n+1/2},
 // with C the lumped Lysmer-Kuhlemeyer dashpots (a dim x dim block per
-// boundary node). See doc/fem.md for the design and the measurements.
+// boundary node) plus M d(x) of the damping layer (a diagonal block per node
+// in it). See doc/fem.md for the design and the measurements.
 #include <elastosph/analytic/time_function.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
+#include <elastosph/boundary/damping_layer.h>
 #include <elastosph/fem/fem_solver.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/io/energy_series.h>
@@ -247,15 +249,21 @@ namespace elastosph
     std::vector<dealii::Point<dim>> support_point;
     std::vector<unsigned char>      kind;
 
-    /// A boundary node with dashpots: its dim DoFs (local indices), C block
-    /// and (M + dt/2 C)^-1.
+    /// A node with dashpots or in the damping layer: its dim DoFs (local
+    /// indices), C block, (M + dt/2 C)^-1 and the spring block S = d/2 C_LK
+    /// that matches the dashpots to the damped medium (boundary/
+    /// damping_layer.h; zero without a layer).
     struct DampedNode
     {
       std::array<unsigned int, dim> dofs;
       dealii::Tensor<2, dim>        damping;
       dealii::Tensor<2, dim>        inverse;
+      dealii::Tensor<2, dim>        spring;
       double                        mass;
     };
+    /// max_k lambda_max(S_k) / M_k: what the springs can add to
+    /// lambda_max(M^-1 K) (Weyl's inequality).
+    double                                       spring_eigenvalue_bound = 0;
     std::vector<DampedNode>                      damped_nodes;
     std::vector<unsigned int>                    dirichlet_dofs;
     std::unique_ptr<dealii::FunctionParser<dim>> fixed_displacement;
@@ -583,8 +591,15 @@ namespace elastosph
     for (auto &c : columns)
       c.compress(VectorOperation::add);
 
-    // Group the owned DoFs by node.
-    std::vector<bool> visited(kind.size(), false);
+    // Group the owned DoFs by node. The damping layer adds M_k d(x_k) I to
+    // the block of every node in it (the lumped form of rho d v), so layer
+    // nodes join the implicit damped rows as well, and on the transmitting
+    // faces it adds the spring S_k = d/2 C_k: sigma = -rho C (v + d/2 u) is
+    // the outgoing condition of the damped medium to first order in d
+    // (the bare dashpot is exact only for d = 0).
+    spring_eigenvalue_bound = 0;
+    const DampingLayer<dim> layer(scene, domain);
+    std::vector<bool>       visited(kind.size(), false);
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
@@ -609,10 +624,24 @@ namespace elastosph
                     }
                   fixed = fixed || kind[node.dofs[a]] == dirichlet;
                 }
-              if (!any || fixed || visited[node.dofs[0]])
+              const double d =
+                layer.active() ? layer.coefficient(support_point[node.dofs[0]])
+                               : 0.;
+              if (!(any || d > 0) || fixed || visited[node.dofs[0]])
                 continue;
               visited[node.dofs[0]] = true;
               node.mass             = mass.local_element(node.dofs[0]);
+              if (d > 0)
+                {
+                  // S = d/2 C_LK is symmetric positive semidefinite; its
+                  // largest eigenvalue is at most its Frobenius norm.
+                  node.spring = (0.5 * d) * node.damping;
+                  spring_eigenvalue_bound =
+                    std::max(spring_eigenvalue_bound,
+                             node.spring.norm() / node.mass);
+                }
+              for (unsigned int a = 0; a < dim; ++a)
+                node.damping[a][a] += node.mass * d;
               for (unsigned int a = 0; a < dim; ++a)
                 kind[node.dofs[a]] = damped;
               damped_nodes.push_back(node);
@@ -950,7 +979,10 @@ namespace elastosph
   void
   FEMSolver<dim>::Impl::choose_time_step()
   {
-    lambda_max    = largest_eigenvalue();
+    // The face springs of a damping layer stiffen the damped nodes
+    // (explicit, like K): bound their share.
+    lambda_max = largest_eigenvalue() +
+                 dealii::Utilities::MPI::max(spring_eigenvalue_bound, comm);
     bound         = 2. / std::sqrt(lambda_max);
     const auto &t = scene.time;
     if (t.time_step > 0)
@@ -1155,7 +1187,8 @@ namespace elastosph
       return fixed_displacement->value(support_point[i], component[i]);
     };
 
-    // Initial state: u^0 and v^{-1/2} = v^0 - dt/2 M^-1 (F^0 - K u^0).
+    // Initial state: u^0 and v^{-1/2} = v^0 - dt/2 M^-1 (F^0 - K u^0), the
+    // layer's face springs included in K.
     u = 0;
     v = 0;
     for (unsigned int i = 0; i < n_owned; ++i)
@@ -1176,6 +1209,11 @@ namespace elastosph
       for (unsigned int i = 0; i < n_owned; ++i)
         vp[i] -=
           half_dt * imp[i] * (s * pp[i] + (traction ? tp[i] : 0.) - kup[i]);
+      for (const auto &node : damped_nodes)
+        for (unsigned int a = 0; a < dim; ++a)
+          for (unsigned int b = 0; b < dim; ++b)
+            vp[node.dofs[a]] +=
+              half_dt / node.mass * node.spring[a][b] * up[node.dofs[b]];
       for (const unsigned int i : dirichlet_dofs)
         vp[i] = (up[i] - fixed_value(i, -dt)) / dt;
     }
@@ -1292,15 +1330,19 @@ namespace elastosph
           }
         for (const auto &node : damped_nodes)
           {
-            Tensor<1, dim> vold, f, rhs;
+            Tensor<1, dim> vold, f, rhs, un;
             for (unsigned int a = 0; a < dim; ++a)
               {
                 const unsigned int i = node.dofs[a];
                 vold[a]              = vp[i];
+                un[a]                = up[i];
                 f[a]                 = s * pp[i] + (traction ? tp[i] : 0.);
                 rhs[a] = node.mass * vold[a] + dt * (f[a] - kup[i]);
               }
             rhs -= (0.5 * dt) * (node.damping * vold);
+            // The layer's face spring, explicit like K u (zero elsewhere).
+            const Tensor<1, dim> su = node.spring * un;
+            rhs -= dt * su;
             const Tensor<1, dim> vnew  = node.inverse * rhs;
             const Tensor<1, dim> vbar  = 0.5 * (vold + vnew);
             const Tensor<1, dim> cvbar = node.damping * vbar;
@@ -1317,6 +1359,7 @@ namespace elastosph
               {
                 kinetic += 0.5 * node.mass * (vold * vnew);
                 mean_kinetic += 0.5 * node.mass * (vbar * vbar);
+                strain += 0.5 * (un * su);
                 work_end += half_dt * (f * vnew);
                 absorbed_end += half_dt * (vnew * cvbar);
                 if (n == 0)

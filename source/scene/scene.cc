@@ -258,6 +258,7 @@ namespace elastosph
                    lists[i].first + "' (" +
                    source.where("Boundary conditions", lists[i].first) +
                    "); each id gets one condition.");
+    check_damping_layer();
     if (!boundary.fixed_ids.empty())
       check_expression(*this,
                        "Boundary conditions",
@@ -289,6 +290,59 @@ namespace elastosph
       }
     if (output.directory.empty())
       fail("Output", "Directory", "must not be empty.");
+  }
+
+  void
+  Scene::check_damping_layer() const
+  {
+    const double L = boundary.damping_layer_width;
+    if (!(L > 0))
+      return;
+    const std::string section = "Boundary conditions";
+    const std::string entry   = "Damping layer width";
+    if (geometry.shape != Shape::box)
+      fail(section,
+           entry,
+           format_number(L) +
+             ": a damping layer needs Geometry / Shape = box (its profile "
+             "is the distance to the transmitting box faces); use 0 on a "
+             "Gmsh mesh.");
+    if (boundary.transmitting_ids.empty())
+      fail(section,
+           entry,
+           format_number(L) +
+             ": a damping layer lies in front of the Transmitting faces, and "
+             "there are none; list them in Transmitting or use 0.");
+    if (!(boundary.damping_layer_strength > 0))
+      fail(section,
+           "Damping layer strength",
+           "must be > 0 with a damping layer (Damping layer width = " +
+             format_number(L) + "), got 0.");
+    // The layer must leave an undamped interior on every axis: L below the
+    // box side, or below half of it between two transmitting faces.
+    const char *names[3] = {"x", "y", "z"};
+    for (unsigned int d = 0; d < dimension; ++d)
+      {
+        const auto &ids = boundary.transmitting_ids;
+        const auto  has = [&ids](const unsigned int id) {
+          return std::find(ids.begin(), ids.end(), id) != ids.end() ? 1u : 0u;
+        };
+        const unsigned int n_faces = has(2 * d) + has(2 * d + 1);
+        const double side = geometry.upper_corner[d] - geometry.lower_corner[d];
+        if (n_faces > 0 && !(n_faces * L < side))
+          fail(section,
+               entry,
+               format_number(L) + " leaves no undamped interior along " +
+                 names[d] + ": the box is " + format_number(side) +
+                 " long there with " +
+                 (n_faces == 2 ? "transmitting faces at both ends, so the "
+                                 "width must be below half of it (" +
+                                   format_number(side / 2) + ")."
+                               : "one transmitting face, so the width must "
+                                 "be below " +
+                                   format_number(side) + ".") +
+                 " Enlarge the box by the layer width instead.");
+      }
   }
 
   std::string

@@ -3,6 +3,7 @@
 #include <elastosph/analysis/surface_error.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
+#include <elastosph/boundary/damping_layer.h>
 #include <elastosph/fem/fem_solver.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/geometry/particle_generator.h>
@@ -134,6 +135,27 @@ namespace elastosph
         << " (c_p " << scene.material.p_wave_speed() << ", c_s "
         << scene.material.s_wave_speed() << ", nu "
         << scene.material.poisson_ratio() << ")\n";
+    // The layer is part of the domain: say where it is, and warn about
+    // receivers in it (they record damped motion, not the solid's).
+    const DampingLayer<dim> layer(scene, *domain);
+    if (layer.active())
+      {
+        out << "  damping layer: width " << scene.boundary.damping_layer_width
+            << " in front of the transmitting faces, d_max "
+            << layer.max_coefficient() << " (strength "
+            << scene.boundary.damping_layer_strength << ", power "
+            << scene.boundary.damping_layer_power << ")\n";
+        for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
+          {
+            dealii::Point<dim> x;
+            for (unsigned int d = 0; d < dim; ++d)
+              x[d] = scene.receivers.points[r][d];
+            if (layer.coefficient(x) > 0)
+              out << "  Warning: receiver " << r << " at " << format_point(x)
+                  << " lies in the damping layer (d = " << layer.coefficient(x)
+                  << "): it records damped motion, not the solid's.\n";
+          }
+      }
     if (scene.run_fem && domain->is_box())
       {
         // The cell size must divide the box.

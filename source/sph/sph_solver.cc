@@ -32,7 +32,6 @@ namespace elastosph
                                                                        domain));
     op                     = create_sph_operator(*disc, scene.material);
     load                   = std::make_unique<SurfaceLoad<dim>>(scene, *disc);
-    dashpots               = std::make_unique<Dashpots<dim>>(scene, *disc);
 
     const unsigned int n   = disc->n_particles();
     const auto        &ps  = disc->particles();
@@ -62,14 +61,53 @@ namespace elastosph
         };
       }
 
-    // Step size from the operator itself.
-    lambda_max = elastosph::largest_eigenvalue(
-      [this, rho](std::vector<double> &dst, const std::vector<double> &src) {
-        op->vmult(dst, src);
-        for (auto &x : dst)
-          x *= -1.0 / rho;
-      },
-      n * dim);
+    // Damped rows: the dashpots plus rho d(x_a) I of the damping layer,
+    // each solved with (rho/dt I + D/2)^-1. Layer particles without a
+    // dashpot get a scalar row; without a layer both lists stay as the
+    // dashpots alone, so Damping layer width = 0 costs nothing per step.
+    // In the layer the dashpot rows also get the spring S_a = d/2 D_a:
+    // sigma = -rho C (v + d/2 u) is the outgoing condition of the damped
+    // medium to first order in d (the bare dashpot only for d = 0).
+    damped_rows                          = Dashpots<dim>(scene, *disc).rows();
+    double                  spring_bound = 0;
+    const DampingLayer<dim> layer(scene, domain);
+    if (layer.active())
+      {
+        // Fixed particles follow g(x, t): no layer row for them.
+        std::vector<bool> has_row(n, false);
+        for (const unsigned int a : fixed)
+          has_row[a] = true;
+        for (auto &row : damped_rows)
+          {
+            has_row[row.a] = true;
+            const double d = layer.coefficient(ps.position[row.a]);
+            damped_spring.push_back((0.5 * d) * row.D);
+            // lambda_max(S_a) <= |S_a|_F (symmetric positive semidefinite).
+            spring_bound =
+              std::max(spring_bound, damped_spring.back().norm() / rho);
+            for (unsigned int i = 0; i < dim; ++i)
+              row.D[i][i] += rho * d;
+          }
+        for (unsigned int a = 0; a < n; ++a)
+          if (!has_row[a])
+            if (const double d = layer.coefficient(ps.position[a]); d > 0)
+              {
+                layer_particles.push_back(a);
+                layer_g.push_back(d); // times dt / 2 once dt is known
+              }
+      }
+
+    // Step size from the operator itself, plus what the springs (explicit
+    // like L) can add to its largest eigenvalue.
+    lambda_max =
+      elastosph::largest_eigenvalue(
+        [this, rho](std::vector<double> &dst, const std::vector<double> &src) {
+          op->vmult(dst, src);
+          for (auto &x : dst)
+            x *= -1.0 / rho;
+        },
+        n * dim) +
+      spring_bound;
     const double bound = time_step_bound();
     if (scene.time.time_step > 0)
       {
@@ -92,13 +130,15 @@ namespace elastosph
       std::max(1.0, std::ceil(scene.time.end_time / dt - 1e-9));
     dt = scene.time.end_time / n_steps;
 
-    // Dashpot rows: (rho/dt I + D/2)^-1.
-    for (const auto &row : dashpots->rows())
+    // The layer rows' g = d dt / 2.
+    for (std::size_t k = 0; k < layer_particles.size(); ++k)
+      layer_g[k] *= 0.5 * dt;
+    for (const auto &row : damped_rows)
       {
         dealii::Tensor<2, dim> M = 0.5 * row.D;
         for (unsigned int d = 0; d < dim; ++d)
           M[d][d] += rho / dt;
-        dashpot_inverse.push_back(dealii::invert(M));
+        damped_inverse.push_back(dealii::invert(M));
       }
 
     // W_ab V_b on the operator's pattern (b != a): filter and deconvolution.
@@ -321,13 +361,13 @@ namespace elastosph
                       if (scene.sph.stabilization > 0)
       compute_stabilization();
 
-    // Explicit rows, then the dashpot rows with their own small solve.
+    // Explicit rows, then the damped rows with their own small solve.
                       const std::size_t n_values = u.size();
 #pragma omp parallel for simd schedule(static)
     for (std::size_t i = 0; i < n_values; ++i)
       v_new[i] = v_half[i] + dt / rho * f[i] +
                  (stab_force.empty() ? 0.0 : dt / rho * stab_force[i]);
-    const auto &rows = dashpots->rows();
+    const auto &rows = damped_rows;
     for (unsigned int r = 0; r < rows.size(); ++r)
       {
                           const unsigned int     a = rows[r].a;
@@ -338,15 +378,37 @@ namespace elastosph
           rhs[d] = rho / dt * vm[d] + f[a * dim + d] +
                    (stab_force.empty() ? 0.0 : stab_force[a * dim + d]);
         rhs -= 0.5 * (rows[r].D * vm);
-                          const auto vp = dashpot_inverse[r] * rhs;
+                          if (!damped_spring.empty())
+          {
+                              dealii::Tensor<1, dim> ua;
+                              for (unsigned int d = 0; d < dim; ++d)
+              ua[d] = u[a * dim + d];
+            rhs -= damped_spring[r] * ua;
+          }
+        const auto vp = damped_inverse[r] * rhs;
                           for (unsigned int d = 0; d < dim; ++d)
           v_new[a * dim + d] = vp[d];
       }
-                  #pragma omp parallel for simd schedule(static)
+                      // Layer rows: rho (v+ - v-) / dt = f - rho d (v+ + v-) / 2. With the
+    // explicit value e = v- + dt f / rho already in v_new, v+ = (e - g v-) /
+    // (1 + g), g = d dt / 2: unconditionally stable, no extra force pass.
+    // Without a layer the parallel region is not even entered.
+    if (!layer_particles.empty())
+      {
+#pragma omp parallel for schedule(static)
+        for (std::size_t k = 0; k < layer_particles.size(); ++k)
+          {
+                              const std::size_t i0 = std::size_t(layer_particles[k]) * dim;
+                              const double      g = layer_g[k];
+                              for (unsigned int d = 0; d < dim; ++d)
+              v_new[i0 + d] = (v_new[i0 + d] - g * v_half[i0 + d]) / (1.0 + g);
+          }
+      }
+#pragma omp parallel for simd schedule(static)
     for (std::size_t i = 0; i < n_values; ++i)
       v_now[i] = 0.5 * (v_new[i] + v_half[i]);
 
-    // Power of the loads and dashpots at level n, integrated every step
+    // Power of the loads, dashpots and layer at level n, integrated every step
     // (rectangle rule); only the rows that carry them are visited.
     const auto &V  = disc->volume();
     double      pw = 0, pd = 0;
@@ -365,6 +427,15 @@ namespace elastosph
           va[d] = v_now[row.a * dim + d];
         pd += V[row.a] * (va * (row.D * va));
       }
+    // The layer's rho d |v|^2, with rho d = 2 rho g / dt.
+    for (std::size_t k = 0; k < layer_particles.size(); ++k)
+      {
+                          const unsigned int a  = layer_particles[k];
+                          double             v2 = 0;
+                          for (unsigned int d = 0; d < dim; ++d)
+          v2 += v_now[a * dim + d] * v_now[a * dim + d];
+        pd += V[a] * 2.0 * rho * layer_g[k] / dt * v2;
+      }
     if (with_energy)
       {
                           double ke = 0, se = 0;
@@ -375,6 +446,15 @@ namespace elastosph
                                 ke += 0.5 * rho * V[a] * v_now[i] * v_now[i];
                                 se -= 0.5 * V[a] * u[i] * Lu[i];
             }
+        // The face springs' energy is strain energy (they act like L).
+        for (std::size_t r = 0; r < damped_spring.size(); ++r)
+          {
+                              const unsigned int     a = rows[r].a;
+                              dealii::Tensor<1, dim> ua;
+                              for (unsigned int d = 0; d < dim; ++d)
+              ua[d] = u[a * dim + d];
+            se += 0.5 * V[a] * (ua * (damped_spring[r] * ua));
+          }
         last_energy = {step_number, time, ke, se, load_work, absorbed};
                           if (step_number == 0)
           reference_energy = std::abs(ke + se);

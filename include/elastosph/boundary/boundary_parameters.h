@@ -23,7 +23,9 @@ namespace elastosph
    * The `Boundary conditions` section: each boundary id is free (zero
    * traction, the default for ids not listed), fixed (Dirichlet, given
    * displacement) or transmitting (Lysmer-Kuhlemeyer dashpots). Tractions
-   * (the `Surface load` and `Traction` sections) act on free ids.
+   * (the `Surface load` and `Traction` sections) act on free ids. An
+   * optional damping layer (boundary/damping_layer.h) lies in front of the
+   * transmitting faces.
    */
   struct BoundaryParameters
   {
@@ -31,6 +33,12 @@ namespace elastosph
     std::vector<unsigned int> fixed_ids;
     std::vector<unsigned int> transmitting_ids;
     std::string               fixed_displacement; ///< muparser, dim comps
+    /// Thickness L of the damping layer (length); 0: no layer.
+    double damping_layer_width = 0;
+    /// a in d_max = a c_p / L (dimensionless).
+    double damping_layer_strength = 6;
+    /// p in d(x) = d_max xi^p.
+    double damping_layer_power = 2;
 
     /// The kind of @p id (free when not listed).
     BoundaryKind

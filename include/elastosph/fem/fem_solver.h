@@ -90,7 +90,9 @@ namespace elastosph
    * Boundaries by id, as in the scene: free (nothing), Dirichlet (Fixed
    * displacement, imposed nodally), Lysmer-Kuhlemeyer dashpots on the
    * transmitting ids (a lumped damping block per boundary node, treated
-   * implicitly in the velocity), the surface load (the Lamb patch,
+   * implicitly in the velocity; the damping layer of
+   * boundary/damping_layer.h adds M d(x) I to the block of every node in
+   * it), the surface load (the Lamb patch,
    * integrated exactly on axis-aligned faces; a point force for Half width
    * 0) and general tractions (muparser). See doc/fem.md.
    *

@@ -79,6 +79,10 @@ namespace elastosph
     void
     parse_parameters(dealii::ParameterHandler &prm);
 
+    /// The damping layer against the geometry and the boundary ids.
+    void
+    check_damping_layer() const;
+
     /// Path of the mesh file, resolved relative to the scene file's folder.
     std::string
     mesh_path() const;

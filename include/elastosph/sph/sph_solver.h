@@ -1,6 +1,7 @@
 #ifndef elastosph_sph_sph_solver_h
 #define elastosph_sph_sph_solver_h
 
+#include <elastosph/boundary/damping_layer.h>
 #include <elastosph/boundary/dashpots.h>
 #include <elastosph/boundary/surface_load.h>
 #include <elastosph/io/receiver_series.h>
@@ -30,7 +31,7 @@ namespace elastosph
     double       kinetic;   ///< 1/2 sum rho V |v|^2
     double       strain;    ///< -1/2 sum V u . (L u)
     double       load_work; ///< work of loads and prescribed motion
-    double       absorbed;  ///< int sum V v . D v dt (dashpots)
+    double       absorbed;  ///< int sum V v . D v dt (dashpots, layer)
   };
 
   /// A kernel interpolation to one receiver, with its actual support.
@@ -52,6 +53,10 @@ namespace elastosph
    *   v^n = (v^{n+1/2} + v^{n-1/2}) / 2 (implicit only in the row's own
    *   dim x dim dashpot block), u^{n+1} = u^n + dt v^{n+1/2},
    *
+   * where D_a holds the dashpots and rho d(x_a) I of the damping layer
+   * (boundary/damping_layer.h), a scalar row for a layer particle off the
+   * transmitting faces; in the layer the dashpot rows also carry the
+   * explicit spring force -d/2 D_a^LK u^n.   *
    * which is eq. (23)/(32) written with half-step velocities. Fixed
    * particles take u = g(x, t) (eq. 30). The conservative smoothing (eq. 33)
    * acts on v^{n+1/2} (or u^{n+1}) after each step when its coefficient is
@@ -179,9 +184,17 @@ namespace elastosph
     std::unique_ptr<SPHDiscretization<dim>> disc;
     std::unique_ptr<SPHOperator<dim>>       op;
     std::unique_ptr<SurfaceLoad<dim>>       load;
-    std::unique_ptr<Dashpots<dim>>          dashpots;
-    std::vector<dealii::Tensor<2, dim>>     dashpot_inverse;
-    std::vector<unsigned int>               fixed;
+    /// Dashpot rows, with rho d I of the damping layer added, and their
+    /// (rho/dt I + D/2)^-1.
+    std::vector<typename Dashpots<dim>::Row> damped_rows;
+    std::vector<dealii::Tensor<2, dim>>      damped_inverse;
+    /// The layer's spring d/2 D_LK of each damped row (empty without a
+    /// layer).
+    std::vector<dealii::Tensor<2, dim>> damped_spring;
+    /// The other particles in the damping layer, with g = d dt / 2.
+    std::vector<unsigned int> layer_particles;
+    std::vector<double>       layer_g;
+    std::vector<unsigned int> fixed;
     /// g(x, t) component d on the fixed particles.
     std::function<double(const dealii::Point<dim> &, unsigned int, double)>
                                  fixed_displacement;
