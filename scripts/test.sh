@@ -14,7 +14,8 @@ if [ "$unformatted" != "0" ]; then
 fi
 echo "== running tests"
 cd "$root/build"
-# The long stress runs (StabilitySlow*, minutes) run with ELASTOSPH_ALL_TESTS=1.
-exclude=(-E '^StabilitySlow')
+# The long runs (StabilitySlow*, DampingLayerSlow*: minutes) run with
+# ELASTOSPH_ALL_TESTS=1.
+exclude=(-E '^(StabilitySlow|DampingLayerSlow)')
 [ "${ELASTOSPH_ALL_TESTS:-0}" = "1" ] && exclude=()
 ctest --output-on-failure -j "$(nproc)" "${exclude[@]}" ${CTEST_ARGS:-}

@@ -1,0 +1,473 @@
+// The damping layer in front of the transmitting (Lysmer-Kuhlemeyer)
+// boundary: its reflection at normal and 45-degree incidence against the
+// bare dashpots, for the SPH default scheme and the FEM reference, its
+// energy bookkeeping, and the messages for bad entries.
+//
+// Reflection set-up (2D, lambda = mu = rho = 1: c_p = sqrt 3, c_s = 1): the
+// physical box is [-4.5, 8.5] x [0, 6] with the bottom y = 0 (id 2)
+// transmitting and the other faces free. An explosive source, u(0) =
+// grad phi with phi = exp(-|x - S|^2 / w^2), S = (0, 2.5), w = 0.3,
+// v(0) = 0, sends a cylindrical P pulse (dominant wavelength about
+// 4.4 w = 1.3). Receiver N = (0, 1) sees the bottom's reflection at normal
+// incidence, receiver O = (5, 2.5) the one from (2.5, 0), at 45 degrees.
+// A layer run extends the box by the layer width L below y = 0 (the layer
+// belongs to the domain); the reference extends it by 4, so that nothing
+// from its bottom returns before the windows close. Everything else is the
+// same in all runs, so u - u_ref is what came back from below y = 0; the
+// windows close before any second bounce (bottom and then a side or the
+// top) arrives.
+#include <elastosph/base/exceptions.h>
+#include <elastosph/fem/fem_solver.h>
+#include <elastosph/geometry/domain.h>
+#include <elastosph/io/energy_series.h>
+#include <elastosph/io/receiver_series.h>
+#include <elastosph/scene/scene.h>
+#include <elastosph/sph/sph_solver.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+using namespace elastosph;
+
+namespace
+{
+  void
+  init_mpi()
+  {
+    int initialized = 0;
+    MPI_Initialized(&initialized);
+    if (initialized)
+      return;
+    static int                                      argc    = 1;
+    static char                                     name[]  = "unit_tests";
+    static char                                    *argv_[] = {name, nullptr};
+    static char                                   **argv    = argv_;
+    static dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  }
+
+  /// A layer setting; width 0 is the bare dashpot.
+  struct Layer
+  {
+    double width    = 0;
+    double strength = 6;
+    double power    = 2;
+  };
+
+  /// A 2D box scene with an explosive source and receivers.
+  struct Setup
+  {
+    dealii::Point<2> lower, upper;
+    std::string      transmitting;
+    Layer            layer;
+    dealii::Point<2> source;
+    double           end_time;
+    std::string      receivers;
+    std::string      scheme = "consistent";
+  };
+
+  constexpr double pulse_width = 0.3;
+  // Fixed steps (below the bounds of every box here, the layer's face
+  // springs included: SPH 0.0170, FEM 0.0198 at a = 6), so that all runs of
+  // a method step identically and u - u_ref holds no time-step difference.
+  constexpr double sph_step = 0.015;
+  constexpr double fem_step = 0.018;
+
+  std::string
+  output_dir()
+  {
+    return (std::filesystem::temp_directory_path() /
+            ("elastosph_layer_" + std::to_string(::getpid())))
+      .string();
+  }
+
+  Scene
+  make_scene(const std::string &method, const Setup &setup)
+  {
+    std::ostringstream text;
+    text << std::setprecision(17) << "set Dimension = 2\n"
+         << "set Methods = " << method << "\n"
+         << "subsection Geometry\n set Lower corner = " << setup.lower[0]
+         << ", " << setup.lower[1] << "\n set Upper corner = " << setup.upper[0]
+         << ", " << setup.upper[1] << "\nend\n"
+         << "subsection SPH\n set Scheme = " << setup.scheme
+         << "\n set Particle spacing = 0.1\n"
+         << " set Smoothing length = 0.1\n set Deconvolution = false\nend\n"
+         << "subsection FEM\n set Polynomial degree = 2\n"
+         << " set Cell size = 0.1\nend\n"
+         << "subsection Boundary conditions\n set Transmitting = "
+         << setup.transmitting
+         << "\n set Damping layer width = " << setup.layer.width
+         << "\n set Damping layer strength = " << setup.layer.strength
+         << "\n set Damping layer power = " << setup.layer.power << "\nend\n"
+         << "subsection Surface load\n set Boundary id = -1\n"
+         << " set Center = 0, 0\nend\n"
+         << "subsection Time\n set End time = " << setup.end_time
+         << "\n set Time step = " << (method == "sph" ? sph_step : fem_step)
+         << "\nend\n"
+         << "subsection Receivers\n set Points = " << setup.receivers
+         << "\n set Interval = 0.01\nend\n"
+         << "subsection Output\n set Directory = " << output_dir()
+         << "\n set Energy interval = 10\n set Plot = false\nend\n";
+    return read_scene_from_string(text.str(), "layer.prm");
+  }
+
+  // u(0) = grad exp(-|x - S|^2 / w^2): a pure P source.
+  double
+  initial_displacement(const dealii::Point<2> &source,
+                       const dealii::Point<2> &x,
+                       const unsigned int      c)
+  {
+    const auto r = x - source;
+    return -2 * r[c] / (pulse_width * pulse_width) *
+           std::exp(-r.norm_square() / (pulse_width * pulse_width));
+  }
+
+  /// Receiver series and energy terms of one run.
+  struct RunResult
+  {
+    ReceiverSeries<2> traces{std::vector<dealii::Point<2>>()};
+    /// max over t of |total - load_work + absorbed - E(0)| / E(0).
+    double balance_drift = 0;
+    /// absorbed / E(0) and (kinetic + strain) / E(0) at the end.
+    double absorbed = 0, remaining = 0;
+  };
+
+  RunResult
+  run_sph(const Setup &setup)
+  {
+    const Scene         scene = make_scene("sph", setup);
+    const Domain<2>     domain(scene);
+    SPHSolver<2>        solver(scene, domain);
+    const auto         &x = solver.discretization().particles().position;
+    const unsigned int  n = solver.discretization().n_particles();
+    std::vector<double> u(2 * n), v(2 * n, 0.0);
+    for (unsigned int a = 0; a < n; ++a)
+      for (unsigned int c = 0; c < 2; ++c)
+        u[2 * a + c] = initial_displacement(setup.source, x[a], c);
+    solver.set_state(u, v);
+    std::ostringstream log;
+    solver.run(log);
+    RunResult result;
+    result.traces = solver.traces(false);
+    // sph/energy.csv: step,t,kinetic,strain,load_work,absorbed,total.
+    std::ifstream in(output_dir() + "/sph/energy.csv");
+    std::string   line;
+    std::getline(in, line);
+    double e0 = -1;
+    while (std::getline(in, line))
+      {
+        std::vector<double> f;
+        std::istringstream  s(line);
+        for (std::string item; std::getline(s, item, ',');)
+          f.push_back(std::stod(item));
+        const double balance = f[6] - f[4] + f[5];
+        if (e0 < 0)
+          e0 = balance;
+        result.balance_drift =
+          std::max(result.balance_drift, std::abs(balance - e0) / e0);
+        result.absorbed  = f[5] / e0;
+        result.remaining = f[6] / e0;
+      }
+    std::filesystem::remove_all(output_dir());
+    return result;
+  }
+
+  RunResult
+  run_fem(const Setup &setup)
+  {
+    init_mpi();
+    const Scene     scene = make_scene("fem", setup);
+    const Domain<2> domain(scene);
+    FEMOptions      options;
+    options.write_output = false;
+    FEMSolver<2> solver(scene, domain, options);
+    solver.set_initial_condition(
+      [&](const dealii::Point<2> &x, const unsigned int c) {
+        return initial_displacement(setup.source, x, c);
+      },
+      [](const dealii::Point<2> &, unsigned int) { return 0.; });
+    std::ostringstream log;
+    solver.run(log);
+    RunResult   result;
+    const auto &rows = solver.energies().rows();
+    const auto  e0   = rows.front().balance();
+    for (const auto &row : rows)
+      result.balance_drift =
+        std::max(result.balance_drift, std::abs(row.balance() - e0) / e0);
+    result.absorbed  = rows.back().absorbed / e0;
+    result.remaining = rows.back().total() / e0;
+    result.traces    = solver.receivers();
+    return result;
+  }
+
+  RunResult
+  run(const std::string &method, const Setup &setup)
+  {
+    return method == "sph" ? run_sph(setup) : run_fem(setup);
+  }
+
+  /// The reflection scene with the transmitting face at y = @p bottom.
+  Setup
+  reflection_setup(const double bottom, const Layer &layer)
+  {
+    return {dealii::Point<2>(-4.5, bottom),
+            dealii::Point<2>(8.5, 6),
+            "2",
+            layer,
+            dealii::Point<2>(0, 2.5),
+            7.2,
+            "0, 1; 5, 2.5"};
+  }
+
+  // The reference: nothing from its bottom reaches N before t = 6.6 or O
+  // before 7.2.
+  constexpr double reference_bottom = -4;
+
+  /// Reflection at receivers N (normal) and O (45 degrees).
+  struct Reflection
+  {
+    double normal  = 0;
+    double oblique = 0;
+  };
+
+  // max |u - u_ref| over the reflection window [t0, t1] of receiver r,
+  // relative to the peak |u_ref| of the direct wave (t < t0).
+  double
+  reflection(const ReceiverSeries<2> &run,
+             const ReceiverSeries<2> &ref,
+             const unsigned int       r,
+             const double             t0,
+             const double             t1)
+  {
+    const auto &t = ref.times();
+    EXPECT_EQ(run.n_times(), ref.n_times());
+    double diff = 0, direct = 0;
+    for (unsigned int k = 0; k < t.size() && k < run.n_times(); ++k)
+      {
+        const auto u = run.displacement(r, k), u_ref = ref.displacement(r, k);
+        if (t[k] < t0)
+          direct = std::max(direct, u_ref.norm());
+        else if (t[k] <= t1)
+          diff = std::max(diff, (u - u_ref).norm());
+      }
+    return diff / direct;
+  }
+
+  // The windows. At N the direct pulse passes at t = 0.87 (distance 1.5),
+  // the P wave reflected at y = 0 at 2.02 (3.5), the one from the face of
+  // a layer of width L at (3.5 + 2 L) / c_p (4.33 for L = 2); the first
+  // second bounce (left side, then bottom) arrives at 5.2. At O: direct
+  // 2.89 (5), reflected at y = 0: P 4.08 (7.07), converted to S 5.40; from
+  // the face of a 2-wide layer: P 5.94, S 8.0 (after the window, through
+  // the layer twice as S); first second bounce 7.2 (top, then bottom).
+  Reflection
+  reflections(const ReceiverSeries<2> &run, const ReceiverSeries<2> &ref)
+  {
+    return {reflection(run, ref, 0, 1.5, 4.9),
+            reflection(run, ref, 1, 3.55, 7.0)};
+  }
+
+  std::string
+  describe(const Layer &layer)
+  {
+    std::ostringstream s;
+    if (layer.width == 0)
+      s << "dashpot only";
+    else
+      s << "L = " << layer.width << ", a = " << layer.strength
+        << ", p = " << layer.power;
+    return s.str();
+  }
+
+  /// Reflections of the bare dashpot and of @p layer for @p method.
+  std::pair<Reflection, Reflection>
+  compare(const std::string &method, const Layer &layer)
+  {
+    const auto      t_start = std::chrono::steady_clock::now();
+    const RunResult ref  = run(method, reflection_setup(reference_bottom, {}));
+    const RunResult bare = run(method, reflection_setup(0, {}));
+    const RunResult damp = run(method, reflection_setup(-layer.width, layer));
+    const auto      r0   = reflections(bare.traces, ref.traces);
+    const auto      r1   = reflections(damp.traces, ref.traces);
+    std::cout << "[measured] " << method
+              << ": reflection normal / 45 deg: dashpot only " << r0.normal
+              << " / " << r0.oblique << "; " << describe(layer) << ": "
+              << r1.normal << " / " << r1.oblique << " ("
+              << std::chrono::duration<double>(
+                   std::chrono::steady_clock::now() - t_start)
+                   .count()
+              << " s)\n";
+    return {r0, r1};
+  }
+} // namespace
+
+// SPH, Scheme = consistent (the default), spacing = h = 0.1 (13 particles
+// per dominant P wavelength), the default layer (a = 6, p = 2) of width
+// 1.5, a bit more than one dominant P wavelength. Measured (doc/theory.md):
+// 0.214 -> 0.017 at normal incidence, 0.095 -> 0.018 at 45 degrees.
+TEST(DampingLayer, SPHReflectionAtNormalAnd45Degrees)
+{
+  const auto [bare, layer] = compare("sph", {1.5, 6, 2});
+  EXPECT_LT(layer.normal, bare.normal / 8);
+  EXPECT_LT(layer.oblique, bare.oblique / 4);
+}
+
+// FEM, Q2 on cells of 0.1: its bare dashpots reflect little at normal
+// incidence (0.009) and much at 45 degrees (0.108, mostly converted to S),
+// so a gentler layer pays there: L = 2, a = 3 gives 0.0030 and 0.0080.
+TEST(DampingLayer, FEMReflectionAtNormalAnd45Degrees)
+{
+  const auto [bare, layer] = compare("fem", {2, 3, 2});
+  EXPECT_LT(layer.normal, bare.normal / 2);
+  EXPECT_LT(layer.oblique, bare.oblique / 8);
+}
+
+// A closed box [-3, 3]^2, every face transmitting, a layer of width 1, the
+// source in the middle: the layer's dissipation is counted as absorbed
+// energy, so the balance total - work + absorbed stays E(0): to round-off
+// with the FEM's leap-frog energies, to about 1 % (the O(dt^2) of the
+// energy measure) with the symmetric weak-form SPH scheme, with or without
+// the layer. The consistent scheme's own balance error is large near
+// transmitting faces (measured drift 0.43 with the bare dashpots: -1/2 u.Lu
+// of its non-symmetric boundary rows is not a conserved energy) and small
+// when the layer takes the energy out before the faces (0.025). With SPH
+// the layer leaves far less energy in the box than the dashpots alone.
+TEST(DampingLayer, AbsorbedEnergyClosesTheBalance)
+{
+  for (const std::string method : {"sph", "sph weak form", "fem"})
+    {
+      RunResult results[2];
+      for (const bool with_layer : {false, true})
+        results[with_layer] =
+          run(method.substr(0, 3),
+              {dealii::Point<2>(-3, -3),
+               dealii::Point<2>(3, 3),
+               "0, 1, 2, 3",
+               {with_layer ? 1.0 : 0.0, 6, 2},
+               dealii::Point<2>(0, 0),
+               4,
+               "0, 0",
+               method == "sph weak form" ? "weak form" : "consistent"});
+      const auto &bare = results[0], &layer = results[1];
+      std::cout << "[measured] " << method
+                << ", transmitting box: energy balance drift "
+                << bare.balance_drift << " (dashpots) / " << layer.balance_drift
+                << " (with layer); absorbed " << bare.absorbed << " / "
+                << layer.absorbed << ", left in the box " << bare.remaining
+                << " / " << layer.remaining << " of E(0) at t = 4\n";
+      EXPECT_LT(layer.balance_drift,
+                method == "fem"   ? 1e-10
+                : method == "sph" ? 0.05
+                                  : 0.02);
+      // The FEM's dashpots leave little (2e-4 of E(0)) either way.
+      if (method != "fem")
+        EXPECT_LT(layer.remaining, bare.remaining / 4);
+    }
+}
+
+// The table of doc/theory.md: widths, strengths and powers for both
+// methods. Minutes; skipped by scripts/test.sh (run it with
+// --gtest_filter=DampingLayerSlow.*).
+TEST(DampingLayerSlow, ReflectionTable)
+{
+  std::vector<Layer> layers = {{0, 6, 2}};
+  for (const double L : {0.5, 1.0, 1.5, 2.0})
+    for (const double a : {1.5, 3.0, 6.0, 12.0})
+      for (const double p : {1.0, 2.0, 3.0})
+        layers.push_back({L, a, p});
+  for (const std::string method : {"sph", "fem"})
+    {
+      const RunResult ref = run(method, reflection_setup(reference_bottom, {}));
+      for (const auto &layer : layers)
+        {
+          const auto r = run(method, reflection_setup(-layer.width, layer));
+          const auto c = reflections(r.traces, ref.traces);
+          std::cout << "| " << method << " | " << describe(layer) << " | "
+                    << std::setprecision(2) << c.normal << " | " << c.oblique
+                    << " |" << std::endl;
+        }
+    }
+}
+
+namespace
+{
+  // The message of the InputError that @p lines (added to a valid 2D box
+  // scene [0, 4] x [0, 2]) raise; empty when none.
+  std::string
+  error_of(const std::string &lines)
+  {
+    const std::string text =
+      "set Dimension = 2\n"
+      "subsection Geometry\n set Lower corner = 0, 0\n"
+      " set Upper corner = 4, 2\nend\n"
+      "subsection Surface load\n set Boundary id = 3\n set Center = 2, 2\n"
+      "end\n"
+      "subsection Receivers\n set Points = 2, 2\nend\n" +
+      lines;
+    try
+      {
+        read_scene_from_string(text, "bad.prm");
+      }
+    catch (const InputError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+
+  void
+  expect_error(const std::string &lines, const std::vector<std::string> &words)
+  {
+    const std::string message = error_of(lines);
+    EXPECT_FALSE(message.empty()) << "no error for: " << lines;
+    for (const auto &w : words)
+      EXPECT_NE(message.find(w), std::string::npos)
+        << "'" << w << "' missing in: " << message;
+  }
+} // namespace
+
+TEST(DampingLayer, BadEntriesNameTheEntry)
+{
+  const std::string bc = "subsection Boundary conditions\n";
+  EXPECT_EQ(error_of(bc + " set Transmitting = 0, 1, 2\n"
+                          " set Damping layer width = 0.5\nend\n"),
+            "");
+  // Wider than the box (one transmitting face along y, side 2).
+  expect_error(bc + " set Transmitting = 2\n set Damping layer width = 2.5\n"
+                    "end\n",
+               {"bad.prm:",
+                "Damping layer width",
+                "2.5",
+                "along y",
+                "below 2",
+                "Enlarge the box"});
+  // Two transmitting faces along x (side 4): less than half of it.
+  expect_error(bc + " set Transmitting = 0, 1\n set Damping layer width = 2\n"
+                    "end\n",
+               {"Damping layer width", "along x", "below half", "(2)"});
+  expect_error(bc + " set Damping layer width = 0.5\nend\n",
+               {"Damping layer width", "0.5", "Transmitting"});
+  expect_error(bc + " set Transmitting = 2\n set Damping layer width = -1\n"
+                    "end\n",
+               {"Damping layer width", "-1", "Double 0"});
+  expect_error(bc + " set Transmitting = 2\n set Damping layer width = 0.5\n"
+                    " set Damping layer strength = 0\nend\n",
+               {"Damping layer strength", "> 0", "0.5"});
+  expect_error(bc + " set Transmitting = 2\n set Damping layer power = 11\n"
+                    "end\n",
+               {"Damping layer power", "11", "Double 0...10"});
+  expect_error(bc + " set Transmitting = 2\n set Damping layer width = 0.5\n"
+                    "end\nsubsection Geometry\n set Shape = gmsh\n"
+                    " set Mesh file = " ELASTOSPH_TEST_DATA "/small_box.msh\n"
+                    "end\n",
+               {"Damping layer width", "Shape = box"});
+}
