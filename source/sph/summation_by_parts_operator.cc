@@ -83,7 +83,7 @@ namespace elastosph
     inverse_norm.resize(n);
     for (unsigned int a = 0; a < n; ++a)
       inverse_norm[a] = 1.0 / disc.volume()[a];
-    scratch.assign(std::size_t(n) * dim * dim, 0.0);
+    scratch.assign(std::size_t(n) * dim * dim * (penalty != 0 ? 2 : 1), 0.0);
   }
 
   template <int dim>
@@ -141,6 +141,7 @@ namespace elastosph
     const unsigned int  n_lines = n / nx;
     const double        lam = lambda, m = mu;
     double *const       P = scratch.data(); // P[(i * dim + j) * n + a]
+    double *const       Q = P + std::size_t(n) * dim * dim; // H R_j u_i
     const double *const u = src.data();
 
     // Index of a line's particles along axis j (j > 0).
@@ -210,135 +211,132 @@ namespace elastosph
                               g[(j * dim + i) * nx + x]) +
                          (i == j ? lam * tr : 0.0));
             }
+          // Hourglass control: Q_ij = H (R_j u_i) on the same line.
+          if (penalty != 0)
+            {
+              for (unsigned int j = 0; j < dim; ++j)
+                for (unsigned int i = 0; i < dim; ++i)
+                  {
+                    double *T = Q + std::size_t(i * dim + j) * n + base;
+                    if (j == 0)
+                      {
+                        const SBPDerivative &D0 = derivative[0];
+                        for (unsigned int x = 0; x < nx; ++x)
+                          {
+                            const unsigned int f = D0.rfirst(x),
+                                               w = D0.rwidth(x);
+                            const double *v      = D0.rvalues(x);
+                            double        sum    = 0;
+                            for (unsigned int k = 0; k < w; ++k)
+                              sum += v[k] * u[(base + f + k) * dim + i];
+                            T[x] = sum;
+                          }
+                      }
+                    else
+                      {
+                        const SBPDerivative &D  = derivative[j];
+                        const unsigned int   ij = line_index(base, j);
+                        const unsigned int   f = D.rfirst(ij), w = D.rwidth(ij);
+                        const double        *v = D.rvalues(ij);
+#pragma omp simd
+                        for (unsigned int x = 0; x < nx; ++x)
+                          T[x] = 0;
+                        for (unsigned int k = 0; k < w; ++k)
+                          {
+                            const double *ub =
+                              u + std::size_t(base + (f + k) * stride[j] -
+                                              ij * stride[j]) *
+                                    dim;
+                            const double c = v[k];
+#pragma omp simd
+                            for (unsigned int x = 0; x < nx; ++x)
+                              T[x] += c * ub[x * dim + i];
+                          }
+                      }
+#pragma omp simd
+                    for (unsigned int x = 0; x < nx; ++x)
+                      T[x] /= inverse_norm[base + x];
+                  }
+            }
         }
     }
 
-    // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j)_b.
-    apply_transposed(dst, P, false);
-
-    if (penalty == 0)
-      return;
-      // Hourglass control: T_ji = H (R_j u_i), then dst -= penalty H^{-1}
-      // sum_j R_j^T T_j.
-#pragma omp parallel for schedule(static)
-    for (unsigned int line = 0; line < n_lines; ++line)
-      {
-        const unsigned int base = line * nx;
-        for (unsigned int j = 0; j < dim; ++j)
-          for (unsigned int i = 0; i < dim; ++i)
-            {
-              double *T = P + std::size_t(i * dim + j) * n + base;
-              if (j == 0)
-                {
-                  const SBPDerivative &D0 = derivative[0];
-                  for (unsigned int x = 0; x < nx; ++x)
-                    {
-                      const unsigned int f = D0.rfirst(x), w = D0.rwidth(x);
-                      const double      *v   = D0.rvalues(x);
-                      double             sum = 0;
-                      for (unsigned int k = 0; k < w; ++k)
-                        sum += v[k] * u[(base + f + k) * dim + i];
-                      T[x] = sum;
-                    }
-                }
-              else
-                {
-                  const SBPDerivative &D  = derivative[j];
-                  const unsigned int   ij = line_index(base, j);
-                  const unsigned int   f = D.rfirst(ij), w = D.rwidth(ij);
-                  const double        *v = D.rvalues(ij);
-#pragma omp simd
-                  for (unsigned int x = 0; x < nx; ++x)
-                    T[x] = 0;
-                  for (unsigned int k = 0; k < w; ++k)
-                    {
-                      const double *ub =
-                        u + std::size_t(base + (f + k) * stride[j] -
-                                        ij * stride[j]) *
-                              dim;
-                      const double c = v[k];
-#pragma omp simd
-                      for (unsigned int x = 0; x < nx; ++x)
-                        T[x] += c * ub[x * dim + i];
-                    }
-                }
-#pragma omp simd
-              for (unsigned int x = 0; x < nx; ++x)
-                T[x] /= inverse_norm[base + x];
-            }
-      }
-    apply_transposed(dst, P, true);
+    // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j + penalty R_j^T Q_.j)_b.
+    apply_transposed(dst, P, penalty != 0 ? Q : nullptr);
   }
 
   template <int dim>
   void
   SummationByPartsOperator<dim>::apply_transposed(std::vector<double> &dst,
                                                   const double        *P,
-                                                  const bool residual) const
+                                                  const double        *Q) const
   {
     const unsigned int nx      = cells[0] + 1;
     const unsigned int n_lines = n / nx;
-    const double       scale   = residual ? -penalty : -1.0;
 #pragma omp parallel
     {
-      std::vector<double> f(dim * nx); // f[i * nx + x]
+      std::vector<double> f(dim * nx), fr(dim * nx); // f[i * nx + x]
 #pragma omp for schedule(static)
       for (unsigned int line = 0; line < n_lines; ++line)
         {
           const unsigned int base = line * nx;
           std::fill(f.begin(), f.end(), 0.0);
-          const SBPDerivative &D0 = derivative[0];
-          for (unsigned int i = 0; i < dim; ++i)
+          std::fill(fr.begin(), fr.end(), 0.0);
+          for (const bool residual : {false, true})
             {
-              const double *Pi = P + std::size_t(i * dim + 0) * n + base;
-              for (unsigned int x = 0; x < nx; ++x)
+              const double *M = residual ? Q : P;
+              if (M == nullptr)
+                continue;
+              double              *acc = residual ? fr.data() : f.data();
+              const SBPDerivative &D0  = derivative[0];
+              for (unsigned int i = 0; i < dim; ++i)
                 {
-                  const unsigned int r =
-                    residual ? D0.rtfirst(x) : D0.tfirst(x);
-                  const unsigned int w =
-                    residual ? D0.rtwidth(x) : D0.twidth(x);
-                  const double *v   = residual ? D0.rtvalues(x) : D0.tvalues(x);
-                  double        sum = 0;
-                  for (unsigned int k = 0; k < w; ++k)
-                    sum += v[k] * Pi[r + k];
-                  f[i * nx + x] = sum;
-                }
-            }
-          for (unsigned int j = 1; j < dim; ++j)
-            {
-              const SBPDerivative &D  = derivative[j];
-              const unsigned int   ij = (base / stride[j]) % (cells[j] + 1);
-              const unsigned int   r  = residual ? D.rtfirst(ij) : D.tfirst(ij);
-              const unsigned int   w  = residual ? D.rtwidth(ij) : D.twidth(ij);
-              const double *v = residual ? D.rtvalues(ij) : D.tvalues(ij);
-              for (unsigned int k = 0; k < w; ++k)
-                {
-                  const std::size_t other =
-                    base + (r + k) * stride[j] - ij * stride[j];
-                  const double c = v[k];
-                  for (unsigned int i = 0; i < dim; ++i)
+                  const double *Mi = M + std::size_t(i * dim + 0) * n + base;
+                  for (unsigned int x = 0; x < nx; ++x)
                     {
-                      const double *Pi =
-                        P + std::size_t(i * dim + j) * n + other;
-                      double *fi = f.data() + i * nx;
+                      const unsigned int r =
+                        residual ? D0.rtfirst(x) : D0.tfirst(x);
+                      const unsigned int w =
+                        residual ? D0.rtwidth(x) : D0.twidth(x);
+                      const double *v =
+                        residual ? D0.rtvalues(x) : D0.tvalues(x);
+                      double sum = 0;
+                      for (unsigned int k = 0; k < w; ++k)
+                        sum += v[k] * Mi[r + k];
+                      acc[i * nx + x] = sum;
+                    }
+                }
+              for (unsigned int j = 1; j < dim; ++j)
+                {
+                  const SBPDerivative &D  = derivative[j];
+                  const unsigned int   ij = (base / stride[j]) % (cells[j] + 1);
+                  const unsigned int   r =
+                    residual ? D.rtfirst(ij) : D.tfirst(ij);
+                  const unsigned int w =
+                    residual ? D.rtwidth(ij) : D.twidth(ij);
+                  const double *v = residual ? D.rtvalues(ij) : D.tvalues(ij);
+                  for (unsigned int k = 0; k < w; ++k)
+                    {
+                      const std::size_t other =
+                        base + (r + k) * stride[j] - ij * stride[j];
+                      const double c = v[k];
+                      for (unsigned int i = 0; i < dim; ++i)
+                        {
+                          const double *Mi =
+                            M + std::size_t(i * dim + j) * n + other;
+                          double *ai = acc + i * nx;
 #pragma omp simd
-                      for (unsigned int x = 0; x < nx; ++x)
-                        fi[x] += c * Pi[x];
+                          for (unsigned int x = 0; x < nx; ++x)
+                            ai[x] += c * Mi[x];
+                        }
                     }
                 }
             }
           double *d = dst.data() + std::size_t(base) * dim;
           for (unsigned int x = 0; x < nx; ++x)
-            {
-              const double s = scale * inverse_norm[base + x];
-              for (unsigned int i = 0; i < dim; ++i)
-                {
-                  if (residual)
-                    d[x * dim + i] += s * f[i * nx + x];
-                  else
-                    d[x * dim + i] = s * f[i * nx + x];
-                }
-            }
+            for (unsigned int i = 0; i < dim; ++i)
+              d[x * dim + i] = -inverse_norm[base + x] *
+                               (f[i * nx + x] + penalty * fr[i * nx + x]);
         }
     }
   }

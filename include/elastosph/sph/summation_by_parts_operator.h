@@ -86,15 +86,15 @@ namespace elastosph
     double                            penalty; ///< gamma (c_p / h)^2
     std::vector<double>               inverse_norm;
     mutable std::vector<unsigned int> starts, cols;
-    /// dst (=, or += for the residual R) -scale H^{-1} sum_j M_j^T P_.j
-    /// with M = D or R; P component-major (P[(i dim + j) n + a]).
+    /// dst = -H^{-1} sum_j (D_j^T P_.j + penalty R_j^T Q_.j), the fields
+    /// component-major (P[(i dim + j) n + a]); Q may be nullptr.
     void
     apply_transposed(std::vector<double> &dst,
                      const double        *P,
-                     bool                 residual) const;
+                     const double        *Q) const;
     void
     build_pattern() const;
-    /// Scratch, component-major: H sigma_ij, then H R_j u_i.
+    /// Scratch, component-major: H sigma_ij, then (hourglass) H R_j u_i.
     mutable std::vector<double> scratch;
   };
 } // namespace elastosph
