@@ -40,12 +40,9 @@ namespace elastosph
     for (unsigned int k = 0; k < 4; ++k)
       norm[k] = norm[n - k] = h[k] * s;
 
-    // Compressed rows and columns (the band without its zeros at the ends).
-    const auto compress = [N](const Eigen::MatrixXd     &M,
-                              std::vector<unsigned int> &first,
-                              std::vector<unsigned int> &start,
-                              std::vector<double>       &values) {
-      start.assign(1, 0);
+    // Band rows (without the zeros at the ends of each row).
+    const auto compress = [N](const Eigen::MatrixXd &M) {
+      BandRows rows;
       for (unsigned int r = 0; r < N; ++r)
         {
           unsigned int lo = N, hi = 0;
@@ -55,15 +52,15 @@ namespace elastosph
                 lo = std::min(lo, c);
                 hi = c;
               }
-          first.push_back(lo);
+          rows.row_first.push_back(lo);
           for (unsigned int c = lo; c <= hi; ++c)
-            values.push_back(M(r, c));
-          start.push_back(values.size());
+            rows.entries.push_back(M(r, c));
+          rows.row_start.push_back(rows.entries.size());
         }
+      return rows;
     };
-    compress(D, row_first, row_start, entries);
-    const Eigen::MatrixXd Dt = D.transpose();
-    compress(Dt, col_first, col_start, tentries);
+    derivative            = compress(D);
+    derivative_transposed = compress(D.transpose());
 
     // Quadratic-fit residuals on 5-point windows.
     Eigen::MatrixXd R = Eigen::MatrixXd::Zero(N, N);
@@ -85,8 +82,7 @@ namespace elastosph
         for (unsigned int k = 0; k < 5; ++k)
           R(i, f + k) = (f + k == i ? 1.0 : 0.0) - fit(k);
       }
-    compress(R, r_first, r_start, r_entries);
-    const Eigen::MatrixXd Rt = R.transpose();
-    compress(Rt, rt_first, rt_start, rt_entries);
+    residual            = compress(R);
+    residual_transposed = compress(R.transpose());
   }
 } // namespace elastosph

@@ -162,8 +162,9 @@ namespace elastosph
           const SBPDerivative &D0 = derivative[0];
           for (unsigned int x = 0; x < nx; ++x)
             {
-              const unsigned int f = D0.first(x), w = D0.width(x);
-              const double      *v = D0.values(x);
+              const unsigned int f = D0.derivative.first(x),
+                                 w = D0.derivative.width(x);
+              const double *v      = D0.derivative.values(x);
               for (unsigned int i = 0; i < dim; ++i)
                 {
                   double sum = 0;
@@ -177,8 +178,9 @@ namespace elastosph
             {
               const SBPDerivative &D  = derivative[j];
               const unsigned int   ij = line_index(base, j);
-              const unsigned int   f = D.first(ij), w = D.width(ij);
-              const double        *v = D.values(ij);
+              const unsigned int   f  = D.derivative.first(ij),
+                                 w    = D.derivative.width(ij);
+              const double *v         = D.derivative.values(ij);
               for (unsigned int k = 0; k < w; ++k)
                 {
                   const double *ub =
@@ -223,9 +225,9 @@ namespace elastosph
                         const SBPDerivative &D0 = derivative[0];
                         for (unsigned int x = 0; x < nx; ++x)
                           {
-                            const unsigned int f = D0.rfirst(x),
-                                               w = D0.rwidth(x);
-                            const double *v      = D0.rvalues(x);
+                            const unsigned int f = D0.residual.first(x),
+                                               w = D0.residual.width(x);
+                            const double *v      = D0.residual.values(x);
                             double        sum    = 0;
                             for (unsigned int k = 0; k < w; ++k)
                               sum += v[k] * u[(base + f + k) * dim + i];
@@ -236,8 +238,9 @@ namespace elastosph
                       {
                         const SBPDerivative &D  = derivative[j];
                         const unsigned int   ij = line_index(base, j);
-                        const unsigned int   f = D.rfirst(ij), w = D.rwidth(ij);
-                        const double        *v = D.rvalues(ij);
+                        const unsigned int   f  = D.residual.first(ij),
+                                           w    = D.residual.width(ij);
+                        const double *v         = D.residual.values(ij);
 #pragma omp simd
                         for (unsigned int x = 0; x < nx; ++x)
                           T[x] = 0;
@@ -287,20 +290,21 @@ namespace elastosph
               const double *M = residual ? Q : P;
               if (M == nullptr)
                 continue;
-              double              *acc = residual ? fr.data() : f.data();
-              const SBPDerivative &D0  = derivative[0];
+              double    *acc = residual ? fr.data() : f.data();
+              const auto band =
+                [&](const SBPDerivative &D) -> const BandRows & {
+                return residual ? D.residual_transposed
+                                : D.derivative_transposed;
+              };
+              const BandRows &B0 = band(derivative[0]);
               for (unsigned int i = 0; i < dim; ++i)
                 {
                   const double *Mi = M + std::size_t(i * dim + 0) * n + base;
                   for (unsigned int x = 0; x < nx; ++x)
                     {
-                      const unsigned int r =
-                        residual ? D0.rtfirst(x) : D0.tfirst(x);
-                      const unsigned int w =
-                        residual ? D0.rtwidth(x) : D0.twidth(x);
-                      const double *v =
-                        residual ? D0.rtvalues(x) : D0.tvalues(x);
-                      double sum = 0;
+                      const unsigned int r = B0.first(x), w = B0.width(x);
+                      const double      *v   = B0.values(x);
+                      double             sum = 0;
                       for (unsigned int k = 0; k < w; ++k)
                         sum += v[k] * Mi[r + k];
                       acc[i * nx + x] = sum;
@@ -308,13 +312,10 @@ namespace elastosph
                 }
               for (unsigned int j = 1; j < dim; ++j)
                 {
-                  const SBPDerivative &D  = derivative[j];
-                  const unsigned int   ij = (base / stride[j]) % (cells[j] + 1);
-                  const unsigned int   r =
-                    residual ? D.rtfirst(ij) : D.tfirst(ij);
-                  const unsigned int w =
-                    residual ? D.rtwidth(ij) : D.twidth(ij);
-                  const double *v = residual ? D.rtvalues(ij) : D.tvalues(ij);
+                  const BandRows    &B  = band(derivative[j]);
+                  const unsigned int ij = (base / stride[j]) % (cells[j] + 1);
+                  const unsigned int r = B.first(ij), w = B.width(ij);
+                  const double      *v = B.values(ij);
                   for (unsigned int k = 0; k < w; ++k)
                     {
                       const std::size_t other =

@@ -55,8 +55,8 @@ namespace
     const unsigned int               N = D.n_points();
     std::vector<std::vector<double>> M(N, std::vector<double>(N, 0.0));
     for (unsigned int i = 0; i < N; ++i)
-      for (unsigned int k = 0; k < D.width(i); ++k)
-        M[i][D.first(i) + k] = D.values(i)[k];
+      for (unsigned int k = 0; k < D.derivative.width(i); ++k)
+        M[i][D.derivative.first(i) + k] = D.derivative.values(i)[k];
     return M;
   }
 } // namespace
@@ -107,27 +107,30 @@ TEST(SummationByParts, OneDimensionalOperatorProperties)
                       std::pow(n * s, p + 1) / (p + 1),
                       1e-12 * std::pow(n * s, p + 1));
         }
+      const auto &Dt = D.derivative_transposed;
       for (unsigned int j = 0; j < N; ++j)
-        for (unsigned int k = 0; k < D.twidth(j); ++k)
-          EXPECT_EQ(D.tvalues(j)[k], M[D.tfirst(j) + k][j]);
+        for (unsigned int k = 0; k < Dt.width(j); ++k)
+          EXPECT_EQ(Dt.values(j)[k], M[Dt.first(j) + k][j]);
       // Quadratic-fit residual: zero on quadratics, 3/35 delta^4 inside.
       for (unsigned int i = 0; i < N; ++i)
         for (unsigned int p = 0; p <= 2; ++p)
           {
-            double sum = 0;
-            for (unsigned int k = 0; k < D.rwidth(i); ++k)
-              sum += D.rvalues(i)[k] * std::pow((D.rfirst(i) + k) * s, p);
+            double      sum = 0;
+            const auto &R   = D.residual;
+            for (unsigned int k = 0; k < R.width(i); ++k)
+              sum += R.values(i)[k] * std::pow((R.first(i) + k) * s, p);
             EXPECT_NEAR(sum, 0.0, 1e-12);
           }
+      const auto &R = D.residual, &Rt = D.residual_transposed;
       for (unsigned int j = 0; j < N; ++j)
-        for (unsigned int k = 0; k < D.rtwidth(j); ++k)
+        for (unsigned int k = 0; k < Rt.width(j); ++k)
           {
-            const unsigned int i = D.rtfirst(j) + k;
-            ASSERT_TRUE(j >= D.rfirst(i) && j < D.rfirst(i) + D.rwidth(i));
-            EXPECT_EQ(D.rtvalues(j)[k], D.rvalues(i)[j - D.rfirst(i)]);
+            const unsigned int i = Rt.first(j) + k;
+            ASSERT_TRUE(j >= R.first(i) && j < R.first(i) + R.width(i));
+            EXPECT_EQ(Rt.values(j)[k], R.values(i)[j - R.first(i)]);
           }
-      EXPECT_NEAR(D.rvalues(4)[0], 3.0 / 35, 1e-14);
-      EXPECT_NEAR(D.rvalues(4)[2], 18.0 / 35, 1e-14);
+      EXPECT_NEAR(R.values(4)[0], 3.0 / 35, 1e-14);
+      EXPECT_NEAR(R.values(4)[2], 18.0 / 35, 1e-14);
     }
   EXPECT_THROW(SBPDerivative(7, 1.0), std::invalid_argument);
 }
