@@ -11,7 +11,6 @@
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/sph_operator.h>
 #include <elastosph/sph/sph_solver.h>
-#include <elastosph/time/stable_time_step.h>
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/lac/lapack_full_matrix.h>
@@ -924,17 +923,12 @@ namespace elastosph
                                           generate_particles(scene, domain));
         const auto   op  = create_sph_operator(disc, scene.material);
         const double rho = scene.material.density;
-        const double l   = largest_eigenvalue(
-          [&](std::vector<double> &dst, const std::vector<double> &src) {
-            op->vmult(dst, src);
-            for (auto &x : dst)
-              x *= -1.0 / rho;
-          },
-          disc.n_particles() * dim);
+        const double l   = stable_step_eigenvalue(*op, disc.volume(), rho);
         log << "analysis: the scene's operator (" << disc.n_particles()
-            << " particles): power iteration lambda_max = " << l
-            << ", dt bound " << 2 / std::sqrt(l) << " (lattice "
-            << report.stability[0].dt_max << ")\n";
+            << " particles): "
+            << (op->volume_symmetric() ? "Lanczos" : "power iteration")
+            << " lambda_max = " << l << ", dt bound " << 2 / std::sqrt(l)
+            << " (lattice " << report.stability[0].dt_max << ")\n";
       }
 
     if (options.box)

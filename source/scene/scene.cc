@@ -212,12 +212,6 @@ namespace elastosph
              " needs Scheme = consistent (it damps by the residual of that "
              "scheme's quadratic-reproducing weights); use 0.");
 
-    if (sph.hourglass_control != 0.1 &&
-        sph.scheme != Scheme::summation_by_parts)
-      fail("SPH",
-           "Hourglass control",
-           format_number(sph.hourglass_control) +
-             " needs Scheme = summation by parts; remove the line.");
     // Values that the patterns cannot express.
     if (!(material.density > 0))
       fail("Material", "Density", "must be > 0, got 0.");

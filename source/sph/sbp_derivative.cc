@@ -62,27 +62,19 @@ namespace elastosph
     derivative            = compress(D);
     derivative_transposed = compress(D.transpose());
 
-    // Quadratic-fit residuals on 5-point windows.
-    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(N, N);
-    for (unsigned int i = 0; i < N; ++i)
-      {
-        const unsigned int          f = i < 2 ? 0 : (i + 2 > n ? n - 4 : i - 2);
-        Eigen::Matrix<double, 5, 3> V;
-        for (unsigned int k = 0; k < 5; ++k)
-          {
-            const double t = double(f + k) - double(i);
-            V(k, 0)        = 1;
-            V(k, 1)        = t;
-            V(k, 2)        = t * t;
-          }
-        // Fitted value at i: e_0^T (V^T V)^{-1} V^T u.
-        const Eigen::Matrix<double, 3, 1> c =
-          (V.transpose() * V).ldlt().solve(Eigen::Vector3d(1, 0, 0));
-        const Eigen::Matrix<double, 5, 1> fit = V * c;
-        for (unsigned int k = 0; k < 5; ++k)
-          R(i, f + k) = (f + k == i ? 1.0 : 0.0) - fit(k);
-      }
-    residual            = compress(R);
-    residual_transposed = compress(R.transpose());
+    // The narrow-stencil correction: every third and fourth difference
+    // that fits on the line, weighted by s.
+    Eigen::MatrixXd     narrow = Eigen::MatrixXd::Zero(N, N);
+    static const double d3[4] = {-1, 3, -3, 1}, d4[5] = {1, -4, 6, -4, 1};
+    for (unsigned int r = 0; r + 3 < N; ++r)
+      for (unsigned int a = 0; a < 4; ++a)
+        for (unsigned int b = 0; b < 4; ++b)
+          narrow(r + a, r + b) += d3[a] * d3[b] / (18 * s);
+    for (unsigned int r = 0; r + 4 < N; ++r)
+      for (unsigned int a = 0; a < 5; ++a)
+        for (unsigned int b = 0; b < 5; ++b)
+          narrow(r + a, r + b) += d4[a] * d4[b] / (144 * s);
+    const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(norm.data(), N);
+    narrow_correction       = compress(w.cwiseInverse().asDiagonal() * narrow);
   }
 } // namespace elastosph

@@ -3,6 +3,7 @@
 #include <elastosph/sph/summation_by_parts_operator.h>
 #include <elastosph/sph/very_weak_operator.h>
 #include <elastosph/sph/weak_form_operator.h>
+#include <elastosph/time/stable_time_step.h>
 
 #include <algorithm>
 #include <stdexcept>
@@ -32,10 +33,7 @@ namespace elastosph
     if (disc.parameters().scheme == Scheme::weak_form)
       return std::make_unique<WeakFormOperator<dim>>(disc, material);
     if (disc.parameters().scheme == Scheme::summation_by_parts)
-      return std::make_unique<SummationByPartsOperator<dim>>(
-        disc,
-        material,
-        disc.parameters().hourglass_control);
+      return std::make_unique<SummationByPartsOperator<dim>>(disc, material);
     return std::make_unique<VeryWeakOperator<dim>>(disc, material);
   }
 
@@ -134,6 +132,28 @@ namespace elastosph
     return M;
   }
 
+  template <int dim>
+  double
+  stable_step_eigenvalue(const SPHOperator<dim>    &op,
+                         const std::vector<double> &volume,
+                         const double               density)
+  {
+    const auto apply = [&op, density](std::vector<double>       &dst,
+                                      const std::vector<double> &src) {
+      op.vmult(dst, src);
+      for (auto &x : dst)
+        x *= -1.0 / density;
+    };
+    const unsigned int n = op.n_particles() * dim;
+    if (!op.volume_symmetric())
+      return largest_eigenvalue(apply, n);
+    std::vector<double> weights(n);
+    for (unsigned int a = 0; a < op.n_particles(); ++a)
+      for (unsigned int i = 0; i < dim; ++i)
+        weights[a * dim + i] = volume[a];
+    return largest_eigenvalue_symmetric(apply, weights).value;
+  }
+
   template class SPHOperator<2>;
   template class SPHOperator<3>;
   template std::unique_ptr<SPHOperator<2>>
@@ -144,4 +164,12 @@ namespace elastosph
   assemble_operator(const SPHOperator<2> &);
   template BlockSparseMatrix<3>
   assemble_operator(const SPHOperator<3> &);
+  template double
+  stable_step_eigenvalue(const SPHOperator<2> &,
+                         const std::vector<double> &,
+                         double);
+  template double
+  stable_step_eigenvalue(const SPHOperator<3> &,
+                         const std::vector<double> &,
+                         double);
 } // namespace elastosph

@@ -53,10 +53,10 @@ namespace elastosph
       "norm as particle volumes and face weights; symmetric and negative "
       "semidefinite (no growing mode, no filter needed), exact for "
       "quadratic displacements at every particle, fourth-order interior "
-      "dispersion, nodal loads and dashpots (doc/theory.md, section 4). "
-      "Needs a box lattice (Shape = box, Particle jitter = 0, at least 8 "
-      "spacings per side); Smoothing length and Kernel only enter its "
-      "hourglass scale h. paper: exactly the seed paper's scheme (Shepard volumes and areas with "
+      "dispersion with the narrow-stencil correction, nodal loads and "
+      "dashpots (doc/theory.md, section 4). Needs a box lattice (Shape = "
+      "box, Particle jitter = 0, at least 8 spacings per side); Smoothing "
+      "length and Kernel do not enter it. paper: exactly the seed paper's scheme (Shepard volumes and areas with "
       "the FV/FA corrections, kernel correction of boundary particles, "
       "virtual particles, traction at the particle, filter 0.1, "
       "deconvolution); the entries Volume correction, Area correction, "
@@ -165,17 +165,6 @@ namespace elastosph
                       "removes every growing mode in 2D (free and Lamb "
                       "boxes); it does not remove the static edge/corner "
                       "modes of 3D boxes. Scheme = consistent only.");
-    prm.declare_entry("Hourglass control",
-                      "0.1",
-                      Patterns::Double(0.0, 10.0),
-                      "gamma of the summation-by-parts scheme's consistent "
-                      "hourglass control: -gamma (c_p / h)^2 H^-1 R^T H R u, "
-                      "R the residual of the 5-point quadratic fit along "
-                      "each lattice axis (zero on quadratics, so the scheme "
-                      "stays exact and symmetric). It lifts the odd-even "
-                      "modes of the wide D^T D stencil out of the physical "
-                      "spectrum (doc/theory.md, section 4); 0: off (still "
-                      "stable). Scheme = summation by parts only.");
     prm.declare_entry("Area rule",
                       "shepard",
                       Patterns::Selection("shepard|geometric"),
@@ -226,7 +215,6 @@ namespace elastosph
                                                             : AreaRule::geometric;
     allow_unstable      = prm.get_bool("Allow unstable settings");
     stabilization       = prm.get_double("Stabilization");
-    hourglass_control   = prm.get_double("Hourglass control");
     if (scheme != Scheme::paper)
       {
         // The consistent scheme's and the weak form's own quadrature

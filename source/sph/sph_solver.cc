@@ -5,7 +5,6 @@
 #include <elastosph/io/particle_output.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/sph/sph_solver.h>
-#include <elastosph/time/stable_time_step.h>
 
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/timer.h>
@@ -100,14 +99,7 @@ namespace elastosph
     // Step size from the operator itself, plus what the springs (explicit
     // like L) can add to its largest eigenvalue.
     lambda_max =
-      elastosph::largest_eigenvalue(
-        [this, rho](std::vector<double> &dst, const std::vector<double> &src) {
-          op->vmult(dst, src);
-          for (auto &x : dst)
-            x *= -1.0 / rho;
-        },
-        n * dim) +
-      spring_bound;
+      stable_step_eigenvalue(*op, disc->volume(), rho) + spring_bound;
     const double bound = time_step_bound();
     if (scene.time.time_step > 0)
       {
@@ -141,11 +133,16 @@ namespace elastosph
         damped_inverse.push_back(dealii::invert(M));
       }
 
-    // W_ab V_b on the operator's pattern (b != a): filter and deconvolution.
-    const auto &row_start = op->row_start();
-    const auto &col       = op->col();
-    smoothing_weight.resize(col.size());
-    for (unsigned int a = 0; a < n; ++a)
+    // W_ab V_b on the operator's pattern (b != a): filter and deconvolution
+    // only (the pattern of a matrix-free operator is built for it).
+    const bool smoothing =
+      scene.sph.filter_coefficient > 0 || scene.sph.deconvolution;
+    static const std::vector<unsigned int> no_pattern(1, 0);
+    const auto &row_start = smoothing ? op->row_start() : no_pattern;
+    const auto &col       = smoothing ? op->col() : no_pattern;
+    if (smoothing)
+      smoothing_weight.resize(col.size());
+    for (unsigned int a = 0; smoothing && a < n; ++a)
       for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
         {
           const unsigned int b = col[k];
@@ -188,7 +185,14 @@ namespace elastosph
             w.second /= st.weight_sum;
         st.n_particles = st.raw.size();
         // Sharpened: the same weights applied to the deconvolved field,
-        // expanded over each particle's neighbours (eq. 35).
+        // expanded over each particle's neighbours (eq. 35); without
+        // deconvolution the raw weights.
+        st.sharp = st.raw;
+        if (!scene.sph.deconvolution)
+          {
+            stencils.push_back(std::move(st));
+            continue;
+          }
         std::map<unsigned int, double> sharp;
         const double                   W0 = disc->kernel().value(0.0);
         for (const auto &w : st.raw)

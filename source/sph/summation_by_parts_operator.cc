@@ -62,17 +62,13 @@ namespace elastosph
   template <int dim>
   SummationByPartsOperator<dim>::SummationByPartsOperator(
     const SPHDiscretization<dim> &disc,
-    const Material               &material,
-    const double                  hourglass)
+    const Material               &material)
     : n(disc.n_particles())
     , cells(lattice_shape(disc.particles()))
     , lambda(material.lame_lambda)
     , mu(material.lame_mu)
   {
-    const double s = disc.particles().spacing;
-    const double h = disc.parameters().h();
-    penalty =
-      hourglass * material.p_wave_speed() * material.p_wave_speed() / (h * h);
+    const double s  = disc.particles().spacing;
     unsigned int st = 1;
     for (unsigned int d = 0; d < dim; ++d)
       {
@@ -83,7 +79,17 @@ namespace elastosph
     inverse_norm.resize(n);
     for (unsigned int a = 0; a < n; ++a)
       inverse_norm[a] = 1.0 / disc.volume()[a];
-    scratch.assign(std::size_t(n) * dim * dim * (penalty != 0 ? 2 : 1), 0.0);
+    scratch.assign(std::size_t(n) * dim * dim, 0.0);
+    // Along axis j component i feels the modulus C_ijij: lambda + 2 mu
+    // for i = j (longitudinal), mu otherwise.
+    for (unsigned int j = 0; j < dim; ++j)
+      for (const double modulus : {lambda + 2 * mu, mu})
+        {
+          BandRows K = derivative[j].narrow_correction;
+          for (auto &v : K.entries)
+            v *= modulus;
+          axis_stiffness.push_back(std::move(K));
+        }
   }
 
   template <int dim>
@@ -93,8 +99,8 @@ namespace elastosph
     if (!starts.empty())
       return;
     // Every coupling of the operator: offsets along one axis up to 6
-    // (D_j^T D_j, R_j^T R_j) or in one coordinate plane up to 3 per axis
-    // (D_j^T D_k); sorted because x runs fastest.
+    // (D_j^T D_j and the narrow correction) or in one coordinate plane up to 3
+    // per axis (D_j^T D_k); sorted because x runs fastest.
     starts.assign(1, 0);
     for (unsigned int a = 0; a < n; ++a)
       {
@@ -141,7 +147,6 @@ namespace elastosph
     const unsigned int  n_lines = n / nx;
     const double        lam = lambda, m = mu;
     double *const       P = scratch.data(); // P[(i * dim + j) * n + a]
-    double *const       Q = P + std::size_t(n) * dim * dim; // H R_j u_i
     const double *const u = src.data();
 
     // Index of a line's particles along axis j (j > 0).
@@ -213,131 +218,97 @@ namespace elastosph
                               g[(j * dim + i) * nx + x]) +
                          (i == j ? lam * tr : 0.0));
             }
-          // Hourglass control: Q_ij = H (R_j u_i) on the same line.
-          if (penalty != 0)
-            {
-              for (unsigned int j = 0; j < dim; ++j)
-                for (unsigned int i = 0; i < dim; ++i)
-                  {
-                    double *T = Q + std::size_t(i * dim + j) * n + base;
-                    if (j == 0)
-                      {
-                        const SBPDerivative &D0 = derivative[0];
-                        for (unsigned int x = 0; x < nx; ++x)
-                          {
-                            const unsigned int f = D0.residual.first(x),
-                                               w = D0.residual.width(x);
-                            const double *v      = D0.residual.values(x);
-                            double        sum    = 0;
-                            for (unsigned int k = 0; k < w; ++k)
-                              sum += v[k] * u[(base + f + k) * dim + i];
-                            T[x] = sum;
-                          }
-                      }
-                    else
-                      {
-                        const SBPDerivative &D  = derivative[j];
-                        const unsigned int   ij = line_index(base, j);
-                        const unsigned int   f  = D.residual.first(ij),
-                                           w    = D.residual.width(ij);
-                        const double *v         = D.residual.values(ij);
-#pragma omp simd
-                        for (unsigned int x = 0; x < nx; ++x)
-                          T[x] = 0;
-                        for (unsigned int k = 0; k < w; ++k)
-                          {
-                            const double *ub =
-                              u + std::size_t(base + (f + k) * stride[j] -
-                                              ij * stride[j]) *
-                                    dim;
-                            const double c = v[k];
-#pragma omp simd
-                            for (unsigned int x = 0; x < nx; ++x)
-                              T[x] += c * ub[x * dim + i];
-                          }
-                      }
-#pragma omp simd
-                    for (unsigned int x = 0; x < nx; ++x)
-                      T[x] /= inverse_norm[base + x];
-                  }
-            }
         }
     }
 
-    // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j + penalty R_j^T Q_.j)_b.
-    apply_transposed(dst, P, penalty != 0 ? Q : nullptr);
+    // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j)_b - sum_j (K_j u)_b.
+    apply_transposed(dst, P, u);
   }
 
   template <int dim>
   void
   SummationByPartsOperator<dim>::apply_transposed(std::vector<double> &dst,
                                                   const double        *P,
-                                                  const double        *Q) const
+                                                  const double        *u) const
   {
     const unsigned int nx      = cells[0] + 1;
     const unsigned int n_lines = n / nx;
 #pragma omp parallel
     {
-      std::vector<double> f(dim * nx), fr(dim * nx); // f[i * nx + x]
+      // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm).
+      std::vector<double> f(dim * nx), c(dim * nx); // f[i * nx + x]
 #pragma omp for schedule(static)
       for (unsigned int line = 0; line < n_lines; ++line)
         {
           const unsigned int base = line * nx;
-          std::fill(f.begin(), f.end(), 0.0);
-          std::fill(fr.begin(), fr.end(), 0.0);
-          for (const bool residual : {false, true})
+          // Along x: rows depend on x near the ends only.
+          const BandRows &B0 = derivative[0].derivative_transposed;
+          for (unsigned int i = 0; i < dim; ++i)
             {
-              const double *M = residual ? Q : P;
-              if (M == nullptr)
-                continue;
-              double    *acc = residual ? fr.data() : f.data();
-              const auto band =
-                [&](const SBPDerivative &D) -> const BandRows & {
-                return residual ? D.residual_transposed
-                                : D.derivative_transposed;
-              };
-              const BandRows &B0 = band(derivative[0]);
-              for (unsigned int i = 0; i < dim; ++i)
+              const double   *Pi = P + std::size_t(i * dim + 0) * n + base;
+              const BandRows &K0 = axis_stiffness[i == 0 ? 0 : 1];
+              for (unsigned int x = 0; x < nx; ++x)
                 {
-                  const double *Mi = M + std::size_t(i * dim + 0) * n + base;
-                  for (unsigned int x = 0; x < nx; ++x)
+                  const unsigned int r = B0.first(x), w = B0.width(x);
+                  const double      *v   = B0.values(x);
+                  double             sum = 0;
+                  for (unsigned int k = 0; k < w; ++k)
+                    sum += v[k] * Pi[r + k];
+                  f[i * nx + x]         = sum;
+                  const unsigned int rk = K0.first(x), wk = K0.width(x);
+                  const double      *vk = K0.values(x);
+                  double             sk = 0;
+                  for (unsigned int k = 0; k < wk; ++k)
+                    sk += vk[k] * u[(base + rk + k) * dim + i];
+                  c[i * nx + x] = sk;
+                }
+            }
+          // Along y (and z): the line's index fixes the stencil; contiguous
+          // AXPYs over the line.
+          for (unsigned int j = 1; j < dim; ++j)
+            {
+              const unsigned int ij = (base / stride[j]) % (cells[j] + 1);
+              const BandRows    &B  = derivative[j].derivative_transposed;
+              const unsigned int r = B.first(ij), w = B.width(ij);
+              const double      *v = B.values(ij);
+              for (unsigned int k = 0; k < w; ++k)
+                {
+                  const std::size_t other =
+                    base + (r + k) * stride[j] - ij * stride[j];
+                  const double cv = v[k];
+                  for (unsigned int i = 0; i < dim; ++i)
                     {
-                      const unsigned int r = B0.first(x), w = B0.width(x);
-                      const double      *v   = B0.values(x);
-                      double             sum = 0;
-                      for (unsigned int k = 0; k < w; ++k)
-                        sum += v[k] * Mi[r + k];
-                      acc[i * nx + x] = sum;
+                      const double *Pi =
+                        P + std::size_t(i * dim + j) * n + other;
+                      double *fi = f.data() + i * nx;
+#pragma omp simd
+                      for (unsigned int x = 0; x < nx; ++x)
+                        fi[x] += cv * Pi[x];
                     }
                 }
-              for (unsigned int j = 1; j < dim; ++j)
+              for (unsigned int i = 0; i < dim; ++i)
                 {
-                  const BandRows    &B  = band(derivative[j]);
-                  const unsigned int ij = (base / stride[j]) % (cells[j] + 1);
-                  const unsigned int r = B.first(ij), w = B.width(ij);
-                  const double      *v = B.values(ij);
-                  for (unsigned int k = 0; k < w; ++k)
+                  const BandRows &K = axis_stiffness[2 * j + (i == j ? 0 : 1)];
+                  const unsigned int rk = K.first(ij), wk = K.width(ij);
+                  const double      *vk = K.values(ij);
+                  double            *ci = c.data() + i * nx;
+                  for (unsigned int k = 0; k < wk; ++k)
                     {
-                      const std::size_t other =
-                        base + (r + k) * stride[j] - ij * stride[j];
-                      const double c = v[k];
-                      for (unsigned int i = 0; i < dim; ++i)
-                        {
-                          const double *Mi =
-                            M + std::size_t(i * dim + j) * n + other;
-                          double *ai = acc + i * nx;
+                      const double *ub =
+                        u +
+                        (base + (rk + k) * stride[j] - ij * stride[j]) * dim;
+                      const double cv = vk[k];
 #pragma omp simd
-                          for (unsigned int x = 0; x < nx; ++x)
-                            ai[x] += c * Mi[x];
-                        }
+                      for (unsigned int x = 0; x < nx; ++x)
+                        ci[x] += cv * ub[x * dim + i];
                     }
                 }
             }
           double *d = dst.data() + std::size_t(base) * dim;
           for (unsigned int x = 0; x < nx; ++x)
             for (unsigned int i = 0; i < dim; ++i)
-              d[x * dim + i] = -inverse_norm[base + x] *
-                               (f[i * nx + x] + penalty * fr[i * nx + x]);
+              d[x * dim + i] =
+                -inverse_norm[base + x] * f[i * nx + x] - c[i * nx + x];
         }
     }
   }

@@ -1,23 +1,33 @@
 #include <elastosph/time/stable_time_step.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <random>
 
 namespace elastosph
 {
-  double
-  largest_eigenvalue(
-    const std::function<void(std::vector<double> &,
-                             const std::vector<double> &)> &apply,
-    const unsigned int                                      n,
-    const unsigned int                                      iterations)
+  namespace
   {
-    std::mt19937                           rng(20261213);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    std::vector<double>                    x(n), y(n);
-    for (auto &v : x)
-      v = u(rng);
-    const auto norm = [](const std::vector<double> &v) {
+    std::vector<double>
+    random_start(const unsigned int n)
+    {
+      std::mt19937                           rng(20261213);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      std::vector<double>                    x(n);
+      for (auto &v : x)
+        v = u(rng);
+      return x;
+    }
+  } // namespace
+
+  double
+  largest_eigenvalue(const LinearOperatorFunction &apply,
+                     const unsigned int            n,
+                     const unsigned int            iterations)
+  {
+    std::vector<double> x    = random_start(n), y(n);
+    const auto          norm = [](const std::vector<double> &v) {
       double s = 0;
       for (const double e : v)
         s += e * e;
@@ -38,5 +48,73 @@ namespace elastosph
         nx = ny;
       }
     return estimate;
+  }
+
+  LanczosEstimate
+  largest_eigenvalue_symmetric(const LinearOperatorFunction &apply,
+                               const std::vector<double>    &w,
+                               const double                  tolerance,
+                               const unsigned int            max_iterations)
+  {
+    const std::size_t n   = w.size();
+    const auto        dot = [&w, n](const std::vector<double> &a,
+                             const std::vector<double> &b) {
+      double s = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        s += w[i] * a[i] * b[i];
+      return s;
+    };
+    std::vector<double> q      = random_start(n), q_old(n, 0.0), z(n);
+    const double        q_norm = std::sqrt(dot(q, q));
+    for (auto &v : q)
+      v /= q_norm;
+
+    std::vector<double> alpha, beta;
+    LanczosEstimate     result;
+    const auto          ritz_pair = [&]() {
+      // The tridiagonal T_m of the m steps so far: its largest eigenvalue
+      // and the last component s_m of its eigenvector give the Ritz value
+      // and the residual |beta_m s_m|.
+      const auto            m = static_cast<Eigen::Index>(alpha.size());
+      const Eigen::VectorXd diag =
+        Eigen::Map<const Eigen::VectorXd>(alpha.data(), m);
+      const Eigen::VectorXd sub =
+        Eigen::Map<const Eigen::VectorXd>(beta.data(), m - 1);
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
+      es.computeFromTridiagonal(diag, sub, Eigen::ComputeEigenvectors);
+      result.ritz = es.eigenvalues()(m - 1);
+      result.residual = std::abs(beta.back() * es.eigenvectors()(m - 1, m - 1));
+      result.iterations = m;
+      result.value      = result.ritz + result.residual;
+    };
+
+    double beta_old = 0;
+    for (unsigned int j = 0; j < std::max(max_iterations, 2u); ++j)
+      {
+        apply(z, q);
+        const double a = dot(z, q);
+        for (std::size_t i = 0; i < n; ++i)
+          z[i] -= a * q[i] + beta_old * q_old[i];
+        const double b = std::sqrt(std::max(dot(z, z), 0.0));
+        alpha.push_back(a);
+        beta.push_back(b);
+        // An invariant subspace: T_m's eigenvalues are exact.
+        if (!(b > 1e-14 * std::abs(a)))
+          break;
+        // The small eigenproblem every few steps (cost m^3 against the
+        // operator's n per step).
+        if (alpha.size() >= 8 && alpha.size() % 4 == 0)
+          {
+            ritz_pair();
+            if (result.residual <= tolerance * std::abs(result.ritz))
+              return result;
+          }
+        std::swap(q_old, q);
+        for (std::size_t i = 0; i < n; ++i)
+          q[i] = z[i] / b;
+        beta_old = b;
+      }
+    ritz_pair();
+    return result;
   }
 } // namespace elastosph

@@ -354,28 +354,23 @@ namespace
     per_particle(state, bench::seconds_since(start), disc.n_particles());
   }
 
-  // The step-size estimate exactly as SPHSolver does it: 200 power
-  // iterations of -L / rho.
+  // The step-size estimate exactly as SPHSolver does it
+  // (stable_step_eigenvalue: Lanczos for the volume-symmetric schemes, 200
+  // power iterations for the very-weak forms).
   void
-  setup_power_iteration(benchmark::State &state, const std::string &scheme)
+  setup_step_eigenvalue(benchmark::State &state, const std::string &scheme)
   {
     const Scene                scene = cube(state.range(0), scheme);
     const Domain<3>            domain(scene);
     const SPHDiscretization<3> disc(scene.sph,
                                     domain,
                                     generate_particles(scene, domain));
-    const VeryWeakOperator<3>  op(disc, scene.material);
-    const double               rho   = scene.material.density;
+    const auto                 op = create_sph_operator(disc, scene.material);
     double                     value = 0;
     const auto                 start = bench::Clock::now();
     for (auto _ : state)
-      value = largest_eigenvalue(
-        [&](std::vector<double> &dst, const std::vector<double> &src) {
-          op.vmult(dst, src);
-          for (auto &x : dst)
-            x *= -1.0 / rho;
-        },
-        3 * disc.n_particles());
+      value =
+        stable_step_eigenvalue(*op, disc.volume(), scene.material.density);
     per_particle(state, bench::seconds_since(start), disc.n_particles());
     state.counters["lambda_max"] = value;
   }
@@ -599,7 +594,19 @@ ELASTOSPH_SETUP(setup_particles);
 ELASTOSPH_SETUP(setup_neighbour_search);
 ELASTOSPH_SETUP(setup_discretization);
 ELASTOSPH_SETUP(setup_operator_assembly);
-ELASTOSPH_SETUP(setup_power_iteration);
+BENCHMARK_CAPTURE(setup_step_eigenvalue, paper, std::string("paper"))
+  ->Arg(21)
+  ->Arg(46)
+  ->Unit(benchmark::kMillisecond)
+  ->UseRealTime();
+BENCHMARK_CAPTURE(setup_step_eigenvalue,
+                  summation_by_parts,
+                  std::string("summation by parts"))
+  ->Arg(21)
+  ->Arg(46)
+  ->Arg(99)
+  ->Unit(benchmark::kMillisecond)
+  ->UseRealTime();
 ELASTOSPH_SETUP(setup_smoothing_weights);
 BENCHMARK_CAPTURE(setup_solver, paper, std::string("paper"))
   ->Arg(21)

@@ -5,13 +5,17 @@
 
 #include <elastosph/analysis/lamb_reference.h>
 #include <elastosph/geometry/domain.h>
+#include <elastosph/geometry/particle_generator.h>
 #include <elastosph/scene/scene.h>
+#include <elastosph/sph/sph_discretization.h>
+#include <elastosph/sph/sph_operator.h>
 #include <elastosph/sph/sph_solver.h>
 
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -83,6 +87,60 @@ namespace elastosph_test
          << sph_lines << "\nend\n";
     return elastosph::read_scene_from_string(text.str(), "free_box.prm");
   }
+  /**
+   * A scene's discretisation and the operator of its scheme, built as the
+   * solver builds them; interior() and apply() for patch tests.
+   */
+  template <int dim>
+  struct OperatorSetup
+  {
+    elastosph::Scene                                   scene;
+    std::unique_ptr<elastosph::Domain<dim>>            domain;
+    std::unique_ptr<elastosph::SPHDiscretization<dim>> disc;
+    std::unique_ptr<elastosph::SPHOperator<dim>>       op;
+
+    explicit OperatorSetup(const elastosph::Scene &s)
+      : scene(s)
+      , domain(std::make_unique<elastosph::Domain<dim>>(scene))
+      , disc(std::make_unique<elastosph::SPHDiscretization<dim>>(
+          scene.sph,
+          *domain,
+          elastosph::generate_particles(scene, *domain)))
+      , op(elastosph::create_sph_operator(*disc, scene.material))
+    {}
+
+    // Particles at least @p margin from every face of the box.
+    std::vector<unsigned int>
+    interior(const double margin) const
+    {
+      std::vector<unsigned int> list;
+      for (unsigned int a = 0; a < disc->n_particles(); ++a)
+        {
+          bool ok = true;
+          for (unsigned int d = 0; d < dim; ++d)
+            ok = ok &&
+                 disc->particles().position[a][d] >=
+                   domain->lower()[d] + margin - 1e-12 &&
+                 disc->particles().position[a][d] <=
+                   domain->upper()[d] - margin + 1e-12;
+          if (ok)
+            list.push_back(a);
+        }
+      return list;
+    }
+
+    std::vector<double>
+    apply(const std::function<double(const dealii::Point<dim> &, unsigned)> &f)
+      const
+    {
+      std::vector<double> u(disc->n_particles() * dim), Lu(u.size());
+      for (unsigned int a = 0; a < disc->n_particles(); ++a)
+        for (unsigned int d = 0; d < dim; ++d)
+          u[a * dim + d] = f(disc->particles().position[a], d);
+      op->vmult(Lu, u);
+      return Lu;
+    }
+  };
 } // namespace elastosph_test
 
 #endif

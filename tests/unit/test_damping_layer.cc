@@ -290,16 +290,23 @@ namespace
 
   /// Reflections of the bare dashpot and of @p layer for @p method.
   std::pair<Reflection, Reflection>
-  compare(const std::string &method, const Layer &layer)
+  compare(const std::string &method,
+          const Layer       &layer,
+          const std::string &scheme = "consistent")
   {
-    const auto      t_start = std::chrono::steady_clock::now();
-    const RunResult ref  = run(method, reflection_setup(reference_bottom, {}));
-    const RunResult bare = run(method, reflection_setup(0, {}));
-    const RunResult damp = run(method, reflection_setup(-layer.width, layer));
+    const auto t_start = std::chrono::steady_clock::now();
+    const auto setup   = [&](const double bottom, const Layer &l) {
+      Setup s  = reflection_setup(bottom, l);
+      s.scheme = scheme;
+      return s;
+    };
+    const RunResult ref  = run(method, setup(reference_bottom, {}));
+    const RunResult bare = run(method, setup(0, {}));
+    const RunResult damp = run(method, setup(-layer.width, layer));
     const auto      r0   = reflections(bare.traces, ref.traces);
     const auto      r1   = reflections(damp.traces, ref.traces);
-    std::cout << "[measured] " << method
-              << ": reflection normal / 45 deg: dashpot only " << r0.normal
+    std::cout << "[measured] " << method << " (" << scheme
+              << "): reflection normal / 45 deg: dashpot only " << r0.normal
               << " / " << r0.oblique << "; " << describe(layer) << ": "
               << r1.normal << " / " << r1.oblique << " ("
               << std::chrono::duration<double>(
@@ -319,6 +326,19 @@ TEST(DampingLayer, SPHReflectionAtNormalAnd45Degrees)
   const auto [bare, layer] = compare("sph", {1.5, 6, 2});
   EXPECT_LT(layer.normal, bare.normal / 8);
   EXPECT_LT(layer.oblique, bare.oblique / 4);
+}
+
+// The default scheme (summation by parts) on the same lattice, with its
+// nodal dashpots and the same default layer (L = 1.5, a = 6, p = 2).
+// Measured: its bare dashpots reflect 10x less than the consistent
+// scheme's at normal incidence (0.023) and as much at 45 degrees (0.104);
+// the layer gives 0.0077 and 0.0148.
+TEST(DampingLayer, SummationByPartsReflectionAtNormalAnd45Degrees)
+{
+  const auto [bare, layer] = compare("sph", {1.5, 6, 2}, "summation by parts");
+  EXPECT_LT(bare.normal, 0.04);
+  EXPECT_LT(layer.normal, bare.normal / 2);
+  EXPECT_LT(layer.oblique, bare.oblique / 5);
 }
 
 // FEM, Q2 on cells of 0.1: its bare dashpots reflect little at normal
@@ -373,11 +393,15 @@ TEST(DampingLayer, AbsorbedEnergyClosesTheBalance)
                 : method == "sph" ? 0.05
                                   : 0.03);
       if (method == "sph summation by parts")
-        EXPECT_LT(bare.balance_drift, 0.03); // measured 0.019
+        {
+          EXPECT_LT(bare.balance_drift, 0.03); // measured 0.019
+        }
       // The FEM's dashpots leave little (2e-4 of E(0)) either way; the
       // symmetric SPH schemes' nodal dashpots about 0.04-0.17.
       if (method != "fem")
-        EXPECT_LT(layer.remaining, bare.remaining / 3);
+        {
+          EXPECT_LT(layer.remaining, bare.remaining / 3);
+        }
     }
 }
 

@@ -16,56 +16,7 @@ using namespace elastosph;
 
 namespace
 {
-  template <int dim>
-  struct OperatorSetup
-  {
-    Scene                                   scene;
-    std::unique_ptr<Domain<dim>>            domain;
-    std::unique_ptr<SPHDiscretization<dim>> disc;
-    std::unique_ptr<VeryWeakOperator<dim>>  op;
-
-    explicit OperatorSetup(const Scene &s)
-      : scene(s)
-      , domain(std::make_unique<Domain<dim>>(scene))
-      , disc(std::make_unique<SPHDiscretization<dim>>(
-          scene.sph,
-          *domain,
-          generate_particles(scene, *domain)))
-      , op(std::make_unique<VeryWeakOperator<dim>>(*disc, scene.material))
-    {}
-
-    // Particles at least @p margin from every face of the box.
-    std::vector<unsigned int>
-    interior(const double margin) const
-    {
-      std::vector<unsigned int> list;
-      for (unsigned int a = 0; a < disc->n_particles(); ++a)
-        {
-          bool ok = true;
-          for (unsigned int d = 0; d < dim; ++d)
-            ok = ok &&
-                 disc->particles().position[a][d] >=
-                   domain->lower()[d] + margin - 1e-12 &&
-                 disc->particles().position[a][d] <=
-                   domain->upper()[d] - margin + 1e-12;
-          if (ok)
-            list.push_back(a);
-        }
-      return list;
-    }
-
-    std::vector<double>
-    apply(const std::function<double(const dealii::Point<dim> &, unsigned)> &f)
-      const
-    {
-      std::vector<double> u(disc->n_particles() * dim), Lu(u.size());
-      for (unsigned int a = 0; a < disc->n_particles(); ++a)
-        for (unsigned int d = 0; d < dim; ++d)
-          u[a * dim + d] = f(disc->particles().position[a], d);
-      op->vmult(Lu, u);
-      return Lu;
-    }
-  };
+  using elastosph_test::OperatorSetup;
 
   // The lattice sum sum_b K(x_a - x_b) V_b of the cubic spline at h = s,
   // computed directly from the kernel's radial profile: the force density

@@ -27,26 +27,9 @@ using namespace elastosph;
 
 namespace
 {
+  using elastosph_test::OperatorSetup;
+
   const std::string sbp = " set Scheme = summation by parts\n";
-
-  template <int dim>
-  struct SbpSetup
-  {
-    Scene                                   scene;
-    std::unique_ptr<Domain<dim>>            domain;
-    std::unique_ptr<SPHDiscretization<dim>> disc;
-    std::unique_ptr<SPHOperator<dim>>       op;
-
-    explicit SbpSetup(const Scene &s)
-      : scene(s)
-      , domain(std::make_unique<Domain<dim>>(scene))
-      , disc(std::make_unique<SPHDiscretization<dim>>(
-          scene.sph,
-          *domain,
-          generate_particles(scene, *domain)))
-      , op(create_sph_operator(*disc, scene.material))
-    {}
-  };
 
   // Dense D of the 1D operator.
   std::vector<std::vector<double>>
@@ -111,26 +94,53 @@ TEST(SummationByParts, OneDimensionalOperatorProperties)
       for (unsigned int j = 0; j < N; ++j)
         for (unsigned int k = 0; k < Dt.width(j); ++k)
           EXPECT_EQ(Dt.values(j)[k], M[Dt.first(j) + k][j]);
-      // Quadratic-fit residual: zero on quadratics, 3/35 delta^4 inside.
+      // Narrow-stencil correction G: zero on quadratics at every point,
+      // W G symmetric and positive semidefinite, and in the interior D^T D +
+      // G is the compact fourth-order second difference (-u_{-2} + 16 u_{-1}
+      // - 30 u_0 + 16 u_1 - u_2) / (12 s^2), with the sign of -d^2/dx^2.
+      const auto                      &G = D.narrow_correction;
+      std::vector<std::vector<double>> WG(N, std::vector<double>(N, 0.0));
       for (unsigned int i = 0; i < N; ++i)
-        for (unsigned int p = 0; p <= 2; ++p)
+        for (unsigned int k = 0; k < G.width(i); ++k)
+          WG[i][G.first(i) + k] = D.weight(i) * G.values(i)[k];
+      for (unsigned int i = 0; i < N; ++i)
+        {
+          for (unsigned int p = 0; p <= 2; ++p)
+            {
+              double sum = 0;
+              for (unsigned int j = 0; j < N; ++j)
+                sum += WG[i][j] * std::pow(j * s, p);
+              EXPECT_NEAR(sum, 0.0, 1e-11 * std::pow(n * s, p)) << i;
+            }
+          for (unsigned int j = 0; j < N; ++j)
+            EXPECT_NEAR(WG[i][j], WG[j][i], 1e-13);
+        }
+      std::mt19937                           rng(n);
+      std::uniform_real_distribution<double> dist(-1, 1);
+      for (unsigned int trial = 0; trial < 20; ++trial)
+        {
+          std::vector<double> v(N);
+          for (auto &e : v)
+            e = dist(rng);
+          double energy = 0;
+          for (unsigned int i = 0; i < N; ++i)
+            for (unsigned int j = 0; j < N; ++j)
+              energy += v[i] * WG[i][j] * v[j];
+          EXPECT_GE(energy, -1e-12);
+        }
+      const double narrow[5] = {1, -16, 30, -16, 1};
+      for (unsigned int i = 6; i + 6 <= n; ++i)
+        for (unsigned int j = 0; j < N; ++j)
           {
-            double      sum = 0;
-            const auto &R   = D.residual;
-            for (unsigned int k = 0; k < R.width(i); ++k)
-              sum += R.values(i)[k] * std::pow((R.first(i) + k) * s, p);
-            EXPECT_NEAR(sum, 0.0, 1e-12);
+            double wide = 0; // (D^T W D)_ij / W_ii
+            for (unsigned int r = 0; r < N; ++r)
+              wide += M[r][i] * D.weight(r) * M[r][j];
+            const double expected = (j + 2 >= i && j <= i + 2)
+                                      ? narrow[j + 2 - i] / (12 * s * s)
+                                      : 0.0;
+            EXPECT_NEAR((wide + WG[i][j]) / D.weight(i), expected, 1e-10)
+              << i << " " << j;
           }
-      const auto &R = D.residual, &Rt = D.residual_transposed;
-      for (unsigned int j = 0; j < N; ++j)
-        for (unsigned int k = 0; k < Rt.width(j); ++k)
-          {
-            const unsigned int i = Rt.first(j) + k;
-            ASSERT_TRUE(j >= R.first(i) && j < R.first(i) + R.width(i));
-            EXPECT_EQ(Rt.values(j)[k], R.values(i)[j - R.first(i)]);
-          }
-      EXPECT_NEAR(R.values(4)[0], 3.0 / 35, 1e-14);
-      EXPECT_NEAR(R.values(4)[2], 18.0 / 35, 1e-14);
     }
   EXPECT_THROW(SBPDerivative(7, 1.0), std::invalid_argument);
 }
@@ -150,12 +160,12 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
         {{0.2, 0.1, -0.3}, {0.1, -0.6, 0.2}, {-0.3, 0.2, 0.1}},
         {{-0.1, 0.4, 0.2}, {0.4, 0.3, -0.1}, {0.2, -0.1, 0.6}}};
       const auto run = [&](auto dim_tag) {
-        constexpr int       d = decltype(dim_tag)::value;
-        const SbpSetup<d>   s(scene);
-        const auto         &disc = *s.disc;
-        const auto         &x    = disc.particles().position;
-        const unsigned      n    = disc.n_particles();
-        std::vector<double> u(n * d), Lu(n * d);
+        constexpr int          d = decltype(dim_tag)::value;
+        const OperatorSetup<d> s(scene);
+        const auto            &disc = *s.disc;
+        const auto            &x    = disc.particles().position;
+        const unsigned         n    = disc.n_particles();
+        std::vector<double>    u(n * d), Lu(n * d);
         for (unsigned int a = 0; a < n; ++a)
           for (int i = 0; i < d; ++i)
             {
@@ -215,50 +225,43 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
 TEST(SummationByParts, SymmetricSemidefiniteWithRigidNullSpace)
 {
   // v . V L u = u . V L v, u . V L u <= 0 for random fields, and L kills
-  // the rigid motions (with and without hourglass control).
-  for (const std::string hg : {"0", "0.1"})
+  // the rigid motions.
+  const Scene            scene = elastosph_test::free_box(3, 9, sbp, 0.5);
+  const OperatorSetup<3> s(scene);
+  const auto            &V = s.disc->volume();
+  const auto            &x = s.disc->particles().position;
+  const unsigned         n = s.disc->n_particles();
+  std::mt19937           rng(7);
+  std::uniform_real_distribution<double> dist(-1, 1);
+  std::vector<double> u(3 * n), v(3 * n), Lu(3 * n), Lv(3 * n);
+  for (auto &e : u)
+    e = dist(rng);
+  for (auto &e : v)
+    e = dist(rng);
+  s.op->vmult(Lu, u);
+  s.op->vmult(Lv, v);
+  double vLu = 0, uLv = 0, uLu = 0, scale = 0;
+  for (unsigned int k = 0; k < 3 * n; ++k)
     {
-      const Scene scene =
-        elastosph_test::free_box(3,
-                                 9,
-                                 sbp + " set Hourglass control = " + hg + "\n",
-                                 0.5);
-      const SbpSetup<3>                      s(scene);
-      const auto                            &V = s.disc->volume();
-      const auto                            &x = s.disc->particles().position;
-      const unsigned                         n = s.disc->n_particles();
-      std::mt19937                           rng(7);
-      std::uniform_real_distribution<double> dist(-1, 1);
-      std::vector<double> u(3 * n), v(3 * n), Lu(3 * n), Lv(3 * n);
-      for (auto &e : u)
-        e = dist(rng);
-      for (auto &e : v)
-        e = dist(rng);
-      s.op->vmult(Lu, u);
-      s.op->vmult(Lv, v);
-      double vLu = 0, uLv = 0, uLu = 0, scale = 0;
-      for (unsigned int k = 0; k < 3 * n; ++k)
-        {
-          vLu += V[k / 3] * v[k] * Lu[k];
-          uLv += V[k / 3] * u[k] * Lv[k];
-          uLu += V[k / 3] * u[k] * Lu[k];
-          scale += V[k / 3] * std::abs(u[k] * Lu[k]);
-        }
-      EXPECT_LT(std::abs(vLu - uLv), 1e-12 * scale) << hg;
-      EXPECT_LT(uLu, 0.0) << hg;
-      // Rotation about the z axis plus a translation.
-      for (unsigned int a = 0; a < n; ++a)
-        {
-          u[3 * a]     = 0.3 - x[a][1];
-          u[3 * a + 1] = x[a][0];
-          u[3 * a + 2] = 0.2;
-        }
-      s.op->vmult(Lu, u);
-      double worst = 0;
-      for (const double e : Lu)
-        worst = std::max(worst, std::abs(e));
-      EXPECT_LT(worst, 1e-11) << hg;
+      vLu += V[k / 3] * v[k] * Lu[k];
+      uLv += V[k / 3] * u[k] * Lv[k];
+      uLu += V[k / 3] * u[k] * Lu[k];
+      scale += V[k / 3] * std::abs(u[k] * Lu[k]);
     }
+  EXPECT_LT(std::abs(vLu - uLv), 1e-12 * scale);
+  EXPECT_LT(uLu, 0.0);
+  // Rotation about the z axis plus a translation.
+  for (unsigned int a = 0; a < n; ++a)
+    {
+      u[3 * a]     = 0.3 - x[a][1];
+      u[3 * a + 1] = x[a][0];
+      u[3 * a + 2] = 0.2;
+    }
+  s.op->vmult(Lu, u);
+  double worst = 0;
+  for (const double e : Lu)
+    worst = std::max(worst, std::abs(e));
+  EXPECT_LT(worst, 1e-11);
 }
 
 namespace
@@ -286,7 +289,9 @@ namespace
         EXPECT_EQ(spectrum.row.growing_modes, 0u);
         EXPECT_EQ(spectrum.n_complex, 0u);
         if (!with_scene)
-          EXPECT_EQ(spectrum.n_near_zero, dim == 2 ? 3u : 6u);
+          {
+            EXPECT_EQ(spectrum.n_near_zero, dim == 2 ? 3u : 6u);
+          }
       }
   }
 } // namespace
@@ -360,9 +365,4 @@ TEST(SummationByParts, BadInputIsRefused)
                      "Particle spacing = 0.25\nend\nsubsection Surface load\n "
                      "set Boundary id = -1\n set Center = 0, 0\nend\n",
                "Particle jitter");
-  expect_error(box + "end\nsubsection SPH\n set Scheme = consistent\n set "
-                     "Particle spacing = 0.25\n set Hourglass control = "
-                     "0.3\nend\nsubsection Surface load\n set Boundary id = "
-                     "-1\n set Center = 0, 0\nend\n",
-               "Hourglass control");
 }

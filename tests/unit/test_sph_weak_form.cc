@@ -362,7 +362,7 @@ TEST(SPHWeakForm, HourglassModeHasNoStrainInTheInterior)
   EXPECT_LT(max, 1e-13);
 }
 
-TEST(SPHWeakForm, StepBoundFromPowerIterationMatchesSpectrum)
+TEST(SPHWeakForm, StepBoundEstimateMatchesSpectrum)
 {
   // A free 7 x 7 x 7 box: the solver's power iteration against the dense
   // spectrum of the probed matrix (V-symmetric, so V^1/2 (-L) V^-1/2 is
@@ -390,7 +390,7 @@ TEST(SPHWeakForm, StepBoundFromPowerIterationMatchesSpectrum)
     Eigen::EigenvaluesOnly);
   const double lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(n - 1);
   std::cout << "[measured] weak form, free 7^3 box: lambda_max " << lmax
-            << " (power iteration " << solver.largest_eigenvalue()
+            << " (solver estimate " << solver.largest_eigenvalue()
             << "), lambda_min " << lmin << "\n";
   // Exactly the 6 rigid-body modes at zero: on a finite box the boundary
   // rows restrain the interior's hourglass modes (measured: the smallest
@@ -408,11 +408,10 @@ TEST(SPHWeakForm, StepBoundFromPowerIterationMatchesSpectrum)
   EXPECT_EQ(n_zero, 6u);
   // Negative semidefinite: no eigenvalue of -L below round-off.
   EXPECT_GT(lmin, -1e-10 * lmax);
-  // Measured 6.3007 against 6.3136: 200 power iterations approach the
-  // maximum from below (0.2 % short), which the safety factor 0.9 covers:
-  // the step actually used is below the true bound.
-  EXPECT_LE(solver.largest_eigenvalue(), lmax * (1 + 1e-12));
-  EXPECT_GT(solver.largest_eigenvalue(), 0.995 * lmax);
+  // Lanczos in the volume inner product: Ritz value plus residual, an
+  // upper bound that stops at a residual of 2e-3 of the Ritz value.
+  EXPECT_GE(solver.largest_eigenvalue(), lmax * (1 - 1e-9));
+  EXPECT_LE(solver.largest_eigenvalue(), lmax * (1 + 3e-3));
   EXPECT_LT(solver.time_step(), 0.91 * 2 / std::sqrt(lmax));
 }
 

@@ -68,12 +68,19 @@ namespace elastosph
     BandRows derivative, derivative_transposed;
 
     /**
-     * The residual R of the least-squares quadratic fit through the 5
-     * points nearest to i (window shifted inwards at the ends), at i: zero
-     * on quadratics, 3/35 times the fourth difference in the interior; and
-     * its transpose.
+     * The narrow-stencil correction G = W^{-1} N, W = diag(weight(i)),
+     *   N = (1/s) sum_r [ (delta^3_r)^T delta^3_r / 18
+     *                     + (delta^4_r)^T delta^4_r / 144 ]
+     * over every third (centred at half points) and fourth difference that
+     * fits on the line. In the interior D^T D + G is the fourth-order
+     * narrow (5-point) second difference: its symbol is
+     * (4 sigma + 4/3 sigma^2) / s^2, sigma = sin^2(k s / 2), where D^T D
+     * alone loses 32/9 sigma^3 + 16/9 sigma^4 (the wide stencil, blind to
+     * the odd-even mode). N is symmetric positive semidefinite and zero on
+     * quadratics, so adding it keeps the scheme symmetric, semidefinite and
+     * exact for quadratic fields.
      */
-    BandRows residual, residual_transposed;
+    BandRows narrow_correction;
 
   private:
     std::vector<double> norm;

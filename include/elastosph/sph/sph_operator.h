@@ -63,6 +63,19 @@ namespace elastosph
       return no_weights;
     }
 
+    /**
+     * Whether L is symmetric in the particle volumes (V_a L_ab = V_b L_ba^T,
+     * with the discretisation's volume()): then -L is self-adjoint in the
+     * volume inner product and its step bound comes from Lanczos. The weak
+     * form and the summation-by-parts scheme are; the very-weak forms (paper,
+     * consistent) are not.
+     */
+    virtual bool
+    volume_symmetric() const
+    {
+      return false;
+    }
+
     /// Memory of the operator's data in bytes.
     virtual std::size_t
     memory_consumption() const = 0;
@@ -99,6 +112,18 @@ namespace elastosph
   template <int dim>
   BlockSparseMatrix<dim>
   assemble_operator(const SPHOperator<dim> &op);
+
+  /**
+   * Largest eigenvalue of -L / rho, for the central-difference step bound:
+   * Lanczos in the volume inner product when op.volume_symmetric() (an
+   * upper bound, tens of applications), else 200 power iterations (from
+   * below). @p volume: the discretisation's particle volumes.
+   */
+  template <int dim>
+  double
+  stable_step_eigenvalue(const SPHOperator<dim>    &op,
+                         const std::vector<double> &volume,
+                         double                     density);
 } // namespace elastosph
 
 #endif

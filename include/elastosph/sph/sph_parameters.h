@@ -92,8 +92,6 @@ namespace elastosph
     bool               allow_unstable      = false;
     /// beta of the MLS-residual damping (consistent scheme); 0: off.
     double stabilization = 0.0;
-    /// gamma of the summation-by-parts scheme's hourglass control.
-    double hourglass_control = 0.1;
 
     /// The smoothing length h actually used.
     double

@@ -102,7 +102,8 @@ namespace elastosph
     {
       return *op;
     }
-    /// Largest eigenvalue of -L / rho (power iteration).
+    /// Largest eigenvalue of -L / rho (stable_step_eigenvalue()) plus the
+    /// damping-layer springs.
     double
     largest_eigenvalue() const
     {

@@ -21,28 +21,29 @@ namespace elastosph
    *   E(u) = 1/2 sum_a H_a eps_a : C : eps_a,   (grad u)_a = sum_j (D_j u)_a,
    * with D_j the (2,4) summation-by-parts derivative (SBPDerivative) along
    * the lattice lines of axis j and H = H_x H_y (H_z) its norm, so that
-   *   rho u_tt = L u = -H^{-1} D^T H C D u - gamma (c_p / h)^2 H^{-1} R^T H R u
+   *   rho u_tt = L u = -H^{-1} D^T H C D u - sum_ij C_ijij G_j u_i
    *              + nodal tractions.
    * Because H D_j = Q_j with Q_j + Q_j^T the face quadrature of the norm,
    * L is symmetric in the H inner product, negative semidefinite (no
    * growing mode by construction), and exact for every quadratic
    * displacement at every particle: (L u)_a = div sigma - (w_a / H_a)
-   * sigma n_a, w_a the face weight that also carries the loads. R is the
-   * residual of the 5-point quadratic fit along each axis (zero on
-   * quadratics): the consistent hourglass control of the odd-even modes of
-   * the wide D^T D stencil.
+   * sigma n_a, w_a the face weight that also carries the loads. G_j is the
+   * narrow-stencil correction along axis j (SBPDerivative; zero on
+   * quadratics, symmetric semidefinite in the norm): with it the interior
+   * second derivatives are the compact fourth-order ones instead of the
+   * wide D^T D, which cannot see odd-even modes and is slower at 4-6
+   * particles per wavelength.
    *
    * Needs the box lattice (Geometry/Shape = box, Particle jitter = 0, at
    * least 8 spacings per side). Matrix-free: two passes along lattice lines
-   * for the elastic part, two for the hourglass part; no neighbour lists.
+   * (the correction in the second); no neighbour lists.
    */
   template <int dim>
   class SummationByPartsOperator : public SPHOperator<dim>
   {
   public:
     SummationByPartsOperator(const SPHDiscretization<dim> &discretization,
-                             const Material               &material,
-                             double                        hourglass);
+                             const Material               &material);
 
     /**
      * Cells per axis of the box lattice of @p particles (generator order, x
@@ -75,6 +76,13 @@ namespace elastosph
       build_pattern();
       return cols;
     }
+    /// L = -H^-1 (D^T H C D + H K), symmetric in H = the volumes.
+    bool
+    volume_symmetric() const override
+    {
+      return true;
+    }
+
     std::size_t
     memory_consumption() const override;
 
@@ -83,18 +91,23 @@ namespace elastosph
     std::array<unsigned int, dim>     cells, stride;
     std::vector<SBPDerivative>        derivative; ///< one per axis
     double                            lambda, mu;
-    double                            penalty; ///< gamma (c_p / h)^2
     std::vector<double>               inverse_norm;
     mutable std::vector<unsigned int> starts, cols;
-    /// dst = -H^{-1} sum_j (D_j^T P_.j + penalty R_j^T Q_.j), the fields
-    /// component-major (P[(i dim + j) n + a]); Q may be nullptr.
+    /**
+     * Per axis j the band matrices K_j = C_ijij G_j along the axis' lines
+     * (G_j the narrow-stencil correction): [2 j] for the component i = j,
+     * [2 j + 1] for the others.
+     */
+    std::vector<BandRows> axis_stiffness;
+    /// dst = -H^{-1} sum_j D_j^T P_.j - sum_j K_j u, P component-major
+    /// (P[(i dim + j) n + a]).
     void
     apply_transposed(std::vector<double> &dst,
                      const double        *P,
-                     const double        *Q) const;
+                     const double        *u) const;
     void
     build_pattern() const;
-    /// Scratch, component-major: H sigma_ij, then (hourglass) H R_j u_i.
+    /// Scratch, component-major: H sigma_ij.
     mutable std::vector<double> scratch;
   };
 } // namespace elastosph

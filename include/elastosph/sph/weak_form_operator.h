@@ -63,6 +63,13 @@ namespace elastosph
     {
       return 2;
     }
+    /// L = -V^-1 K with K symmetric: symmetric in the volumes.
+    bool
+    volume_symmetric() const override
+    {
+      return true;
+    }
+
     std::size_t
     memory_consumption() const override;
 

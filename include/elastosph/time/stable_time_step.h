@@ -6,6 +6,9 @@
 
 namespace elastosph
 {
+  using LinearOperatorFunction =
+    std::function<void(std::vector<double> &, const std::vector<double> &)>;
+
   /**
    * Largest eigenvalue magnitude of a linear operator A (size @p n) by
    * power iteration from a fixed pseudo-random start (deterministic). The
@@ -15,11 +18,41 @@ namespace elastosph
    * are stable for dt < 2 / sqrt(lambda_max).
    */
   double
-  largest_eigenvalue(
-    const std::function<void(std::vector<double> &,
-                             const std::vector<double> &)> &apply,
-    unsigned int                                            n,
-    unsigned int                                            iterations = 200);
+  largest_eigenvalue(const LinearOperatorFunction &apply,
+                     unsigned int                  n,
+                     unsigned int                  iterations = 200);
+
+  /// What largest_eigenvalue_symmetric() found.
+  struct LanczosEstimate
+  {
+    /// ritz + residual: the bound to use.
+    double value = 0;
+    /// Largest Ritz value, a lower bound of lambda_max.
+    double ritz = 0;
+    /// Residual norm |A y - ritz y|_W of its Ritz vector y (|y|_W = 1):
+    /// an eigenvalue lies within it of ritz.
+    double       residual   = 0;
+    unsigned int iterations = 0;
+  };
+
+  /**
+   * Largest eigenvalue of an operator A that is self-adjoint in the
+   * weighted inner product <x, y> = sum_i w_i x_i y_i (w_i > 0, size n =
+   * weights.size()), e.g. -L / rho of a scheme whose L is symmetric in the
+   * particle volumes. Lanczos from the same start as largest_eigenvalue(),
+   * without reorthogonalisation (the largest Ritz value is not affected by
+   * the loss of orthogonality). It stops once the residual is below
+   * @p tolerance times the Ritz value, or after @p max_iterations, and
+   * returns ritz + residual: an upper bound of lambda_max once the top of
+   * the spectrum is resolved, larger (a smaller, safe time step) when it
+   * stops early. Tens of operator applications instead of the power
+   * iteration's hundreds.
+   */
+  LanczosEstimate
+  largest_eigenvalue_symmetric(const LinearOperatorFunction &apply,
+                               const std::vector<double>    &weights,
+                               double                        tolerance = 2e-3,
+                               unsigned int max_iterations             = 300);
 } // namespace elastosph
 
 #endif
