@@ -193,6 +193,41 @@ namespace
     state.counters["operator_MB"] = 1e-6 * op.memory_consumption();
   }
 
+  // One time step of the default scheme (Scheme = summation by parts):
+  // matrix-free, two passes along lattice lines per application. Counted per
+  // interior particle: pass 1 gathers the 9 gradient entries (4-point
+  // stencils, 36 FMAs) and applies Hooke's law (~30 flops), writing the 9
+  // entries of H sigma; pass 2 applies D^T (36 FMAs) and the 9-point
+  // narrow correction per axis and component (81 FMAs). Bytes: u read in
+  // both passes (48), H sigma written and read (144), the inverse norm read
+  // twice (16) and Lu written (24), plus the update's 13 x 24 B.
+  void
+  sph_step_summation_by_parts(benchmark::State &state)
+  {
+    const unsigned int  cells = state.range(0);
+    const Scene         scene = cube(cells, "summation by parts");
+    const Domain<3>     domain(scene);
+    SPHSolver<3>        solver(scene, domain);
+    const unsigned int  n = solver.discretization().n_particles();
+    std::vector<double> u(3 * n, 0.0), v(3 * n, 0.0);
+    for (unsigned int i = 0; i < u.size(); ++i)
+      u[i] = 1e-3 * std::sin(0.1 * i);
+    solver.set_state(u, v);
+    solver.advance(false);
+    const auto start = bench::Clock::now();
+    for (auto _ : state)
+      solver.advance(false);
+    bench::set_roofline_counters(state,
+                                 bench::seconds_since(start),
+                                 n,
+                                 48 + 144 + 16 + 24 + 13 * 24,
+                                 2 * 36 + 30 + 2 * 36 + 2 * 81 + 18,
+                                 bench::all_threads());
+    state.counters["particles"] = n;
+    state.counters["operator_MB"] =
+      1e-6 * solver.spatial_operator().memory_consumption();
+  }
+
   // The alternative representation: the paper's operator applied without
   // storing it, recomputing K (and Gamma) from the cached neighbour lists
   // every application. Compared with assembled_apply.
@@ -562,6 +597,12 @@ BENCHMARK_CAPTURE(sph_step, consistent, std::string("consistent"))
 BENCHMARK(sph_step_weak_form)
   ->Arg(21)
   ->Arg(46)
+  ->Unit(benchmark::kMillisecond)
+  ->UseRealTime();
+BENCHMARK(sph_step_summation_by_parts)
+  ->Arg(21)
+  ->Arg(46)
+  ->Arg(99)
   ->Unit(benchmark::kMillisecond)
   ->UseRealTime();
 BENCHMARK_CAPTURE(assembled_apply, paper, std::string("paper"))
