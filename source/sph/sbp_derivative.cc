@@ -7,6 +7,33 @@
 
 namespace elastosph
 {
+  InteriorStencil
+  interior_stencil(const BandRows &B)
+  {
+    const unsigned int N    = B.row_first.size();
+    const unsigned int r0   = N / 2;
+    const auto         same = [&](const unsigned int r) {
+      if (B.width(r) != B.width(r0) ||
+          int(B.first(r)) - int(r) != int(B.first(r0)) - int(r0))
+        return false;
+      for (unsigned int k = 0; k < B.width(r); ++k)
+        if (B.values(r)[k] != B.values(r0)[k])
+          return false;
+      return true;
+    };
+    InteriorStencil S;
+    S.width  = B.width(r0);
+    S.offset = int(B.first(r0)) - int(r0);
+    S.values = B.values(r0);
+    S.lo     = r0;
+    S.hi     = r0 + 1;
+    while (S.lo > 0 && same(S.lo - 1))
+      --S.lo;
+    while (S.hi < N && same(S.hi))
+      ++S.hi;
+    return S;
+  }
+
   SBPDerivative::SBPDerivative(const unsigned int n, const double s)
   {
     if (n < 8 || !(s > 0))

@@ -80,6 +80,7 @@ namespace elastosph
     for (unsigned int a = 0; a < n; ++a)
       inverse_norm[a] = 1.0 / disc.volume()[a];
     scratch.assign(std::size_t(n) * dim * dim, 0.0);
+    component_major.assign(std::size_t(n) * dim, 0.0);
     // Along axis j component i feels the modulus C_ijij: lambda + 2 mu
     // for i = j (longitudinal), mu otherwise.
     for (unsigned int j = 0; j < dim; ++j)
@@ -90,6 +91,10 @@ namespace elastosph
             v *= modulus;
           axis_stiffness.push_back(std::move(K));
         }
+    x_stencil = {interior_stencil(derivative[0].derivative),
+                 interior_stencil(derivative[0].derivative_transposed),
+                 interior_stencil(axis_stiffness[0]),
+                 interior_stencil(axis_stiffness[1])};
   }
 
   template <int dim>
@@ -132,73 +137,99 @@ namespace elastosph
       }
   }
 
-  // The passes run over lattice lines along x (contiguous particles). Along
-  // an axis j > 0 the stencil depends only on the line's own index i_j, so a
-  // whole line block (all x, all components) is one contiguous AXPY; along x
-  // the stencil depends on x only near the two ends. Fields of several
-  // components are stored component-major per line-free array (SoA) so
-  // that every inner loop is contiguous and vectorises.
+  namespace
+  {
+    // out = B in along one line (contiguous in and out): the end rows one
+    // by one, the interior as width contiguous AXPYs (vectorised).
+    void
+    apply_along_x(const BandRows        &B,
+                  const InteriorStencil &S,
+                  const double *const    in,
+                  double *const          out)
+    {
+      const unsigned int N = B.row_first.size();
+      for (unsigned int x = 0; x < N; ++x)
+        {
+          if (x == S.lo)
+            x = S.hi;
+          if (x >= N)
+            break;
+          const unsigned int f = B.first(x), w = B.width(x);
+          const double      *v   = B.values(x);
+          double             sum = 0;
+          for (unsigned int k = 0; k < w; ++k)
+            sum += v[k] * in[f + k];
+          out[x] = sum;
+        }
+#pragma omp simd
+      for (unsigned int x = S.lo; x < S.hi; ++x)
+        out[x] = 0;
+      for (unsigned int k = 0; k < S.width; ++k)
+        {
+          const double        c = S.values[k];
+          const double *const q = in + S.offset + int(k);
+#pragma omp simd
+          for (unsigned int x = S.lo; x < S.hi; ++x)
+            out[x] += c * q[x];
+        }
+    }
+  } // namespace
+
+  // The passes run over lattice lines along x (contiguous particles), on
+  // component-major copies of the fields (U[i n + a], P[(i dim + j) n + a])
+  // so that every inner loop is contiguous. Along an axis j > 0 the stencil
+  // depends only on the line's own index i_j: each stencil entry is one
+  // AXPY over the whole line; along x the interior is one translated
+  // stencil (width AXPYs) and only the end rows are done one by one.
   template <int dim>
   void
   SummationByPartsOperator<dim>::vmult(std::vector<double>       &dst,
                                        const std::vector<double> &src) const
   {
-    const unsigned int  nx      = cells[0] + 1;
-    const unsigned int  n_lines = n / nx;
-    const double        lam = lambda, m = mu;
-    double *const       P = scratch.data(); // P[(i * dim + j) * n + a]
-    const double *const u = src.data();
+    const unsigned int nx      = cells[0] + 1;
+    const unsigned int n_lines = n / nx;
+    const double       lam = lambda, m = mu;
+    double *const      P = scratch.data();
+    double *const      U = component_major.data();
 
-    // Index of a line's particles along axis j (j > 0).
-    const auto line_index = [&](const unsigned int base, const unsigned int j) {
-      return (base / stride[j]) % (cells[j] + 1);
-    };
-
-    // Pass 1: P_ij = H sigma_ij(grad u) on every line.
 #pragma omp parallel
     {
+#pragma omp for schedule(static)
+      for (unsigned int a = 0; a < n; ++a)
+        for (unsigned int i = 0; i < dim; ++i)
+          U[std::size_t(i) * n + a] = src[std::size_t(a) * dim + i];
+
+      // Pass 1: P_ij = H sigma_ij(grad u) on every line.
       std::vector<double> g(dim * dim * nx); // g[(i*dim+j)*nx+x]
 #pragma omp for schedule(static)
       for (unsigned int line = 0; line < n_lines; ++line)
         {
           const unsigned int base = line * nx;
-          std::fill(g.begin(), g.end(), 0.0);
-          // Along x.
-          const SBPDerivative &D0 = derivative[0];
-          for (unsigned int x = 0; x < nx; ++x)
-            {
-              const unsigned int f = D0.derivative.first(x),
-                                 w = D0.derivative.width(x);
-              const double *v      = D0.derivative.values(x);
-              for (unsigned int i = 0; i < dim; ++i)
-                {
-                  double sum = 0;
-                  for (unsigned int k = 0; k < w; ++k)
-                    sum += v[k] * u[(base + f + k) * dim + i];
-                  g[(i * dim + 0) * nx + x] = sum;
-                }
-            }
-          // Along y (and z): contiguous blocks of the interleaved field.
+          for (unsigned int i = 0; i < dim; ++i)
+            apply_along_x(derivative[0].derivative,
+                          x_stencil[0],
+                          U + std::size_t(i) * n + base,
+                          g.data() + (i * dim + 0) * nx);
           for (unsigned int j = 1; j < dim; ++j)
             {
-              const SBPDerivative &D  = derivative[j];
-              const unsigned int   ij = line_index(base, j);
-              const unsigned int   f  = D.derivative.first(ij),
-                                 w    = D.derivative.width(ij);
-              const double *v         = D.derivative.values(ij);
-              for (unsigned int k = 0; k < w; ++k)
+              const BandRows    &D  = derivative[j].derivative;
+              const unsigned int ij = (base / stride[j]) % (cells[j] + 1);
+              const unsigned int f = D.first(ij), w = D.width(ij);
+              const double      *v = D.values(ij);
+              for (unsigned int i = 0; i < dim; ++i)
                 {
-                  const double *ub =
-                    u +
-                    std::size_t(base + (f + k) * stride[j] - ij * stride[j]) *
-                      dim;
-                  const double c = v[k];
-                  for (unsigned int i = 0; i < dim; ++i)
+                  double *gi = g.data() + (i * dim + j) * nx;
+#pragma omp simd
+                  for (unsigned int x = 0; x < nx; ++x)
+                    gi[x] = 0;
+                  for (unsigned int k = 0; k < w; ++k)
                     {
-                      double *gi = g.data() + (i * dim + j) * nx;
+                      const double *ub = U + std::size_t(i) * n + base +
+                                         (f + k) * stride[j] - ij * stride[j];
+                      const double c = v[k];
 #pragma omp simd
                       for (unsigned int x = 0; x < nx; ++x)
-                        gi[x] += c * ub[x * dim + i];
+                        gi[x] += c * ub[x];
                     }
                 }
             }
@@ -222,49 +253,38 @@ namespace elastosph
     }
 
     // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j)_b - sum_j (K_j u)_b.
-    apply_transposed(dst, P, u);
+    apply_transposed(dst, P, U);
   }
 
   template <int dim>
   void
   SummationByPartsOperator<dim>::apply_transposed(std::vector<double> &dst,
                                                   const double        *P,
-                                                  const double        *u) const
+                                                  const double        *U) const
   {
     const unsigned int nx      = cells[0] + 1;
     const unsigned int n_lines = n / nx;
 #pragma omp parallel
     {
-      // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm).
-      std::vector<double> f(dim * nx), c(dim * nx); // f[i * nx + x]
+      // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm);
+      // t: one x-direction result.
+      std::vector<double> f(dim * nx), c(dim * nx), t(nx); // f[i * nx + x]
 #pragma omp for schedule(static)
       for (unsigned int line = 0; line < n_lines; ++line)
         {
           const unsigned int base = line * nx;
-          // Along x: rows depend on x near the ends only.
-          const BandRows &B0 = derivative[0].derivative_transposed;
           for (unsigned int i = 0; i < dim; ++i)
             {
-              const double   *Pi = P + std::size_t(i * dim + 0) * n + base;
-              const BandRows &K0 = axis_stiffness[i == 0 ? 0 : 1];
-              for (unsigned int x = 0; x < nx; ++x)
-                {
-                  const unsigned int r = B0.first(x), w = B0.width(x);
-                  const double      *v   = B0.values(x);
-                  double             sum = 0;
-                  for (unsigned int k = 0; k < w; ++k)
-                    sum += v[k] * Pi[r + k];
-                  f[i * nx + x]         = sum;
-                  const unsigned int rk = K0.first(x), wk = K0.width(x);
-                  const double      *vk = K0.values(x);
-                  double             sk = 0;
-                  for (unsigned int k = 0; k < wk; ++k)
-                    sk += vk[k] * u[(base + rk + k) * dim + i];
-                  c[i * nx + x] = sk;
-                }
+              apply_along_x(derivative[0].derivative_transposed,
+                            x_stencil[1],
+                            P + std::size_t(i * dim + 0) * n + base,
+                            f.data() + i * nx);
+              const unsigned int k0 = i == 0 ? 0 : 1;
+              apply_along_x(axis_stiffness[k0],
+                            x_stencil[2 + k0],
+                            U + std::size_t(i) * n + base,
+                            c.data() + i * nx);
             }
-          // Along y (and z): the line's index fixes the stencil; contiguous
-          // AXPYs over the line.
           for (unsigned int j = 1; j < dim; ++j)
             {
               const unsigned int ij = (base / stride[j]) % (cells[j] + 1);
@@ -294,13 +314,12 @@ namespace elastosph
                   double            *ci = c.data() + i * nx;
                   for (unsigned int k = 0; k < wk; ++k)
                     {
-                      const double *ub =
-                        u +
-                        (base + (rk + k) * stride[j] - ij * stride[j]) * dim;
+                      const double *ub = U + std::size_t(i) * n + base +
+                                         (rk + k) * stride[j] - ij * stride[j];
                       const double cv = vk[k];
 #pragma omp simd
                       for (unsigned int x = 0; x < nx; ++x)
-                        ci[x] += cv * ub[x * dim + i];
+                        ci[x] += cv * ub[x];
                     }
                 }
             }
@@ -317,7 +336,8 @@ namespace elastosph
   std::size_t
   SummationByPartsOperator<dim>::memory_consumption() const
   {
-    return (inverse_norm.size() + scratch.size()) * sizeof(double) +
+    return (inverse_norm.size() + scratch.size() + component_major.size()) *
+             sizeof(double) +
            (starts.size() + cols.size()) * sizeof(unsigned int);
   }
 

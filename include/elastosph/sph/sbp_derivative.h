@@ -32,6 +32,22 @@ namespace elastosph
   };
 
   /**
+   * The rows of a BandRows that are one translated stencil (the interior of
+   * an SBP operator): rows [lo, hi) have the columns r + offset + k, k <
+   * width, with the values of the middle row.
+   */
+  struct InteriorStencil
+  {
+    unsigned int  lo = 0, hi = 0, width = 0;
+    int           offset = 0;
+    const double *values = nullptr;
+  };
+
+  /// The largest run of rows around the middle row of @p B that repeat it.
+  InteriorStencil
+  interior_stencil(const BandRows &B);
+
+  /**
    * The first-derivative summation-by-parts operator of order (2, 4) on
    * n + 1 equidistant points of spacing s (Strand 1994; Mattsson and
    * Nordstrom 2004): D = H^{-1} Q with the diagonal norm

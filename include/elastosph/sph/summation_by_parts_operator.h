@@ -99,16 +99,18 @@ namespace elastosph
      * [2 j + 1] for the others.
      */
     std::vector<BandRows> axis_stiffness;
-    /// dst = -H^{-1} sum_j D_j^T P_.j - sum_j K_j u, P component-major
-    /// (P[(i dim + j) n + a]).
+    /// Interiors along x of D_0, D_0^T, axis_stiffness[0], [1].
+    std::array<InteriorStencil, 4> x_stencil;
+    /// dst = -H^{-1} sum_j D_j^T P_.j - sum_j K_j u, P and U component-major
+    /// (P[(i dim + j) n + a], U[i n + a]).
     void
     apply_transposed(std::vector<double> &dst,
                      const double        *P,
-                     const double        *u) const;
+                     const double        *U) const;
     void
     build_pattern() const;
-    /// Scratch, component-major: H sigma_ij.
-    mutable std::vector<double> scratch;
+    /// Scratch, component-major: H sigma_ij, and the copy of u.
+    mutable std::vector<double> scratch, component_major;
   };
 } // namespace elastosph
 
