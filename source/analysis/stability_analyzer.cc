@@ -923,7 +923,7 @@ namespace elastosph
                                           generate_particles(scene, domain));
         const auto   op  = create_sph_operator(disc, scene.material);
         const double rho = scene.material.density;
-        const double l   = stable_step_eigenvalue(*op, disc.volume(), rho);
+        const double l = stable_step_eigenvalue(*op, disc.volume(), rho).value;
         log << "analysis: the scene's operator (" << disc.n_particles()
             << " particles): "
             << (op->volume_symmetric() ? "Lanczos" : "power iteration")

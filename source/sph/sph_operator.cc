@@ -133,7 +133,7 @@ namespace elastosph
   }
 
   template <int dim>
-  double
+  StepEigenvalue
   stable_step_eigenvalue(const SPHOperator<dim>    &op,
                          const std::vector<double> &volume,
                          const double               density)
@@ -146,12 +146,13 @@ namespace elastosph
     };
     const unsigned int n = op.n_particles() * dim;
     if (!op.volume_symmetric())
-      return largest_eigenvalue(apply, n);
+      return {largest_eigenvalue(apply, n), false, 200};
     std::vector<double> weights(n);
     for (unsigned int a = 0; a < op.n_particles(); ++a)
       for (unsigned int i = 0; i < dim; ++i)
         weights[a * dim + i] = volume[a];
-    return largest_eigenvalue_symmetric(apply, weights).value;
+    const auto lanczos = largest_eigenvalue_symmetric(apply, weights);
+    return {lanczos.value, true, lanczos.iterations};
   }
 
   template class SPHOperator<2>;
@@ -164,11 +165,11 @@ namespace elastosph
   assemble_operator(const SPHOperator<2> &);
   template BlockSparseMatrix<3>
   assemble_operator(const SPHOperator<3> &);
-  template double
+  template StepEigenvalue
   stable_step_eigenvalue(const SPHOperator<2> &,
                          const std::vector<double> &,
                          double);
-  template double
+  template StepEigenvalue
   stable_step_eigenvalue(const SPHOperator<3> &,
                          const std::vector<double> &,
                          double);

@@ -98,8 +98,8 @@ namespace elastosph
 
     // Step size from the operator itself, plus what the springs (explicit
     // like L) can add to its largest eigenvalue.
-    lambda_max =
-      stable_step_eigenvalue(*op, disc->volume(), rho) + spring_bound;
+    step_eigenvalue    = stable_step_eigenvalue(*op, disc->volume(), rho);
+    lambda_max         = step_eigenvalue.value + spring_bound;
     const double bound = time_step_bound();
     if (scene.time.time_step > 0)
       {
@@ -645,8 +645,10 @@ namespace elastosph
                           << double(nb.index.size()) / n << " / " << nmax
                           << " (min / mean / max)\n"
                           << "SPH: dt = " << dt << ", stability bound " << time_step_bound()
-                          << " (ratio " << dt / time_step_bound() << "), " << n_steps
-                          << " steps to t = " << scene.time.end_time << std::endl;
+                          << " (ratio " << dt / time_step_bound() << "; "
+                          << (step_eigenvalue.lanczos ? "Lanczos" : "power iteration") << ", "
+                          << step_eigenvalue.applications << " operator applications), "
+                          << n_steps << " steps to t = " << scene.time.end_time << std::endl;
 
                       const std::string dir = scene.output.directory +
                                               (scene.output.directory.empty() ? "" : "/") + "sph";

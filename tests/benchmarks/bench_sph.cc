@@ -404,8 +404,8 @@ namespace
     double                     value = 0;
     const auto                 start = bench::Clock::now();
     for (auto _ : state)
-      value =
-        stable_step_eigenvalue(*op, disc.volume(), scene.material.density);
+      value = stable_step_eigenvalue(*op, disc.volume(), scene.material.density)
+                .value;
     per_particle(state, bench::seconds_since(start), disc.n_particles());
     state.counters["lambda_max"] = value;
   }

@@ -145,10 +145,13 @@ TEST(StableTimeStep, SummationByPartsBoxAgainstDenseSpectrum)
     0.5 * (A + A.transpose()),
     Eigen::EigenvaluesOnly);
   const double exact    = es.eigenvalues()(n - 1);
-  const double estimate = stable_step_eigenvalue(*s.op, V, rho);
+  const auto   step     = stable_step_eigenvalue(*s.op, V, rho);
+  const double estimate = step.value;
+  EXPECT_TRUE(step.lanczos);
   std::cout << "[measured] summation by parts, free 15^2 box: lambda_max "
             << exact << ", solver estimate " << estimate << " (relative "
-            << (estimate - exact) / exact << ")\n";
+            << (estimate - exact) / exact << ", " << step.applications
+            << " applications)\n";
   EXPECT_GE(estimate, exact * (1 - 1e-9));
   EXPECT_LE(estimate, exact * (1 + 2.1e-3));
 }

@@ -119,8 +119,15 @@ namespace elastosph
    * upper bound, tens of applications), else 200 power iterations (from
    * below). @p volume: the discretisation's particle volumes.
    */
+  struct StepEigenvalue
+  {
+    double       value        = 0;
+    bool         lanczos      = false;
+    unsigned int applications = 0; ///< operator applications it took
+  };
+
   template <int dim>
-  double
+  StepEigenvalue
   stable_step_eigenvalue(const SPHOperator<dim>    &op,
                          const std::vector<double> &volume,
                          double                     density);

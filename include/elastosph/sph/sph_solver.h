@@ -203,12 +203,13 @@ namespace elastosph
     // W_ab V_b (b != a, real) on the operator's pattern, for eq. 33/35.
     std::vector<double> smoothing_weight;
 
-    double       setup_seconds    = 0;
-    double       lambda_max       = 0;
-    double       dt               = 0;
-    double       time             = 0;
-    unsigned int step_number      = 0;
-    double       reference_energy = 0;
+    double         setup_seconds = 0;
+    double         lambda_max    = 0;
+    StepEigenvalue step_eigenvalue;
+    double         dt               = 0;
+    double         time             = 0;
+    unsigned int   step_number      = 0;
+    double         reference_energy = 0;
 
     std::vector<double> u, v_half, v_now, v_new, force, Lu;
     double              load_work = 0, absorbed = 0;
