@@ -409,9 +409,9 @@ TEST(SPHWeakForm, StepBoundEstimateMatchesSpectrum)
   // Negative semidefinite: no eigenvalue of -L below round-off.
   EXPECT_GT(lmin, -1e-10 * lmax);
   // Lanczos in the volume inner product: Ritz value plus residual, an
-  // upper bound that stops at a residual of 2e-3 of the Ritz value.
+  // upper bound that stops at a residual of 1e-2 of the Ritz value.
   EXPECT_GE(solver.largest_eigenvalue(), lmax * (1 - 1e-9));
-  EXPECT_LE(solver.largest_eigenvalue(), lmax * (1 + 3e-3));
+  EXPECT_LE(solver.largest_eigenvalue(), lmax * (1 + 1.01e-2));
   EXPECT_LT(solver.time_step(), 0.91 * 2 / std::sqrt(lmax));
 }
 

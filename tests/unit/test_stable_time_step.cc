@@ -92,11 +92,11 @@ TEST(StableTimeStep, LanczosBoundsTheLargestEigenvalueOfAWeightedOperator)
                 << lanczos.iterations << " steps), 200 power iterations "
                 << power << "\n";
       // The Ritz value lies below the maximum, Ritz + residual above it,
-      // within the tolerance 2e-3 (relative) of the Ritz value.
+      // within the tolerance 1e-2 (relative) of the Ritz value.
       EXPECT_LE(lanczos.ritz, exact * (1 + 1e-12));
       EXPECT_GE(lanczos.value, exact * (1 - 1e-12));
-      EXPECT_LE(lanczos.value, exact * (1 + 2.1e-3));
-      EXPECT_LE(lanczos.residual, 2e-3 * lanczos.ritz);
+      EXPECT_LE(lanczos.value, exact * (1 + 1.01e-2));
+      EXPECT_LE(lanczos.residual, 1e-2 * lanczos.ritz);
       EXPECT_LE(lanczos.iterations, 300u);
       // Power iteration approaches from below.
       EXPECT_LE(power, exact * (1 + 1e-12));
@@ -153,5 +153,5 @@ TEST(StableTimeStep, SummationByPartsBoxAgainstDenseSpectrum)
             << (estimate - exact) / exact << ", " << step.applications
             << " applications)\n";
   EXPECT_GE(estimate, exact * (1 - 1e-9));
-  EXPECT_LE(estimate, exact * (1 + 2.1e-3));
+  EXPECT_LE(estimate, exact * (1 + 1.01e-2));
 }

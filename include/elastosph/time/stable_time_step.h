@@ -51,7 +51,7 @@ namespace elastosph
   LanczosEstimate
   largest_eigenvalue_symmetric(const LinearOperatorFunction &apply,
                                const std::vector<double>    &weights,
-                               double                        tolerance = 2e-3,
+                               double                        tolerance = 1e-2,
                                unsigned int max_iterations             = 300);
 } // namespace elastosph
 
