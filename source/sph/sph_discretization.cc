@@ -16,7 +16,15 @@ namespace elastosph
     const auto        &x = particle_set.position;
     const unsigned int n = particle_set.n_real();
     const double       R = kernel_function.support_radius();
-    neighbor_list.build(x, n, R);
+    // The summation-by-parts scheme needs no kernel sums unless the filter
+    // or the deconvolution asks for them: no neighbour lists then (empty
+    // rows), and its volumes and face weights come from the SBP norm.
+    const bool kernel_sums = prm.scheme != Scheme::summation_by_parts ||
+                             prm.filter_coefficient > 0 || prm.deconvolution;
+    if (kernel_sums)
+      neighbor_list.build(x, n, R);
+    else
+      neighbor_list.start.assign(n + 1, 0);
     const auto &start = neighbor_list.start;
     const auto &index = neighbor_list.index;
 
@@ -44,7 +52,7 @@ namespace elastosph
     patch_areas.resize(particle_set.patches.size());
     const double S = kernel_function.surface_constant();
 #pragma omp parallel for schedule(dynamic, 64)
-    for (unsigned int b = 0; b < n; ++b)
+    for (unsigned int b = 0; b < (kernel_sums ? n : 0); ++b)
       for (unsigned int p = particle_set.patch_start[b];
            p < particle_set.patch_start[b + 1];
            ++p)
@@ -114,7 +122,7 @@ namespace elastosph
 
     // Kernel correction of boundary particles (eq. 28-29).
     alphas.assign(n, 1.0);
-    if (prm.kernel_correction)
+    if (prm.kernel_correction && kernel_sums)
 #pragma omp parallel for schedule(static)
       for (unsigned int a = 0; a < n; ++a)
         if (particle_set.on_boundary(a))

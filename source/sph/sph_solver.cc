@@ -268,11 +268,14 @@ namespace elastosph
     const double eta = scene.sph.stabilization * scene.material.p_wave_speed() /
                        scene.sph.h() * scene.material.density;
     stab_force.resize(n * dim);
-#pragma omp                   parallel for schedule(static)
+
+// clang-format off
+#pragma omp parallel for schedule(static)
+    // clang-format on
     for (unsigned int a = 0; a < n; ++a)
       {
-                          double r[dim] = {};
-                          for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
+        double r[dim] = {};
+        for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
           for (unsigned int d = 0; d < dim; ++d)
             r[d] += phi[k] * v_half[col[k] * dim + d];
         for (unsigned int d = 0; d < dim; ++d)
@@ -280,16 +283,16 @@ namespace elastosph
       }
   }
 
-                    template <int dim>
+  template <int dim>
   void
   SPHSolver<dim>::apply_filter(std::vector<double> &field) const
   {
-                      // Conservative smoothing (eq. 33), Jacobi-style from a copy: U += alpha
+    // Conservative smoothing (eq. 33), Jacobi-style from a copy: U += alpha
     // (mean - U). The paper's mean is the Shepard average over b != a; the
     // consistent scheme uses its quadratic-reproducing MLS weights, so the
     // filter leaves quadratic fields untouched and only damps the rough
     // part.
-    const double       af = scene.sph.filter_coefficient;
+    const double       af        = scene.sph.filter_coefficient;
     const auto        &row_start = op->row_start();
     const auto        &col       = op->col();
     const auto        &phi       = op->reproducing_weights();
@@ -299,18 +302,20 @@ namespace elastosph
     // allocation and no copy per call.
     const std::vector<double> &old = field;
     filter_scratch.resize(field.size());
+// clang-format off
 #pragma omp parallel for schedule(static)
+    // clang-format on
     for (unsigned int a = 0; a < n; ++a)
       {
-                          double mean[dim] = {}, wsum = 0;
-                          for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
+        double mean[dim] = {}, wsum = 0;
+        for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
           {
-                              const double w = mls ? phi[k] : smoothing_weight[k];
-                              wsum += w;
-                              for (unsigned int d = 0; d < dim; ++d)
+            const double w = mls ? phi[k] : smoothing_weight[k];
+            wsum += w;
+            for (unsigned int d = 0; d < dim; ++d)
               mean[d] += w * old[col[k] * dim + d];
           }
-                          for (unsigned int d = 0; d < dim; ++d)
+        for (unsigned int d = 0; d < dim; ++d)
           filter_scratch[a * dim + d] =
             old[a * dim + d] +
             (wsum != 0 ? af * (mean[d] / wsum - old[a * dim + d]) : 0.0);
@@ -322,15 +327,17 @@ namespace elastosph
   std::vector<double>
   SPHSolver<dim>::deconvolve(const std::vector<double> &field) const
   {
-                      const auto         &row_start = op->row_start();
-                      const auto         &col       = op->col();
-                      const unsigned int  n         = disc->n_particles();
-                      const double        W0        = disc->kernel().value(0.0);
-                      std::vector<double> result(field.size());
+    const auto         &row_start = op->row_start();
+    const auto         &col       = op->col();
+    const unsigned int  n         = disc->n_particles();
+    const double        W0        = disc->kernel().value(0.0);
+    std::vector<double> result(field.size());
+// clang-format off
 #pragma omp parallel for schedule(static)
+    // clang-format on
     for (unsigned int a = 0; a < n; ++a)
       {
-                          // With the boundary kernel correction alpha_a the smoothed field
+        // With the boundary kernel correction alpha_a the smoothed field
         // of a particle is sum_b alpha_a W_ab V_b u_b, so alpha_a enters
         // both the neighbour sum and the self weight.
         const double alpha = disc->alpha()[a];
@@ -346,11 +353,11 @@ namespace elastosph
     return result;
   }
 
-                    template <int dim>
+  template <int dim>
   void
   SPHSolver<dim>::advance(const bool with_energy)
   {
-                      advance(with_energy, {});
+    advance(with_energy, {});
   }
 
   template <int dim>
@@ -358,57 +365,63 @@ namespace elastosph
   SPHSolver<dim>::advance(const bool                   with_energy,
                           const std::function<void()> &at_level_n)
   {
-                      const unsigned int n   = disc->n_particles();
-                      const double       rho = scene.material.density;
-                      compute_forces(time);
-                      const std::vector<double> &f = load->active() ? force : Lu;
-                      if (scene.sph.stabilization > 0)
+    const unsigned int n   = disc->n_particles();
+    const double       rho = scene.material.density;
+    compute_forces(time);
+    const std::vector<double> &f = load->active() ? force : Lu;
+    if (scene.sph.stabilization > 0)
       compute_stabilization();
 
     // Explicit rows, then the damped rows with their own small solve.
-                      const std::size_t n_values = u.size();
+    const std::size_t n_values = u.size();
+// clang-format off
 #pragma omp parallel for simd schedule(static)
+    // clang-format on
     for (std::size_t i = 0; i < n_values; ++i)
       v_new[i] = v_half[i] + dt / rho * f[i] +
                  (stab_force.empty() ? 0.0 : dt / rho * stab_force[i]);
     const auto &rows = damped_rows;
     for (unsigned int r = 0; r < rows.size(); ++r)
       {
-                          const unsigned int     a = rows[r].a;
-                          dealii::Tensor<1, dim> rhs, vm;
-                          for (unsigned int d = 0; d < dim; ++d)
+        const unsigned int     a = rows[r].a;
+        dealii::Tensor<1, dim> rhs, vm;
+        for (unsigned int d = 0; d < dim; ++d)
           vm[d] = v_half[a * dim + d];
         for (unsigned int d = 0; d < dim; ++d)
           rhs[d] = rho / dt * vm[d] + f[a * dim + d] +
                    (stab_force.empty() ? 0.0 : stab_force[a * dim + d]);
         rhs -= 0.5 * (rows[r].D * vm);
-                          if (!damped_spring.empty())
+        if (!damped_spring.empty())
           {
-                              dealii::Tensor<1, dim> ua;
-                              for (unsigned int d = 0; d < dim; ++d)
+            dealii::Tensor<1, dim> ua;
+            for (unsigned int d = 0; d < dim; ++d)
               ua[d] = u[a * dim + d];
             rhs -= damped_spring[r] * ua;
           }
         const auto vp = damped_inverse[r] * rhs;
-                          for (unsigned int d = 0; d < dim; ++d)
+        for (unsigned int d = 0; d < dim; ++d)
           v_new[a * dim + d] = vp[d];
       }
-                      // Layer rows: rho (v+ - v-) / dt = f - rho d (v+ + v-) / 2. With the
+    // Layer rows: rho (v+ - v-) / dt = f - rho d (v+ + v-) / 2. With the
     // explicit value e = v- + dt f / rho already in v_new, v+ = (e - g v-) /
     // (1 + g), g = d dt / 2: unconditionally stable, no extra force pass.
     // Without a layer the parallel region is not even entered.
     if (!layer_particles.empty())
       {
+// clang-format off
 #pragma omp parallel for schedule(static)
+        // clang-format on
         for (std::size_t k = 0; k < layer_particles.size(); ++k)
           {
-                              const std::size_t i0 = std::size_t(layer_particles[k]) * dim;
-                              const double      g = layer_g[k];
-                              for (unsigned int d = 0; d < dim; ++d)
+            const std::size_t i0 = std::size_t(layer_particles[k]) * dim;
+            const double      g  = layer_g[k];
+            for (unsigned int d = 0; d < dim; ++d)
               v_new[i0 + d] = (v_new[i0 + d] - g * v_half[i0 + d]) / (1.0 + g);
           }
       }
+// clang-format off
 #pragma omp parallel for simd schedule(static)
+    // clang-format on
     for (std::size_t i = 0; i < n_values; ++i)
       v_now[i] = 0.5 * (v_new[i] + v_half[i]);
 
@@ -426,44 +439,44 @@ namespace elastosph
         pd -= V[i / dim] * stab_force[i] * v_now[i];
     for (const auto &row : rows)
       {
-                          dealii::Tensor<1, dim> va;
-                          for (unsigned int d = 0; d < dim; ++d)
+        dealii::Tensor<1, dim> va;
+        for (unsigned int d = 0; d < dim; ++d)
           va[d] = v_now[row.a * dim + d];
         pd += V[row.a] * (va * (row.D * va));
       }
     // The layer's rho d |v|^2, with rho d = 2 rho g / dt.
     for (std::size_t k = 0; k < layer_particles.size(); ++k)
       {
-                          const unsigned int a  = layer_particles[k];
-                          double             v2 = 0;
-                          for (unsigned int d = 0; d < dim; ++d)
+        const unsigned int a  = layer_particles[k];
+        double             v2 = 0;
+        for (unsigned int d = 0; d < dim; ++d)
           v2 += v_now[a * dim + d] * v_now[a * dim + d];
         pd += V[a] * 2.0 * rho * layer_g[k] / dt * v2;
       }
     if (with_energy)
       {
-                          double ke = 0, se = 0;
-                          for (unsigned int a = 0; a < n; ++a)
+        double ke = 0, se = 0;
+        for (unsigned int a = 0; a < n; ++a)
           for (unsigned int d = 0; d < dim; ++d)
             {
-                                const std::size_t i = a * dim + d;
-                                ke += 0.5 * rho * V[a] * v_now[i] * v_now[i];
-                                se -= 0.5 * V[a] * u[i] * Lu[i];
+              const std::size_t i = a * dim + d;
+              ke += 0.5 * rho * V[a] * v_now[i] * v_now[i];
+              se -= 0.5 * V[a] * u[i] * Lu[i];
             }
         // The face springs' energy is strain energy (they act like L).
         for (std::size_t r = 0; r < damped_spring.size(); ++r)
           {
-                              const unsigned int     a = rows[r].a;
-                              dealii::Tensor<1, dim> ua;
-                              for (unsigned int d = 0; d < dim; ++d)
+            const unsigned int     a = rows[r].a;
+            dealii::Tensor<1, dim> ua;
+            for (unsigned int d = 0; d < dim; ++d)
               ua[d] = u[a * dim + d];
             se += 0.5 * V[a] * (ua * (damped_spring[r] * ua));
           }
         last_energy = {step_number, time, ke, se, load_work, absorbed};
-                          if (step_number == 0)
+        if (step_number == 0)
           reference_energy = std::abs(ke + se);
       }
-                      load_work += dt * pw;
+    load_work += dt * pw;
     absorbed += dt * pd;
 
     if (at_level_n)
@@ -473,7 +486,9 @@ namespace elastosph
     if (scene.sph.filter_coefficient > 0 &&
         scene.sph.filter_field == FilterField::velocity)
       apply_filter(v_half);
+// clang-format off
 #pragma omp parallel for simd schedule(static)
+    // clang-format on
     for (std::size_t i = 0; i < n_values; ++i)
       u[i] += dt * v_half[i];
     if (scene.sph.filter_coefficient > 0 &&
@@ -482,20 +497,20 @@ namespace elastosph
 
     if (!fixed.empty())
       {
-                          for (const unsigned int a : fixed)
+        for (const unsigned int a : fixed)
           for (unsigned int d = 0; d < dim; ++d)
             {
-                                const auto  &x  = disc->particles().position[a];
-                                const double g0 = fixed_displacement(x, d, time);
-                                const double g1 = fixed_displacement(x, d, time + dt);
-                                // Work of the reaction that imposes the motion: after the
-                                // swap v_new holds v^{n-1/2}.
-                                const std::size_t i = a * dim + d;
-                                const double      vm = v_new[i], vp = (g1 - g0) / dt;
-                                const double      reaction = rho * (vp - vm) / dt - f[i];
-                                load_work += dt * disc->volume()[a] * reaction * 0.5 * (vp + vm);
-                                u[i]      = g1;
-                                v_half[i] = vp;
+              const auto  &x  = disc->particles().position[a];
+              const double g0 = fixed_displacement(x, d, time);
+              const double g1 = fixed_displacement(x, d, time + dt);
+              // Work of the reaction that imposes the motion: after the
+              // swap v_new holds v^{n-1/2}.
+              const std::size_t i  = a * dim + d;
+              const double      vm = v_new[i], vp = (g1 - g0) / dt;
+              const double      reaction = rho * (vp - vm) / dt - f[i];
+              load_work += dt * disc->volume()[a] * reaction * 0.5 * (vp + vm);
+              u[i]      = g1;
+              v_half[i] = vp;
             }
       }
     time += dt;
@@ -506,9 +521,9 @@ namespace elastosph
   void
   SPHSolver<dim>::record_receivers()
   {
-                      sample_times.push_back(time);
-                      const auto sample =
-                        [this](const std::vector<std::pair<unsigned int, double>> &weights,
+    sample_times.push_back(time);
+    const auto sample =
+      [this](const std::vector<std::pair<unsigned int, double>> &weights,
              std::vector<double>                                &out) {
         double uu[dim] = {}, vv[dim] = {};
         for (const auto &w : weights)
@@ -520,33 +535,33 @@ namespace elastosph
         out.insert(out.end(), uu, uu + dim);
         out.insert(out.end(), vv, vv + dim);
       };
-                      for (const auto &st : stencils)
+    for (const auto &st : stencils)
       {
-                          sample(st.raw, samples_raw);
-                          sample(st.sharp, samples_sharp);
+        sample(st.raw, samples_raw);
+        sample(st.sharp, samples_sharp);
       }
   }
 
-                    template <int dim>
+  template <int dim>
   void
   SPHSolver<dim>::record_surface()
   {
-                      const auto &times = scene.receivers.surface_times;
-                      if (times.empty())
+    const auto &times = scene.receivers.surface_times;
+    if (times.empty())
       return;
     const auto &ps = disc->particles();
-                      if (surface.points.empty())
+    if (surface.points.empty())
       {
-                          surface.resolution = ps.spacing;
-                          for (unsigned int a = 0; a < disc->n_particles(); ++a)
+        surface.resolution = ps.spacing;
+        for (unsigned int a = 0; a < disc->n_particles(); ++a)
           for (unsigned int p = ps.patch_start[a]; p < ps.patch_start[a + 1];
                ++p)
             if (scene.boundary.kind(ps.patches[p].boundary_id) ==
                 BoundaryKind::free)
               {
-                                  surface_particles.push_back(a);
-                                  surface.points.push_back(ps.position[a]);
-                                  break;
+                surface_particles.push_back(a);
+                surface.points.push_back(ps.position[a]);
+                break;
               }
       }
     // Each requested time once, at the level nearest to it: u(T) = u^n +
@@ -556,7 +571,7 @@ namespace elastosph
           std::find(surface.times.begin(), surface.times.end(), T) ==
             surface.times.end())
         {
-                            // The method's output field at T, deconvolved when that is on.
+          // The method's output field at T, deconvolved when that is on.
           std::vector<double> field(u);
           for (std::size_t i = 0; i < u.size(); ++i)
             field[i] += (T - time) * v_now[i];
@@ -568,61 +583,61 @@ namespace elastosph
         }
   }
 
-                    template <int dim>
+  template <int dim>
   void
   SPHSolver<dim>::check_stability(const EnergyRow &e) const
   {
-                      const double total = e.kinetic + e.strain;
-                      const double scale = std::max({reference_energy, e.load_work, 1e-300});
-                      if (std::isfinite(total) && total < 1e3 * scale)
+    const double total = e.kinetic + e.strain;
+    const double scale = std::max({reference_energy, e.load_work, 1e-300});
+    if (std::isfinite(total) && total < 1e3 * scale)
       return;
     // Where: the particle with the largest velocity.
-                      unsigned int worst = 0;
-                      double       vmax  = -1;
-                      for (unsigned int a = 0; a < disc->n_particles(); ++a)
+    unsigned int worst = 0;
+    double       vmax  = -1;
+    for (unsigned int a = 0; a < disc->n_particles(); ++a)
       {
-                          double s = 0;
-                          for (unsigned int d = 0; d < dim; ++d)
+        double s = 0;
+        for (unsigned int d = 0; d < dim; ++d)
           s += v_now[a * dim + d] * v_now[a * dim + d];
         if (!std::isfinite(s))
           s = 1e308;
         if (s > vmax)
           {
-                              vmax  = s;
-                              worst = a;
+            vmax  = s;
+            worst = a;
           }
       }
-                      std::ostringstream msg;
-                      const auto        &x = disc->particles().position[worst];
-                      msg << "at step " << e.step << ", t = " << e.time << ", the energy is "
-                          << total
-                          << (std::isfinite(total)
-                                ? " (more than 1000 times the initial energy and the work of "
-                                  "the loads, " +
+    std::ostringstream msg;
+    const auto        &x = disc->particles().position[worst];
+    msg << "at step " << e.step << ", t = " << e.time << ", the energy is "
+        << total
+        << (std::isfinite(total)
+              ? " (more than 1000 times the initial energy and the work of "
+                "the loads, " +
                   format_number(std::max(reference_energy, e.load_work)) + ")"
-                                : std::string(" (not a number)"))
-                          << ". It grows fastest at particle " << worst << " at (";
-                      for (unsigned int d = 0; d < dim; ++d)
+              : std::string(" (not a number)"))
+        << ". It grows fastest at particle " << worst << " at (";
+    for (unsigned int d = 0; d < dim; ++d)
       msg << (d ? ", " : "") << x[d];
     msg << ")" << (disc->on_boundary(worst) ? ", on the boundary" : "")
-                          << ". Likely cause: ";
-                      if (dt > time_step_bound())
+        << ". Likely cause: ";
+    if (dt > time_step_bound())
       msg << "the time step " << dt << " exceeds the stability bound "
           << time_step_bound() << ".";
     else if (scene.sph.scheme == Scheme::weak_form ||
              scene.sph.scheme == Scheme::summation_by_parts)
       msg << "the operator of this scheme is symmetric and negative "
-                               "semidefinite, so only the time step, a prescribed motion or "
-                               "the loads can feed a growth; check them (and Safety "
-                               "factor).";
+             "semidefinite, so only the time step, a prescribed motion or "
+             "the loads can feed a growth; check them (and Safety "
+             "factor).";
     else if (scene.sph.filter_coefficient == 0)
       msg << "a growing mode of the operator (its boundary terms are not "
-                               "symmetric, see doc/stability.md); raise Filter coefficient "
-                               "(the paper uses 0.1).";
+             "symmetric, see doc/stability.md); raise Filter coefficient "
+             "(the paper uses 0.1).";
     else
       msg << "a growing mode of the operator that the filter does not damp "
-                               "(see doc/stability.md); raise Filter coefficient or reduce "
-                               "Smoothing length / Particle spacing.";
+             "(see doc/stability.md); raise Filter coefficient or reduce "
+             "Smoothing length / Particle spacing.";
     throw InstabilityError(msg.str());
   }
 
@@ -630,33 +645,37 @@ namespace elastosph
   void
   SPHSolver<dim>::run(std::ostream &log)
   {
-                      using clock                = std::chrono::steady_clock;
-                      const unsigned int n_steps = std::lround(scene.time.end_time / dt);
-                      const unsigned int n    = disc->n_particles();
-                      const auto        &nb   = disc->neighbors();
-                      unsigned int       nmin = 1u << 31, nmax = 0;
-                      for (unsigned int a = 0; a < n; ++a)
+    using clock                = std::chrono::steady_clock;
+    const unsigned int n_steps = std::lround(scene.time.end_time / dt);
+    const unsigned int n       = disc->n_particles();
+    const auto        &nb      = disc->neighbors();
+    unsigned int       nmin = 1u << 31, nmax = 0;
+    for (unsigned int a = 0; a < n; ++a)
       {
-                          nmin = std::min(nmin, nb.n_neighbors(a));
-                          nmax = std::max(nmax, nb.n_neighbors(a));
+        nmin = std::min(nmin, nb.n_neighbors(a));
+        nmax = std::max(nmax, nb.n_neighbors(a));
       }
     log << "SPH: " << n << " particles (+" << disc->particles().n_virtual()
-                          << " virtual), neighbours per particle " << nmin << " / "
-                          << double(nb.index.size()) / n << " / " << nmax
-                          << " (min / mean / max)\n"
-                          << "SPH: dt = " << dt << ", stability bound " << time_step_bound()
-                          << " (ratio " << dt / time_step_bound() << "; "
-                          << (step_eigenvalue.lanczos ? "Lanczos" : "power iteration") << ", "
-                          << step_eigenvalue.applications << " operator applications), "
-                          << n_steps << " steps to t = " << scene.time.end_time << std::endl;
+        << " virtual), ";
+    if (nb.index.empty())
+      log << "no neighbour lists (lattice operator)\n";
+    else
+      log << "neighbours per particle " << nmin << " / "
+          << double(nb.index.size()) / n << " / " << nmax
+          << " (min / mean / max)\n";
+    log << "SPH: dt = " << dt << ", stability bound " << time_step_bound()
+        << " (ratio " << dt / time_step_bound() << "; "
+        << (step_eigenvalue.lanczos ? "Lanczos" : "power iteration") << ", "
+        << step_eigenvalue.applications << " operator applications), "
+        << n_steps << " steps to t = " << scene.time.end_time << std::endl;
 
-                      const std::string dir = scene.output.directory +
-                                              (scene.output.directory.empty() ? "" : "/") + "sph";
-                      const double sample_interval = scene.receivers.interval;
-                      const double snap_interval = scene.output.snapshot_interval;
-                      double       next_sample = 0, next_snap = 0;
-                      std::vector<std::pair<double, std::string>> pvd;
-                      const auto                                  snapshot = [&]() {
+    const std::string dir = scene.output.directory +
+                            (scene.output.directory.empty() ? "" : "/") + "sph";
+    const double sample_interval = scene.receivers.interval;
+    const double snap_interval   = scene.output.snapshot_interval;
+    double       next_sample = 0, next_snap = 0;
+    std::vector<std::pair<double, std::string>> pvd;
+    const auto                                  snapshot = [&]() {
       std::filesystem::create_directories(dir);
       std::vector<double> id(n, -1), vol = disc->volume(), area(n, 0);
       const auto         &ps = disc->particles();
@@ -685,21 +704,21 @@ namespace elastosph
       pvd.emplace_back(time, name);
     };
 
-                      const double setup_s       = setup_seconds;
-                      double       output_s      = 0;
-                      auto         last_progress = clock::now();
-                      const auto   step_start    = clock::now();
-                      // Steps 0 .. n_steps-1 move to t_end; the last pass computes level
-                      // n_steps (v^n needs the next half step) and samples it.
-                      for (unsigned int s = 0; s <= n_steps; ++s)
+    const double setup_s       = setup_seconds;
+    double       output_s      = 0;
+    auto         last_progress = clock::now();
+    const auto   step_start    = clock::now();
+    // Steps 0 .. n_steps-1 move to t_end; the last pass computes level
+    // n_steps (v^n needs the next half step) and samples it.
+    for (unsigned int s = 0; s <= n_steps; ++s)
       {
-                          const bool want_sample =
-                            sample_interval == 0 || time >= next_sample - 1e-9 * dt;
-                          const bool want_energy =
-                            scene.output.energy_interval > 0 &&
-                            (s % scene.output.energy_interval == 0 || s == n_steps);
-                          const bool check = want_energy || s % 50 == 0 || s == n_steps;
-                          advance(check, [&]() {
+        const bool want_sample =
+          sample_interval == 0 || time >= next_sample - 1e-9 * dt;
+        const bool want_energy =
+          scene.output.energy_interval > 0 &&
+          (s % scene.output.energy_interval == 0 || s == n_steps);
+        const bool check = want_energy || s % 50 == 0 || s == n_steps;
+        advance(check, [&]() {
           record_surface();
           if (!want_sample)
             return;
@@ -714,113 +733,113 @@ namespace elastosph
             sample_interval * (std::floor(time / sample_interval + 1e-6) + 1);
           output_s += std::chrono::duration<double>(clock::now() - t0).count();
         });
-                          if (check)
+        if (check)
           {
-                              check_stability(last_energy);
-                              if (want_energy)
+            check_stability(last_energy);
+            if (want_energy)
               energy_rows.push_back(last_energy);
           }
-                          const auto now = clock::now();
-                          if (std::chrono::duration<double>(now - last_progress).count() > 2.0)
+        const auto now = clock::now();
+        if (std::chrono::duration<double>(now - last_progress).count() > 2.0)
           {
-                              const double elapsed =
-                                std::chrono::duration<double>(now - step_start).count();
-                              log << "  step " << s << " / " << n_steps
-                                  << ", t = " << std::setprecision(4) << time << " ("
-                                  << std::setprecision(3) << 100.0 * s / n_steps << " %), ETA "
-                                  << elapsed * (n_steps - s) / std::max(1u, s) << " s, energy "
-                                  << last_energy.kinetic + last_energy.strain
-                                  << std::setprecision(6) << "\n";
-                              last_progress = now;
+            const double elapsed =
+              std::chrono::duration<double>(now - step_start).count();
+            log << "  step " << s << " / " << n_steps
+                << ", t = " << std::setprecision(4) << time << " ("
+                << std::setprecision(3) << 100.0 * s / n_steps << " %), ETA "
+                << elapsed * (n_steps - s) / std::max(1u, s) << " s, energy "
+                << last_energy.kinetic + last_energy.strain
+                << std::setprecision(6) << "\n";
+            last_progress = now;
           }
       }
-                      const double stepping_s =
-                        std::chrono::duration<double>(clock::now() - step_start).count() -
-                        output_s;
+    const double stepping_s =
+      std::chrono::duration<double>(clock::now() - step_start).count() -
+      output_s;
 
-                      // Outputs, written only after the run succeeded.
-                      const auto t_out = clock::now();
-                      std::filesystem::create_directories(dir);
-                      {
-                        const auto raw = traces(false);
-                        raw.write_csv(dir + "/receivers_raw.csv");
-                        const auto out = traces(scene.sph.deconvolution);
-                        out.write_csv(dir + "/receivers.csv");
-                        out.write_hdf5(dir + "/receivers.h5", &raw);
+    // Outputs, written only after the run succeeded.
+    const auto t_out = clock::now();
+    std::filesystem::create_directories(dir);
+    {
+      const auto raw = traces(false);
+      raw.write_csv(dir + "/receivers_raw.csv");
+      const auto out = traces(scene.sph.deconvolution);
+      out.write_csv(dir + "/receivers.csv");
+      out.write_hdf5(dir + "/receivers.h5", &raw);
     }
-                      if (!surface.empty())
+    if (!surface.empty())
       surface.write_csv(dir + "/surface.csv");
     if (!energy_rows.empty())
       {
-                          std::ofstream out(dir + "/energy.csv");
-                          out << "step,t,kinetic,strain,load_work,absorbed,total\n"
-                              << std::setprecision(12);
-                          for (const auto &e : energy_rows)
+        std::ofstream out(dir + "/energy.csv");
+        out << "step,t,kinetic,strain,load_work,absorbed,total\n"
+            << std::setprecision(12);
+        for (const auto &e : energy_rows)
           out << e.step << "," << e.time << "," << e.kinetic << "," << e.strain
               << "," << e.load_work << "," << e.absorbed << ","
               << e.kinetic + e.strain << "\n";
       }
-                      if (!pvd.empty())
+    if (!pvd.empty())
       write_pvd(dir + "/particles.pvd", pvd);
     {
-                        std::ofstream out(dir + "/receiver_stencils.csv");
-                        out << "receiver,n_particles,weight_sum,nearest_distance\n";
-                        for (unsigned int r = 0; r < stencils.size(); ++r)
+      std::ofstream out(dir + "/receiver_stencils.csv");
+      out << "receiver,n_particles,weight_sum,nearest_distance\n";
+      for (unsigned int r = 0; r < stencils.size(); ++r)
         out << r << "," << stencils[r].n_particles << ","
             << stencils[r].weight_sum << "," << stencils[r].nearest << "\n";
     }
-                      output_s += std::chrono::duration<double>(clock::now() - t_out).count();
-                      summary_values = {{"particles", n},
-                                        {"virtual_particles", disc->particles().n_virtual()},
-                                        {"neighbors_min", nmin},
-                                        {"neighbors_mean", double(nb.index.size()) / n},
-                                        {"neighbors_max", nmax},
-                                        {"dt", dt},
-                                        {"dt_bound", time_step_bound()},
-                                        {"dt_ratio", dt / time_step_bound()},
-                                        {"steps", n_steps},
-                                        {"setup_s", setup_s},
-                                        {"stepping_s", stepping_s},
-                                        {"output_s", output_s},
-                                        {"particle_steps_per_s",
-                                         n * double(n_steps) / stepping_s},
-                                        {"operator_bytes", double(op->memory_consumption())}};
-                      {
-                        std::ofstream out(dir + "/summary.json");
-                        out << std::setprecision(10) << "{\n  \"method\": \"sph\"";
-                        for (const auto &v : summary_values)
+    output_s += std::chrono::duration<double>(clock::now() - t_out).count();
+    summary_values = {{"particles", n},
+                      {"virtual_particles", disc->particles().n_virtual()},
+                      {"neighbors_min", nmin},
+                      {"neighbors_mean", double(nb.index.size()) / n},
+                      {"neighbors_max", nmax},
+                      {"dt", dt},
+                      {"dt_bound", time_step_bound()},
+                      {"dt_ratio", dt / time_step_bound()},
+                      {"steps", n_steps},
+                      {"setup_s", setup_s},
+                      {"stepping_s", stepping_s},
+                      {"output_s", output_s},
+                      {"particle_steps_per_s",
+                       n * double(n_steps) / stepping_s},
+                      {"operator_bytes", double(op->memory_consumption())}};
+    {
+      std::ofstream out(dir + "/summary.json");
+      out << std::setprecision(10) << "{\n  \"method\": \"sph\"";
+      for (const auto &v : summary_values)
         out << ",\n  \"" << v.first << "\": " << v.second;
       out << "\n}\n";
     }
-                      log << "SPH: " << n_steps << " steps in " << stepping_s << " s ("
-                          << n * double(n_steps) / stepping_s / 1e6
-                          << " M particle-steps/s), set-up " << setup_s << " s, output "
-                          << output_s << " s; results in " << dir << "/\n";
+    log << "SPH: " << n_steps << " steps in " << stepping_s << " s ("
+        << n * double(n_steps) / stepping_s / 1e6
+        << " M particle-steps/s), set-up " << setup_s << " s, output "
+        << output_s << " s; results in " << dir << "/\n";
   }
 
   template <int dim>
   ReceiverSeries<dim>
   SPHSolver<dim>::traces(const bool sharpened) const
   {
-                      std::vector<dealii::Point<dim>> points;
-                      for (const auto &p : scene.receivers.points)
+    std::vector<dealii::Point<dim>> points;
+    for (const auto &p : scene.receivers.points)
       {
-                          dealii::Point<dim> x;
-                          for (unsigned int d = 0; d < dim; ++d)
+        dealii::Point<dim> x;
+        for (unsigned int d = 0; d < dim; ++d)
           x[d] = p[d];
         points.push_back(x);
       }
     ReceiverSeries<dim> series(points);
-                      const unsigned int  n_r = stencils.size();
-                      const auto         &src = sharpened ? samples_sharp : samples_raw;
-                      for (unsigned int k = 0; k < sample_times.size(); ++k)
+    const unsigned int  n_r = stencils.size();
+    const auto         &src = sharpened ? samples_sharp : samples_raw;
+    for (unsigned int k = 0; k < sample_times.size(); ++k)
       {
-                          std::vector<dealii::Tensor<1, dim>> u(n_r), v(n_r);
-                          for (unsigned int r = 0; r < n_r; ++r)
+        std::vector<dealii::Tensor<1, dim>> u(n_r), v(n_r);
+        for (unsigned int r = 0; r < n_r; ++r)
           for (unsigned int d = 0; d < dim; ++d)
             {
-                                u[r][d] = src[(k * n_r + r) * 2 * dim + d];
-                                v[r][d] = src[(k * n_r + r) * 2 * dim + dim + d];
+              u[r][d] = src[(k * n_r + r) * 2 * dim + d];
+              v[r][d] = src[(k * n_r + r) * 2 * dim + dim + d];
             }
         series.add_sample(sample_times[k], u, v);
       }
