@@ -31,6 +31,7 @@ namespace elastosph
                                                                        domain));
     op                     = create_sph_operator(*disc, scene.material);
     load                   = std::make_unique<SurfaceLoad<dim>>(scene, *disc);
+    loaded                 = load->loaded_particles();
 
     const unsigned int n   = disc->n_particles();
     const auto        &ps  = disc->particles();
@@ -429,10 +430,10 @@ namespace elastosph
     // (rectangle rule); only the rows that carry them are visited.
     const auto &V  = disc->volume();
     double      pw = 0, pd = 0;
-    if (load->active())
-      for (unsigned int a = 0; a < n; ++a)
-        for (unsigned int d = 0; d < dim; ++d)
-          pw += V[a] * (f[a * dim + d] - Lu[a * dim + d]) * v_now[a * dim + d];
+    // f - L u is the load, non-zero on the loaded rows only.
+    for (const unsigned int a : loaded)
+      for (unsigned int d = 0; d < dim; ++d)
+        pw += V[a] * (f[a * dim + d] - Lu[a * dim + d]) * v_now[a * dim + d];
     // The stabilization's dissipation counts as absorbed energy.
     if (!stab_force.empty())
       for (unsigned int i = 0; i < n * dim; ++i)

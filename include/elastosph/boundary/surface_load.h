@@ -49,6 +49,16 @@ namespace elastosph
       return !rows.empty();
     }
 
+    /// The particles whose force add_to() changes (ascending).
+    std::vector<unsigned int>
+    loaded_particles() const
+    {
+      std::vector<unsigned int> list;
+      for (const auto &row : rows)
+        list.push_back(row.a);
+      return list;
+    }
+
     /// F += force density of all tractions at time @p t (interleaved).
     void
     add_to(double t, std::vector<double> &force) const;

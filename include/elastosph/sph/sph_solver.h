@@ -185,6 +185,7 @@ namespace elastosph
     std::unique_ptr<SPHDiscretization<dim>> disc;
     std::unique_ptr<SPHOperator<dim>>       op;
     std::unique_ptr<SurfaceLoad<dim>>       load;
+    std::vector<unsigned int>               loaded; ///< its rows' particles
     /// Dashpot rows, with rho d I of the damping layer added, and their
     /// (rho/dt I + D/2)^-1.
     std::vector<typename Dashpots<dim>::Row> damped_rows;
