@@ -97,6 +97,39 @@ namespace
 
   // One time step (operator application, update) per iteration.
   //
+  // A free cube's solver with a smooth initial displacement, one step
+  // taken (warm caches), ready to be timed.
+  struct SteppingCube
+  {
+    Scene        scene;
+    Domain<3>    domain;
+    SPHSolver<3> solver;
+    unsigned int n;
+
+    SteppingCube(const unsigned int cells, const std::string &scheme)
+      : scene(cube(cells, scheme))
+      , domain(scene)
+      , solver(scene, domain)
+      , n(solver.discretization().n_particles())
+    {
+      std::vector<double> u(3 * n, 0.0), v(3 * n, 0.0);
+      for (unsigned int i = 0; i < u.size(); ++i)
+        u[i] = 1e-3 * std::sin(0.1 * i);
+      solver.set_state(u, v);
+      solver.advance(false);
+    }
+
+    // Seconds for the benchmark's iterations, one step each.
+    double
+    time_steps(benchmark::State &state)
+    {
+      const auto start = bench::Clock::now();
+      for (auto _ : state)
+        solver.advance(false);
+      return bench::seconds_since(start);
+    }
+  };
+
   // Bytes per particle-step: the block product (above, without its own
   // 48 B of vector traffic) plus 13 vector passes of 24 B in advance():
   // L u reads u and writes Lu (2), force = Lu (2), v_new = v_half + c force
@@ -105,21 +138,11 @@ namespace
   void
   sph_step(benchmark::State &state, const std::string &scheme)
   {
-    const unsigned int  cells = state.range(0);
-    const Scene         scene = cube(cells, scheme);
-    const Domain<3>     domain(scene);
-    SPHSolver<3>        solver(scene, domain);
-    const unsigned int  n = solver.discretization().n_particles();
-    std::vector<double> u(3 * n, 0.0), v(3 * n, 0.0);
-    for (unsigned int i = 0; i < u.size(); ++i)
-      u[i] = 1e-3 * std::sin(0.1 * i);
-    solver.set_state(u, v);
-    solver.advance(false);
-    const auto start = bench::Clock::now();
-    for (auto _ : state)
-      solver.advance(false);
-    const double seconds = bench::seconds_since(start);
-    const auto  &M       = solver.spatial_operator().block_matrix();
+    SteppingCube       c(state.range(0), scheme);
+    const double       seconds = c.time_steps(state);
+    const unsigned int n       = c.n;
+    const auto        &solver  = c.solver;
+    const auto        &M       = solver.spatial_operator().block_matrix();
     bench::set_roofline_counters(state,
                                  seconds,
                                  n,
@@ -166,19 +189,11 @@ namespace
   void
   sph_step_weak_form(benchmark::State &state)
   {
-    const unsigned int  cells = state.range(0);
-    const Scene         scene = cube(cells, "weak form");
-    const Domain<3>     domain(scene);
-    SPHSolver<3>        solver(scene, domain);
-    const unsigned int  n = solver.discretization().n_particles();
-    std::vector<double> u(3 * n, 0.0), v(3 * n, 0.0);
-    for (unsigned int i = 0; i < u.size(); ++i)
-      u[i] = 1e-3 * std::sin(0.1 * i);
-    solver.set_state(u, v);
-    for (auto _ : state)
-      solver.advance(false);
-    const auto  &op    = solver.spatial_operator();
-    const double pairs = op.col().size();
+    SteppingCube c(state.range(0), "weak form");
+    c.time_steps(state);
+    const unsigned int n     = c.n;
+    const auto        &op    = c.solver.spatial_operator();
+    const double       pairs = op.col().size();
     // Both passes stream the pair data (column, V_b g_ab); pass 1 reads B
     // and writes P, pass 2 reads P; plus the update's six vectors.
     const double bytes =
@@ -204,28 +219,18 @@ namespace
   void
   sph_step_summation_by_parts(benchmark::State &state)
   {
-    const unsigned int  cells = state.range(0);
-    const Scene         scene = cube(cells, "summation by parts");
-    const Domain<3>     domain(scene);
-    SPHSolver<3>        solver(scene, domain);
-    const unsigned int  n = solver.discretization().n_particles();
-    std::vector<double> u(3 * n, 0.0), v(3 * n, 0.0);
-    for (unsigned int i = 0; i < u.size(); ++i)
-      u[i] = 1e-3 * std::sin(0.1 * i);
-    solver.set_state(u, v);
-    solver.advance(false);
-    const auto start = bench::Clock::now();
-    for (auto _ : state)
-      solver.advance(false);
+    SteppingCube       c(state.range(0), "summation by parts");
+    const double       seconds = c.time_steps(state);
+    const unsigned int n       = c.n;
     bench::set_roofline_counters(state,
-                                 bench::seconds_since(start),
+                                 seconds,
                                  n,
                                  48 + 144 + 16 + 24 + 13 * 24,
                                  2 * 36 + 30 + 2 * 36 + 2 * 81 + 18,
                                  bench::all_threads());
     state.counters["particles"] = n;
     state.counters["operator_MB"] =
-      1e-6 * solver.spatial_operator().memory_consumption();
+      1e-6 * c.solver.spatial_operator().memory_consumption();
   }
 
   // The alternative representation: the paper's operator applied without
