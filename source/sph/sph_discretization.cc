@@ -88,7 +88,6 @@ namespace elastosph
       {
         const auto cells =
           SummationByPartsOperator<dim>::lattice_shape(particle_set);
-        std::vector<SBPDerivative>    sbp;
         std::array<unsigned int, dim> stride;
         unsigned int                  st = 1;
         for (unsigned int d = 0; d < dim; ++d)

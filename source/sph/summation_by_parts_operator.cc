@@ -3,6 +3,7 @@
 #include <elastosph/sph/summation_by_parts_operator.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 namespace elastosph
@@ -64,17 +65,19 @@ namespace elastosph
     const SPHDiscretization<dim> &disc,
     const Material               &material)
     : n(disc.n_particles())
-    , cells(lattice_shape(disc.particles()))
+    , derivative(disc.lattice_derivatives())
     , lambda(material.lame_lambda)
     , mu(material.lame_mu)
   {
-    const double s  = disc.particles().spacing;
+    if (derivative.size() != dim)
+      throw std::logic_error("SummationByPartsOperator needs a discretization "
+                             "with Scheme = summation by parts");
     unsigned int st = 1;
     for (unsigned int d = 0; d < dim; ++d)
       {
+        cells[d]  = derivative[d].n_points() - 1;
         stride[d] = st;
         st *= cells[d] + 1;
-        derivative.emplace_back(cells[d], s);
       }
     inverse_norm.resize(n);
     for (unsigned int a = 0; a < n; ++a)

@@ -4,6 +4,7 @@
 #include <elastosph/sph/kernel.h>
 #include <elastosph/sph/neighbor_list.h>
 #include <elastosph/sph/particle_set.h>
+#include <elastosph/sph/sbp_derivative.h>
 #include <elastosph/sph/sph_parameters.h>
 
 #include <vector>
@@ -100,14 +101,24 @@ namespace elastosph
       return prm;
     }
 
+    /// Scheme = summation by parts: the (2,4) operator along each axis of
+    /// the box lattice, whose norm gave volume() and patch_area(); empty
+    /// for the other schemes.
+    const std::vector<SBPDerivative> &
+    lattice_derivatives() const
+    {
+      return sbp;
+    }
+
   private:
-    SPHParameters       prm;
-    ParticleSet<dim>    particle_set;
-    Kernel<dim>         kernel_function;
-    NeighborList        neighbor_list;
-    std::vector<double> volumes;
-    std::vector<double> alphas;
-    std::vector<double> patch_areas;
+    SPHParameters              prm;
+    ParticleSet<dim>           particle_set;
+    Kernel<dim>                kernel_function;
+    NeighborList               neighbor_list;
+    std::vector<double>        volumes;
+    std::vector<double>        alphas;
+    std::vector<double>        patch_areas;
+    std::vector<SBPDerivative> sbp;
   };
 } // namespace elastosph
 

@@ -44,6 +44,10 @@ namespace elastosph
   public:
     SummationByPartsOperator(const SPHDiscretization<dim> &discretization,
                              const Material               &material);
+    // x_stencil points into its own band rows.
+    SummationByPartsOperator(const SummationByPartsOperator &) = delete;
+    SummationByPartsOperator &
+    operator=(const SummationByPartsOperator &) = delete;
 
     /**
      * Cells per axis of the box lattice of @p particles (generator order, x
