@@ -18,21 +18,28 @@ run() { # name, base scene, extra set lines
 mkdir -p "$out"
 run paper_filter01 lamb_3d_paper.prm ""
 run paper_filter05 lamb_3d_paper.prm "subsection SPH\n set Filter coefficient = 0.5\nend"
-run consistent_05 lamb_3d.prm ""
-run consistent_025_c6 lamb_3d.prm "subsection SPH\n set Particle spacing = 0.25\n set Smoothing length = 0.25\nend\nsubsection Surface load\n set Time function = c6 bump\nend"
+run default_05 lamb_3d.prm ""
+run default_025_c6 lamb_3d.prm "subsection SPH\n set Particle spacing = 0.25\n set Smoothing length = 0.25\nend\nsubsection Surface load\n set Time function = c6 bump\nend"
+run consistent_05 lamb_3d.prm "subsection SPH\n set Scheme = consistent\nend"
+run consistent_025_c6 lamb_3d.prm "subsection SPH\n set Scheme = consistent\n set Particle spacing = 0.25\n set Smoothing length = 0.25\nend\nsubsection Surface load\n set Time function = c6 bump\nend"
 run compare_sph_fem lamb_3d_compare.prm ""
 # The exact reference alone (doc/analytic.md).
 "$root/build/elastosph-lamb" --receiver 0,0 --t0 0 --t1 8 --n 801 > "$out/ref_centre.csv"
 "$root/build/elastosph-lamb" --receiver 2,0 --t0 0 --t1 8 --n 801 > "$out/ref_outside.csv"
 /usr/bin/python3 "$root/scripts/plot_reference.py" "$out/ref_centre.csv" \
   "$out/ref_outside.csv" "$root/doc/figures/lamb_reference.png"
-# Dispersion of the paper's settings and of the consistent scheme next to
-# lumped FEM Q1/Q2 (doc/stability.md): the analyser's lattice symbols.
-for scene in lamb_3d_paper lamb_3d; do
-  { cat "$root/prm/$scene.prm"
-    printf 'subsection Output\n set Directory = %s\nend\n' "$out/analysis_$scene"; } \
-    | "$bin" --analyze - > "$out/analysis_$scene.log"
-done
+# Dispersion of the paper's settings, the consistent and the default
+# scheme next to lumped FEM Q1/Q2 (doc/stability.md): the analyser's lattice
+# symbols (the default scheme's 3D box spectra take about 6 minutes).
+analyze() { # name, base scene, extra set lines
+  { cat "$root/prm/$2"
+    printf '%b\nsubsection Output\n set Directory = %s\nend\n' "$3" "$out/analysis_$1"; } \
+    | "$bin" --analyze - > "$out/analysis_$1.log"
+}
+analyze paper lamb_3d_paper.prm ""
+analyze consistent lamb_3d.prm "subsection SPH\n set Scheme = consistent\nend"
+analyze default lamb_3d.prm ""
 /usr/bin/python3 "$root/scripts/plot_dispersion.py" \
-  "$out/analysis_lamb_3d_paper/analysis/dispersion.csv" \
-  "$out/analysis_lamb_3d/analysis/dispersion.csv" "$root/doc/figures/dispersion.png"
+  "$out/analysis_paper/analysis/dispersion.csv" \
+  "$out/analysis_consistent/analysis/dispersion.csv" \
+  "$out/analysis_default/analysis/dispersion.csv" "$root/doc/figures/dispersion.png"

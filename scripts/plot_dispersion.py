@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Plot the relative phase-velocity error against particles per wavelength
-of the SPH lattice symbols (paper and consistent scheme) next to lumped FEM
-Q1 and Q2, from the analyser's dispersion.csv (elastosph --analyze).
+of the SPH lattice symbols (paper, consistent and the default summation-by-
+parts scheme) next to lumped FEM Q1 and Q2, from the analyser's
+dispersion.csv (elastosph --analyze).
 
-Usage: plot_dispersion.py PAPER_DISPERSION.csv CONSISTENT_DISPERSION.csv PNG
+Usage: plot_dispersion.py PAPER.csv CONSISTENT.csv DEFAULT.csv PNG
 (fem_q1 / fem_q2 are taken from the first file; they do not depend on the
 SPH scheme.)
 """
@@ -21,11 +22,13 @@ def read(path):
         return list(csv.DictReader(f))
 
 
-paper, consistent = read(sys.argv[1]), read(sys.argv[2])
+paper, consistent, default = (read(sys.argv[1]), read(sys.argv[2]),
+                              read(sys.argv[3]))
 dim3 = any(r["direction"] == "111" for r in paper)
 directions = ["100", "111"] if dim3 else ["10", "11"]
 curves = [("SPH paper", paper, "sph", "C3-o"),
           ("SPH consistent", consistent, "sph", "C0-s"),
+          ("SPH summation by parts (default)", default, "sph", "C1-D"),
           ("FEM Q1 (lumped)", paper, "fem_q1", "k--^"),
           ("FEM Q2 (lumped)", paper, "fem_q2", "C2-.v")]
 fig, axes = plt.subplots(2, 2, figsize=(9, 7), sharex=True)
@@ -55,8 +58,9 @@ for row, wave in enumerate(["P", "S"]):
         ax.set_ylabel("|phase velocity error| (%)")
         ax.grid(alpha=0.3, which="both")
 axes[0][0].legend(fontsize=8)
-fig.suptitle("Dispersion of the lattice symbols (h = s, cubic spline; Q2 "
-             "nodes at s); filled marker: too fast, open: too slow",
+fig.suptitle("Dispersion of the lattice symbols (paper / consistent: h = s, "
+             "cubic spline; Q2 nodes at s); filled marker: too fast, open: "
+             "too slow",
              fontsize=10)
 fig.tight_layout()
-fig.savefig(sys.argv[3], dpi=110)
+fig.savefig(sys.argv[4], dpi=110)
