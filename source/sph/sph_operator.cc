@@ -146,7 +146,7 @@ namespace elastosph
     };
     const unsigned int n = op.n_particles() * dim;
     if (!op.volume_symmetric())
-      return {largest_eigenvalue(apply, n), false, 200};
+      return {largest_eigenvalue(apply, n), false, default_power_iterations};
     std::vector<double> weights(n);
     for (unsigned int a = 0; a < op.n_particles(); ++a)
       for (unsigned int i = 0; i < dim; ++i)

@@ -9,6 +9,9 @@ namespace elastosph
   using LinearOperatorFunction =
     std::function<void(std::vector<double> &, const std::vector<double> &)>;
 
+  /// Power iterations of the step-size estimate of non-symmetric operators.
+  constexpr unsigned int default_power_iterations = 200;
+
   /**
    * Largest eigenvalue magnitude of a linear operator A (size @p n) by
    * power iteration from a fixed pseudo-random start (deterministic). The
@@ -20,7 +23,7 @@ namespace elastosph
   double
   largest_eigenvalue(const LinearOperatorFunction &apply,
                      unsigned int                  n,
-                     unsigned int                  iterations = 200);
+                     unsigned int iterations = default_power_iterations);
 
   /// What largest_eigenvalue_symmetric() found.
   struct LanczosEstimate
