@@ -19,8 +19,8 @@ namespace elastosph
     // The summation-by-parts scheme needs no kernel sums unless the filter
     // or the deconvolution asks for them: no neighbour lists then (empty
     // rows), and its volumes and face weights come from the SBP norm.
-    const bool kernel_sums = prm.scheme != Scheme::summation_by_parts ||
-                             prm.filter_coefficient > 0 || prm.deconvolution;
+    const bool kernel_sums =
+      prm.scheme != Scheme::summation_by_parts || prm.smooths();
     if (kernel_sums)
       neighbor_list.build(x, n, R);
     else
@@ -48,7 +48,8 @@ namespace elastosph
           volumes[a] = fv / sum;
         }
 
-    // Patch areas: Shepard (eq. 20, 27) or geometric.
+    // Patch areas: Shepard (eq. 20, 27) or geometric; without kernel sums
+    // (summation by parts) they come from its norm below.
     patch_areas.resize(particle_set.patches.size());
     const double S = kernel_function.surface_constant();
 #pragma omp parallel for schedule(dynamic, 64)

@@ -136,23 +136,22 @@ namespace elastosph
 
     // W_ab V_b on the operator's pattern (b != a): filter and deconvolution
     // only (the pattern of a matrix-free operator is built for it).
-    const bool smoothing =
-      scene.sph.filter_coefficient > 0 || scene.sph.deconvolution;
-    static const std::vector<unsigned int> no_pattern(1, 0);
-    const auto &row_start = smoothing ? op->row_start() : no_pattern;
-    const auto &col       = smoothing ? op->col() : no_pattern;
-    if (smoothing)
-      smoothing_weight.resize(col.size());
-    for (unsigned int a = 0; smoothing && a < n; ++a)
-      for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
-        {
-          const unsigned int b = col[k];
-          smoothing_weight[k] =
-            b == a
-              ? 0.0
-              : disc->kernel().value(ps.position[a].distance(ps.position[b])) *
-                  disc->volume()[b];
-        }
+    if (scene.sph.smooths())
+      {
+        const auto &row_start = op->row_start();
+        const auto &col       = op->col();
+        smoothing_weight.resize(col.size());
+        for (unsigned int a = 0; a < n; ++a)
+          for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
+            {
+              const unsigned int b = col[k];
+              smoothing_weight[k] =
+                b == a ? 0.0
+                       : disc->kernel().value(
+                           ps.position[a].distance(ps.position[b])) *
+                           disc->volume()[b];
+            }
+      }
 
     // Receivers: the coincident particle if there is one, else Shepard.
     const double R = disc->kernel().support_radius();
@@ -194,6 +193,8 @@ namespace elastosph
             stencils.push_back(std::move(st));
             continue;
           }
+        const auto                    &row_start = op->row_start();
+        const auto                    &col       = op->col();
         std::map<unsigned int, double> sharp;
         const double                   W0 = disc->kernel().value(0.0);
         for (const auto &w : st.raw)

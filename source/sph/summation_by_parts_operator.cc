@@ -94,10 +94,10 @@ namespace elastosph
             v *= modulus;
           axis_stiffness.push_back(std::move(K));
         }
-    x_stencil = {interior_stencil(derivative[0].derivative),
-                 interior_stencil(derivative[0].derivative_transposed),
-                 interior_stencil(axis_stiffness[0]),
-                 interior_stencil(axis_stiffness[1])};
+    x_stencil = {{interior_stencil(derivative[0].derivative),
+                  interior_stencil(derivative[0].derivative_transposed),
+                  interior_stencil(axis_stiffness[0]),
+                  interior_stencil(axis_stiffness[1])}};
   }
 
   template <int dim>

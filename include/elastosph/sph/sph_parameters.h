@@ -93,6 +93,13 @@ namespace elastosph
     /// beta of the MLS-residual damping (consistent scheme); 0: off.
     double stabilization = 0.0;
 
+    /// Does a run apply kernel smoothing (the filter or the deconvolution)?
+    bool
+    smooths() const
+    {
+      return filter_coefficient > 0 || deconvolution;
+    }
+
     /// The smoothing length h actually used.
     double
     h() const
