@@ -7,10 +7,12 @@
 #include <elastosph/geometry/domain.h>
 #include <elastosph/geometry/particle_generator.h>
 #include <elastosph/scene/scene.h>
+#include <elastosph/sph/block_sparse_matrix.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/sph_operator.h>
 #include <elastosph/sph/sph_solver.h>
 
+#include <Eigen/Dense>
 #include <unistd.h>
 
 #include <filesystem>
@@ -141,6 +143,28 @@ namespace elastosph_test
       return Lu;
     }
   };
+
+  /**
+   * -V^{1/2} M V^{-1/2} / rho as a dense matrix (dim unknowns per
+   * particle): symmetric exactly when M is symmetric in the volumes V, with
+   * the spectrum of -M / rho.
+   */
+  template <int dim>
+  Eigen::MatrixXd
+  volume_scaled_dense(const elastosph::BlockSparseMatrix<dim> &M,
+                      const std::vector<double>               &V,
+                      const double                             rho)
+  {
+    const unsigned int n = M.n_rows() * dim;
+    Eigen::MatrixXd    A = Eigen::MatrixXd::Zero(n, n);
+    for (unsigned int a = 0; a < M.n_rows(); ++a)
+      for (unsigned int k = M.row_start[a]; k < M.row_start[a + 1]; ++k)
+        for (unsigned int i = 0; i < dim; ++i)
+          for (unsigned int j = 0; j < dim; ++j)
+            A(dim * a + i, dim * M.col[k] + j) =
+              -M.block(k)[i * dim + j] * std::sqrt(V[a] / V[M.col[k]]) / rho;
+    return A;
+  }
 } // namespace elastosph_test
 
 #endif

@@ -371,19 +371,13 @@ TEST(SPHWeakForm, StepBoundEstimateMatchesSpectrum)
     3,
     6,
     " set Scheme = weak form\n set Filter coefficient = 0\n");
-  const Domain<3>    domain(box);
-  const SPHSolver<3> solver(box, domain);
-  const auto         M = assemble_operator<3>(solver.spatial_operator());
-  const auto        &V = solver.discretization().volume();
-  const unsigned int n = solver.discretization().n_particles() * 3;
-  Eigen::MatrixXd    A = Eigen::MatrixXd::Zero(n, n);
-  for (unsigned int a = 0; a < n / 3; ++a)
-    for (unsigned int k = M.row_start[a]; k < M.row_start[a + 1]; ++k)
-      for (unsigned int i = 0; i < 3; ++i)
-        for (unsigned int j = 0; j < 3; ++j)
-          A(3 * a + i, 3 * M.col[k] + j) = -M.block(k)[i * 3 + j] *
-                                           std::sqrt(V[a] / V[M.col[k]]) /
-                                           box.material.density;
+  const Domain<3>       domain(box);
+  const SPHSolver<3>    solver(box, domain);
+  const auto            M = assemble_operator<3>(solver.spatial_operator());
+  const auto           &V = solver.discretization().volume();
+  const unsigned int    n = solver.discretization().n_particles() * 3;
+  const Eigen::MatrixXd A =
+    elastosph_test::volume_scaled_dense<3>(M, V, box.material.density);
   EXPECT_LT((A - A.transpose()).norm(), 1e-12 * A.norm());
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(
     0.5 * (A + A.transpose()),

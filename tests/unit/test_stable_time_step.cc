@@ -128,17 +128,11 @@ TEST(StableTimeStep, SummationByPartsBoxAgainstDenseSpectrum)
     elastosph_test::free_box(2, 14, " set Scheme = summation by parts\n", 0.5);
   const elastosph_test::OperatorSetup<2> s(scene);
   ASSERT_TRUE(s.op->volume_symmetric());
-  const auto         M   = assemble_operator<2>(*s.op);
-  const auto        &V   = s.disc->volume();
-  const double       rho = scene.material.density;
-  const unsigned int n   = s.disc->n_particles() * 2;
-  Eigen::MatrixXd    A   = Eigen::MatrixXd::Zero(n, n);
-  for (unsigned int a = 0; a < n / 2; ++a)
-    for (unsigned int k = M.row_start[a]; k < M.row_start[a + 1]; ++k)
-      for (unsigned int i = 0; i < 2; ++i)
-        for (unsigned int j = 0; j < 2; ++j)
-          A(2 * a + i, 2 * M.col[k] + j) =
-            -M.block(k)[i * 2 + j] * std::sqrt(V[a] / V[M.col[k]]) / rho;
+  const auto            M   = assemble_operator<2>(*s.op);
+  const auto           &V   = s.disc->volume();
+  const double          rho = scene.material.density;
+  const unsigned int    n   = s.disc->n_particles() * 2;
+  const Eigen::MatrixXd A   = elastosph_test::volume_scaled_dense<2>(M, V, rho);
   // Symmetric after the volume scaling: the premise of Lanczos.
   EXPECT_LT((A - A.transpose()).norm(), 1e-12 * A.norm());
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(
