@@ -156,7 +156,9 @@ namespace elastosph
                       "paper: 0.5, 0.25; consistent: 0.5, 0.25",
                       Patterns::Anything(),
                       "SPH series: 'scheme: spacing, spacing, ...' separated "
-                      "by ';'. The ratio h / spacing of the base scene is "
+                      "by ';'; the scheme 'summation by parts order 4' is "
+                      "the default scheme with Summation by parts order = "
+                      "4. The ratio h / spacing of the base scene is "
                       "kept.");
     prm.declare_entry("FEM runs",
                       "1: 0.5; 2: 0.5",
@@ -310,8 +312,20 @@ namespace elastosph
       common(c);
     };
     for (const auto &s : sph_runs)
-      for (unsigned int i = 0; i < (quick ? 1u : s.second.size()); ++i)
-        sph(s.first, s.first, s.second[i], ratio, {});
+      {
+        // 'summation by parts order q': the scheme at a non-default order.
+        const std::string sbp = "summation by parts", tag = sbp + " order ";
+        std::string       scheme = s.first;
+        Overrides         extra;
+        if (scheme.rfind(tag, 0) == 0)
+          {
+            extra.emplace_back("SPH/Summation by parts order",
+                               scheme.substr(tag.size()));
+            scheme = sbp;
+          }
+        for (unsigned int i = 0; i < (quick ? 1u : s.second.size()); ++i)
+          sph(scheme, s.first, s.second[i], ratio, extra);
+      }
     for (unsigned int i = 0;
          i < (quick ? std::min<std::size_t>(1, ablations.size())
                     : ablations.size());

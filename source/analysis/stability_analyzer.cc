@@ -8,6 +8,7 @@
 #include <elastosph/geometry/particle_generator.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/sph/kernel.h>
+#include <elastosph/sph/sbp_derivative.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/sph_operator.h>
 #include <elastosph/sph/sph_solver.h>
@@ -269,11 +270,12 @@ namespace elastosph
     // ends reach + 1 cells before the boundary; a scheme whose rows depend
     // on the neighbours' sums (corrections) may need twice that, which the
     // comparison with the neighbours' rows detects.
-    // Summation by parts: the interior row couples 4 spacings along the
-    // axes and the boundary closures are 4 deep, so the centre row and its
-    // neighbours are interior from m = 10 on.
+    // Summation by parts of order q: the boundary closures are q deep, a
+    // row of D^T D is interior q / 2 further in and couples q spacings
+    // along the axes, so the centre row and its neighbours are interior
+    // from m = 5 q / 2 on (10 for order 4, 15 for order 6).
     const bool         sbp = scene.sph.scheme == Scheme::summation_by_parts;
-    const unsigned int m0  = sbp ? 10 : reach + 2;
+    const unsigned int m0  = sbp ? 5 * scene.sph.sbp_order / 2 : reach + 2;
     for (const unsigned int m : {m0, sbp ? m0 + 2 : 2 * reach + 2})
       {
         Scene box          = scene;
@@ -602,9 +604,12 @@ namespace elastosph
     Scene              box = scene;
     const double       s   = scene.sph.particle_spacing;
     const unsigned int dim = scene.dimension;
-    // The summation-by-parts closures need at least 8 spacings per side.
+    // The summation-by-parts closures need at least 8 (order 4) or 14
+    // (order 6) spacings per side.
     const unsigned int particles =
-      scene.sph.scheme == Scheme::summation_by_parts ? std::max(n, 9u) : n;
+      scene.sph.scheme == Scheme::summation_by_parts
+        ? std::max(n, SBPDerivative::minimum_spacings(scene.sph.sbp_order) + 1)
+        : n;
     box.geometry.shape = Shape::box;
     box.geometry.lower_corner.assign(dim, 0.0);
     box.geometry.upper_corner.assign(dim, (particles - 1) * s);
@@ -677,6 +682,75 @@ namespace elastosph
               for (unsigned int j = 0; j < dim; ++j)
                 A(dof[a] * dim + i, dof[M.col[k]] * dim + j) =
                   M.block(k)[i * dim + j] / rho;
+    // A scheme that is symmetric in the volume inner product (weak form,
+    // summation by parts) with symmetric semidefinite dashpot blocks: the
+    // energy 1/2 (v . V v - u . V A u) cannot grow when V A is symmetric
+    // and has no positive eigenvalue, so the symmetric eigenvalues of
+    // V^(1/2) A V^(-1/2) decide growth, damped or not (Eigen's dense
+    // symmetric solver: a 15^3 box, 10125 unknowns, in minutes where the
+    // general one of the damped first-order system would take hours).
+    if (op->volume_symmetric() && !(box.sph.stabilization > 0))
+      {
+        const auto         &V = disc.volume();
+        std::vector<double> root(n, 0.0);
+        for (unsigned int a = 0; a < np; ++a)
+          if (dof[a] >= 0)
+            for (unsigned int i = 0; i < dim; ++i)
+              root[dof[a] * dim + i] = std::sqrt(V[a]);
+        Eigen::MatrixXd S(n, n);
+        double          asymmetry = 0, size = 0;
+        for (unsigned int i = 0; i < n; ++i)
+          for (unsigned int j = 0; j < n; ++j)
+            S(i, j) = root[i] * A(i, j) / root[j];
+        for (unsigned int i = 0; i < n; ++i)
+          for (unsigned int j = 0; j < i; ++j)
+            {
+              asymmetry = std::max(asymmetry, std::abs(S(i, j) - S(j, i)));
+              size      = std::max(size, std::abs(S(i, j)));
+            }
+        bool psd_dashpots = true;
+        for (const auto &row : dashpots.rows())
+          {
+            Eigen::Matrix<double, dim, dim> Dm;
+            for (unsigned int i = 0; i < dim; ++i)
+              for (unsigned int j = 0; j < dim; ++j)
+                Dm(i, j) = row.D[i][j];
+            psd_dashpots = psd_dashpots &&
+                           (Dm - Dm.transpose()).norm() <= 1e-12 * Dm.norm() &&
+                           Eigen::SelfAdjointEigenSolver<decltype(Dm)>(Dm)
+                               .eigenvalues()[0] >= -1e-12 * Dm.norm();
+          }
+        if (asymmetry <= 1e-12 * size && psd_dashpots)
+          {
+            const Eigen::VectorXd l =
+              Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
+                S,
+                Eigen::EigenvaluesOnly)
+                .eigenvalues();
+            BoxSpectrum result;
+            result.n_dofs             = n;
+            result.row.method         = method;
+            const double max_abs      = l.cwiseAbs().maxCoeff();
+            result.row.max_eigenvalue = max_abs;
+            result.row.dt_max         = 2 / std::sqrt(max_abs);
+            result.threshold = options.box_threshold * std::sqrt(max_abs);
+            result.smallest_magnitude = l.cwiseAbs().minCoeff();
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                result.n_near_zero += std::abs(l[i]) < 1e-8 * max_abs;
+                // u'' = A u: the pair +-sqrt(l), real for l > 0.
+                const double re = l[i] > 0 ? std::sqrt(l[i]) : 0.0;
+                if (re > result.threshold)
+                  {
+                    ++result.row.growing_modes;
+                    result.row.max_growth_rate =
+                      std::max(result.row.max_growth_rate, re);
+                  }
+              }
+            return result;
+          }
+      }
+
     dealii::LAPACKFullMatrix<double> system;
     const double                     stab =
       box.sph.stabilization > 0

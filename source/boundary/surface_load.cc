@@ -29,6 +29,54 @@ namespace elastosph
       return axes;
     }
 
+    // Weights w_i = int_a^b L_i(x) dx of the nodes x_i = x0 + i s,
+    // i = 0..n, of the piecewise interpolation of degree p (odd): on each
+    // cell the Lagrange polynomial through the p + 1 nearest nodes, moved
+    // inwards at the ends of the line. sum_i w_i q(x_i) = int_a^b q for
+    // every polynomial q of degree <= p, wherever a and b fall.
+    std::vector<double>
+    interpolation_weights(const double       x0,
+                          const double       s,
+                          const unsigned int n,
+                          const double       a,
+                          const double       b,
+                          const unsigned int p)
+    {
+      // Gauss-Legendre with (p + 1) / 2 points is exact for degree p.
+      static const std::vector<std::vector<double>> gauss_x = {
+        {0.0},
+        {-0.5773502691896257, 0.5773502691896257},
+        {-0.7745966692414834, 0.0, 0.7745966692414834}};
+      static const std::vector<std::vector<double>> gauss_w =
+        {{2.0}, {1.0, 1.0}, {5. / 9, 8. / 9, 5. / 9}};
+      const unsigned int  g = (p + 1) / 2 - 1;
+      std::vector<double> w(n + 1, 0.0);
+      for (unsigned int j = 0; j < n; ++j)
+        {
+          const double lo = std::max(a, x0 + j * s),
+                       hi = std::min(b, x0 + (j + 1) * s);
+          if (!(hi > lo))
+            continue;
+          const int first =
+            std::clamp(int(j) - int(p - 1) / 2, 0, int(n) - int(p));
+          for (unsigned int q = 0; q < gauss_x[g].size(); ++q)
+            {
+              const double xq =
+                0.5 * (lo + hi) + 0.5 * (hi - lo) * gauss_x[g][q];
+              const double wq = 0.5 * (hi - lo) * gauss_w[g][q];
+              for (unsigned int k = 0; k <= p; ++k)
+                {
+                  double L = 1;
+                  for (unsigned int m = 0; m <= p; ++m)
+                    if (m != k)
+                      L *= (xq - x0 - (first + m) * s) / ((double(k) - m) * s);
+                  w[first + k] += wq * L;
+                }
+            }
+        }
+      return w;
+    }
+
     double
     overlap(const double lo1,
             const double hi1,
@@ -67,6 +115,26 @@ namespace elastosph
           lower[d] = std::min(lower[d], x[b][d]);
           upper[d] = std::max(upper[d], x[b][d]);
         }
+    // Summation by parts: the nodal load of the square is the integral of
+    // the traction against the cardinal functions of quintic interpolation
+    // on the face lattice, per tangential axis, so that the discrete load
+    // has the exact moments of the discontinuous square load up to degree 5
+    // (the overlap rule below only up to degree 1; measured on the Lamb
+    // scene at spacing 0.125: 0.0338 -> 0.0152 at the load centre,
+    // doc/theory.md section 4).
+    const bool interpolated = scene.sph.scheme == Scheme::summation_by_parts &&
+                              load.active() && load.half_width > 0;
+    const unsigned int               degree = 5;
+    std::vector<std::vector<double>> axis_weights(dim);
+    if (interpolated)
+      for (unsigned int d = 0; d < dim; ++d)
+        axis_weights[d] =
+          interpolation_weights(lower[d],
+                                s,
+                                std::lround((upper[d] - lower[d]) / s),
+                                c[d] - load.half_width,
+                                c[d] + load.half_width,
+                                degree);
     for (unsigned int b = 0; b < n; ++b)
       for (unsigned int q = ps.patch_start[b]; q < ps.patch_start[b + 1]; ++q)
         {
@@ -81,7 +149,14 @@ namespace elastosph
           if (by_load)
             {
               double share = 0;
-              if (load.half_width > 0)
+              if (interpolated)
+                {
+                  share = 1.0 / disc.patch_area()[q];
+                  for (const unsigned int d : tangential_axes(normal))
+                    share *=
+                      axis_weights[d][std::lround((x[b][d] - lower[d]) / s)];
+                }
+              else if (load.half_width > 0)
                 {
                   // Patch rectangle: x_b -+ s/2 along the face, clipped
                   // to the particles' bounding box (the face's extent).

@@ -10,6 +10,7 @@
 #include <elastosph/scene/simulation.h>
 #include <elastosph/sph/kernel.h>
 #include <elastosph/sph/neighbor_list.h>
+#include <elastosph/sph/sbp_derivative.h>
 #include <elastosph/sph/sph_solver.h>
 
 #include <deal.II/base/mpi.h>
@@ -151,18 +152,22 @@ namespace elastosph
                        " is not allowed with Scheme = summation by parts (it "
                        "needs the exact lattice); use 0 or Scheme = "
                        "consistent.");
-        const double s = scene.sph.particle_spacing;
+        const double       s     = scene.sph.particle_spacing;
+        const unsigned int order = scene.sph.sbp_order;
+        const unsigned int least = SBPDerivative::minimum_spacings(order);
         for (unsigned int d = 0; d < dim; ++d)
-          if (domain->upper()[d] - domain->lower()[d] < 8 * s * (1 - 1e-9))
-            scene.fail("SPH",
-                       "Particle spacing",
-                       format_number(s) +
-                         " leaves fewer than 8 spacings "
-                         "along axis " +
-                         std::to_string(d) +
-                         " of the box; Scheme = summation by parts needs "
-                         "at least 8 (its boundary closures are 4 points "
-                         "deep).");
+          if (domain->upper()[d] - domain->lower()[d] < least * s * (1 - 1e-9))
+            scene.fail(
+              "SPH",
+              "Particle spacing",
+              format_number(s) + " leaves fewer than " + std::to_string(least) +
+                " spacings along axis " + std::to_string(d) +
+                " of the box; Scheme = summation by parts with "
+                "Summation by parts order = " +
+                std::to_string(order) + " needs at least " +
+                std::to_string(least) + " (its boundary closures are " +
+                std::to_string(order) + " points deep); use a smaller spacing" +
+                (order == 6 ? " or Summation by parts order = 4." : "."));
       }
     // The layer is part of the domain: say where it is, and warn about
     // receivers in it (they record damped motion, not the solid's).

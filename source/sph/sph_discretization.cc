@@ -82,18 +82,19 @@ namespace elastosph
           patch_areas[p]  = fa / sum;
         }
 
-    // Summation by parts: volumes and face weights from the (2,4) norm,
+    // Summation by parts: volumes and face weights from the SBP norm,
     // H_a = prod_d h(i_d) and A_p = prod_{e != d} h(i_e) on a face normal
     // to axis d (the quadrature that makes the scheme symmetric and exact).
     if (prm.scheme == Scheme::summation_by_parts)
       {
         const auto cells =
-          SummationByPartsOperator<dim>::lattice_shape(particle_set);
+          SummationByPartsOperator<dim>::lattice_shape(particle_set,
+                                                       prm.sbp_order);
         std::array<unsigned int, dim> stride;
         unsigned int                  st = 1;
         for (unsigned int d = 0; d < dim; ++d)
           {
-            sbp.emplace_back(cells[d], particle_set.spacing);
+            sbp.emplace_back(cells[d], particle_set.spacing, prm.sbp_order);
             stride[d] = st;
             st *= cells[d] + 1;
           }

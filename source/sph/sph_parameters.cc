@@ -48,15 +48,17 @@ namespace elastosph
       "Scheme",
       "summation by parts",
       Patterns::Selection("summation by parts|consistent|paper|weak form"),
-      "summation by parts (the default): the energy form with the (2,4) "
-      "summation-by-parts gradient along the lattice lines and its diagonal "
-      "norm as particle volumes and face weights; symmetric and negative "
-      "semidefinite (no growing mode, no filter needed), exact for "
-      "quadratic displacements at every particle, fourth-order interior "
-      "dispersion with the narrow-stencil correction, nodal loads and "
-      "dashpots (doc/theory.md, section 4). Needs a box lattice (Shape = "
-      "box, Particle jitter = 0, at least 8 spacings per side); Smoothing "
-      "length and Kernel do not enter it. paper: exactly the seed paper's scheme (Shepard volumes and areas with "
+      "summation by parts (the default): the energy form with the (3,6) "
+      "or (2,4) summation-by-parts gradient along the lattice lines "
+      "(Summation by parts order) and its diagonal norm as particle volumes "
+      "and face weights; symmetric and negative semidefinite (no growing "
+      "mode, no filter needed), exact for quadratic displacements at every "
+      "particle, sixth- (fourth-) order interior dispersion with the "
+      "narrow-stencil correction, nodal dashpots and nodal loads whose "
+      "moments are exact to degree 5 (doc/theory.md, section 4). Needs a "
+      "box lattice (Shape = box, Particle jitter = 0, at least 14 (order "
+      "4: 8) spacings per side); Smoothing length and Kernel do not enter "
+      "it. paper: exactly the seed paper's scheme (Shepard volumes and areas with "
       "the FV/FA corrections, kernel correction of boundary particles, "
       "virtual particles, traction at the particle, filter 0.1, "
       "deconvolution); the entries Volume correction, Area correction, "
@@ -74,6 +76,18 @@ namespace elastosph
       "virtual particles: the gradient correction is exact for linear "
       "fields without them; no kernel correction alpha: it would break the "
       "symmetry).");
+    prm.declare_entry(
+      "Summation by parts order",
+      "6",
+      Patterns::Selection("4|6"),
+      "Interior order of Scheme = summation by parts: 6, the (3,6) operator "
+      "(sixth-order interior, closures exact for cubics 6 points deep, needs "
+      "at least 14 spacings per side), or 4, the (2,4) operator (fourth-order "
+      "interior, closures exact for quadratics 4 points deep, at least 8 "
+      "spacings per side; for small boxes). Both are symmetric, "
+      "semidefinite and exact for quadratic displacements; on the Lamb "
+      "scene order 6 is 1.4-1.8x more accurate at spacing 0.125 for 1.2x "
+      "the run time (doc/benchmarks.md). Other schemes ignore it.");
     prm.declare_entry("Particle spacing",
                       "0.5",
                       Patterns::Double(0.0),
@@ -182,6 +196,7 @@ namespace elastosph
                                     : scheme_name == "weak form" ? Scheme::weak_form
                                     : scheme_name == "consistent" ? Scheme::consistent
                                                                   : Scheme::summation_by_parts;
+    sbp_order                     = prm.get_integer("Summation by parts order");
     particle_spacing              = prm.get_double("Particle spacing");
     smoothing_length              = prm.get_double("Smoothing length");
     kernel                        = kernel_type_from_string(prm.get("Kernel"));

@@ -2,6 +2,7 @@
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/summation_by_parts_operator.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -10,15 +11,18 @@ namespace elastosph
 {
   template <int dim>
   std::array<unsigned int, dim>
-  SummationByPartsOperator<dim>::lattice_shape(const ParticleSet<dim> &ps)
+  SummationByPartsOperator<dim>::lattice_shape(const ParticleSet<dim> &ps,
+                                               const unsigned int      order)
   {
-    const unsigned int n    = ps.n_real();
-    const double       s    = ps.spacing;
-    const auto         fail = [](const std::string &why) {
+    const unsigned int least = SBPDerivative::minimum_spacings(order);
+    const unsigned int n     = ps.n_real();
+    const double       s     = ps.spacing;
+    const auto         fail  = [](const std::string &why) {
       throw InputError(
         "Scheme = summation by parts needs the particles of a box lattice "
-                "(Geometry/Shape = box, Geometry/Particle jitter = 0, at least 8 "
-                "Particle spacings per side; use Scheme = consistent otherwise): " +
+                 "(Geometry/Shape = box, Geometry/Particle jitter = 0, at least 8 "
+                 "(Summation by parts order = 4) or 14 (order 6) Particle "
+                 "spacings per side; use Scheme = consistent otherwise): " +
         why);
     };
     if (n == 0 || !(s > 0))
@@ -36,7 +40,7 @@ namespace elastosph
       {
         cells[d] = std::lround((hi[d] - lo[d]) / s);
         total *= cells[d] + 1;
-        if (cells[d] < 8)
+        if (cells[d] < least)
           fail("a side has " + std::to_string(cells[d]) + " spacings");
       }
     if (total != n)
@@ -106,9 +110,25 @@ namespace elastosph
   {
     if (!starts.empty())
       return;
-    // Every coupling of the operator: offsets along one axis up to 6
-    // (D_j^T D_j and the narrow correction) or in one coordinate plane up to 3
-    // per axis (D_j^T D_k); sorted because x runs fastest.
+    // Every coupling of the operator: along one axis within the width of a
+    // row of D (D_j^T D_j) or the reach of the narrow correction, in one
+    // coordinate plane within the reach of D per axis (D_j^T D_k).
+    const auto reach_of = [](const BandRows &B) {
+      int r_max = 0;
+      for (unsigned int r = 0; r < B.row_first.size(); ++r)
+        r_max = std::max({r_max,
+                          std::abs(int(B.first(r)) - int(r)),
+                          std::abs(int(B.first(r) + B.width(r)) - 1 - int(r))});
+      return r_max;
+    };
+    int reach = 0, along = 0;
+    for (const auto &D : derivative)
+      {
+        reach = std::max(reach, reach_of(D.derivative));
+        along = std::max(along, reach_of(D.narrow_correction));
+        for (unsigned int r = 0; r < D.derivative.row_first.size(); ++r)
+          along = std::max(along, int(D.derivative.width(r)) - 1);
+      }
     starts.assign(1, 0);
     for (unsigned int a = 0; a < n; ++a)
       {
@@ -116,8 +136,8 @@ namespace elastosph
         for (unsigned int d = 0; d < dim; ++d)
           {
             i[d]  = (a / stride[d]) % (cells[d] + 1);
-            lo[d] = std::max(0, i[d] - 6);
-            hi[d] = std::min(int(cells[d]), i[d] + 6);
+            lo[d] = std::max(0, i[d] - along);
+            hi[d] = std::min(int(cells[d]), i[d] + along);
           }
         for (int z = lo[2]; z <= hi[2]; ++z)
           for (int y = lo[1]; y <= hi[1]; ++y)
@@ -133,7 +153,7 @@ namespace elastosph
                     moved += o > 0;
                     widest = std::max(widest, o);
                   }
-                if (moved <= 1 || (moved == 2 && widest <= 3))
+                if (moved <= 1 || (moved == 2 && widest <= reach))
                   cols.push_back(b);
               }
         starts.push_back(cols.size());

@@ -329,16 +329,26 @@ TEST(DampingLayer, SPHReflectionAtNormalAnd45Degrees)
 }
 
 // The default scheme (summation by parts) on the same lattice, with its
-// nodal dashpots and the same default layer (L = 1.5, a = 6, p = 2).
-// Measured: its bare dashpots reflect 10x less than the consistent
-// scheme's at normal incidence (0.023) and as much at 45 degrees (0.104);
-// the layer gives 0.0077 and 0.0148.
+// nodal dashpots and the same default layer (L = 1.5, a = 6, p = 2), both
+// orders. Measured: the bare dashpots reflect 0.023 (order 4) / 0.051
+// (order 6) at normal incidence, 4x-10x less than the consistent scheme's,
+// and 0.104 / 0.097 at 45 degrees; the layer gives 0.0077 / 0.0089 and
+// 0.0148 / 0.0152.
 TEST(DampingLayer, SummationByPartsReflectionAtNormalAnd45Degrees)
 {
-  const auto [bare, layer] = compare("sph", {1.5, 6, 2}, "summation by parts");
-  EXPECT_LT(bare.normal, 0.04);
-  EXPECT_LT(layer.normal, bare.normal / 2);
-  EXPECT_LT(layer.oblique, bare.oblique / 5);
+  for (const char *order : {"4", "6"})
+    {
+      const auto [bare, layer] =
+        compare("sph",
+                {1.5, 6, 2},
+                std::string("summation by parts\n set Summation by parts "
+                            "order = ") +
+                  order);
+      EXPECT_LT(bare.normal, 0.06) << order;
+      EXPECT_LT(layer.normal, 0.012) << order;
+      EXPECT_LT(layer.normal, bare.normal / 2) << order;
+      EXPECT_LT(layer.oblique, bare.oblique / 5) << order;
+    }
 }
 
 // FEM, Q2 on cells of 0.1: its bare dashpots reflect little at normal

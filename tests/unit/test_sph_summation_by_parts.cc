@@ -4,6 +4,7 @@
 // bounded energy over 10^5 steps, and bad input.
 #include <elastosph/analysis/stability_analyzer.h>
 #include <elastosph/base/exceptions.h>
+#include <elastosph/boundary/surface_load.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/geometry/particle_generator.h>
 #include <elastosph/scene/scene.h>
@@ -31,6 +32,20 @@ namespace
 
   const std::string sbp = " set Scheme = summation by parts\n";
 
+  // The SPH lines of the scheme at @p order and the smallest box side (in
+  // spacings) that order allows plus one.
+  std::string
+  sbp_order(const unsigned int order)
+  {
+    return sbp + " set Summation by parts order = " + std::to_string(order) +
+           "\n";
+  }
+  unsigned int
+  box_cells(const unsigned int order)
+  {
+    return SBPDerivative::minimum_spacings(order) + 1;
+  }
+
   // Dense D of the 1D operator.
   std::vector<std::vector<double>>
   dense(const SBPDerivative &D)
@@ -46,103 +61,127 @@ namespace
 
 TEST(SummationByParts, OneDimensionalOperatorProperties)
 {
-  for (const unsigned int n : {8u, 13u, 40u})
+  // Order q = 4 and 6 (closures of m = q rows): exact for degree q / 2 in
+  // every row and degree q in the interior rows, H D + (H D)^T = B, the
+  // norm integrates degree q - 1, the narrow correction makes the interior
+  // the compact second difference of order q.
+  for (const unsigned int order : {4u, 6u})
     {
-      const double        s = 0.25;
-      const SBPDerivative D(n, s);
-      const auto          M = dense(D);
-      const unsigned int  N = n + 1;
-      // Exactness: degree 2 in every row, degree 4 in the interior rows.
-      double worst_boundary = 0, worst_interior = 0;
-      for (unsigned int p = 0; p <= 4; ++p)
-        for (unsigned int i = 0; i < N; ++i)
-          {
-            double sum = 0;
-            for (unsigned int j = 0; j < N; ++j)
-              sum += M[i][j] * std::pow(j * s, p);
-            const double exact = p == 0 ? 0.0 : p * std::pow(i * s, p - 1);
-            const double err   = std::abs(sum - exact) / std::pow(n * s, p);
-            if (i >= 4 && i + 4 <= n)
-              worst_interior = std::max(worst_interior, err);
-            else if (p <= 2)
-              worst_boundary = std::max(worst_boundary, err);
-          }
-      EXPECT_LT(worst_boundary, 1e-12) << n;
-      EXPECT_LT(worst_interior, 1e-12) << n;
-      // Summation by parts: H D + (H D)^T = diag(-1, 0, ..., 0, 1).
-      double worst_sbp = 0;
-      for (unsigned int i = 0; i < N; ++i)
-        for (unsigned int j = 0; j < N; ++j)
-          {
-            const double B = (i == j) * ((i == n) - (i == 0.0));
-            worst_sbp      = std::max(worst_sbp,
-                                 std::abs(D.weight(i) * M[i][j] +
-                                          D.weight(j) * M[j][i] - B));
-          }
-      EXPECT_LT(worst_sbp, 1e-14) << n;
-      // The norm integrates cubics exactly; the transposed rows match.
-      for (unsigned int p = 0; p <= 3; ++p)
+      const unsigned int least = SBPDerivative::minimum_spacings(order);
+      for (const unsigned int n : {least, least + 5, 40u})
         {
-          double sum = 0;
+          const double        s = 0.25;
+          const SBPDerivative D(n, s, order);
+          const auto          M = dense(D);
+          const unsigned int  N = n + 1, m = order;
+          double              worst_boundary = 0, worst_interior = 0;
+          for (unsigned int p = 0; p <= order; ++p)
+            for (unsigned int i = 0; i < N; ++i)
+              {
+                double sum = 0;
+                for (unsigned int j = 0; j < N; ++j)
+                  sum += M[i][j] * std::pow(j * s, p);
+                const double exact = p == 0 ? 0.0 : p * std::pow(i * s, p - 1);
+                const double err   = std::abs(sum - exact) / std::pow(n * s, p);
+                if (i >= m && i + m <= n)
+                  worst_interior = std::max(worst_interior, err);
+                else if (p <= order / 2)
+                  worst_boundary = std::max(worst_boundary, err);
+              }
+          EXPECT_LT(worst_boundary, 1e-12) << order << " " << n;
+          EXPECT_LT(worst_interior, 1e-12) << order << " " << n;
+          // Summation by parts: H D + (H D)^T = diag(-1, 0, ..., 0, 1).
+          double worst_sbp = 0;
           for (unsigned int i = 0; i < N; ++i)
-            sum += D.weight(i) * std::pow(i * s, p);
-          EXPECT_NEAR(sum,
-                      std::pow(n * s, p + 1) / (p + 1),
-                      1e-12 * std::pow(n * s, p + 1));
-        }
-      const auto &Dt = D.derivative_transposed;
-      for (unsigned int j = 0; j < N; ++j)
-        for (unsigned int k = 0; k < Dt.width(j); ++k)
-          EXPECT_EQ(Dt.values(j)[k], M[Dt.first(j) + k][j]);
-      // Narrow-stencil correction G: zero on quadratics at every point,
-      // W G symmetric and positive semidefinite, and in the interior D^T D +
-      // G is the compact fourth-order second difference (-u_{-2} + 16 u_{-1}
-      // - 30 u_0 + 16 u_1 - u_2) / (12 s^2), with the sign of -d^2/dx^2.
-      const auto                      &G = D.narrow_correction;
-      std::vector<std::vector<double>> WG(N, std::vector<double>(N, 0.0));
-      for (unsigned int i = 0; i < N; ++i)
-        for (unsigned int k = 0; k < G.width(i); ++k)
-          WG[i][G.first(i) + k] = D.weight(i) * G.values(i)[k];
-      for (unsigned int i = 0; i < N; ++i)
-        {
-          for (unsigned int p = 0; p <= 2; ++p)
+            for (unsigned int j = 0; j < N; ++j)
+              {
+                const double B = (i == j) * ((i == n) - (i == 0.0));
+                worst_sbp      = std::max(worst_sbp,
+                                     std::abs(D.weight(i) * M[i][j] +
+                                              D.weight(j) * M[j][i] - B));
+              }
+          EXPECT_LT(worst_sbp, 1e-13) << order << " " << n;
+          // The norm integrates degree q - 1 exactly; the transposed rows
+          // match.
+          for (unsigned int p = 0; p < order; ++p)
             {
               double sum = 0;
-              for (unsigned int j = 0; j < N; ++j)
-                sum += WG[i][j] * std::pow(j * s, p);
-              EXPECT_NEAR(sum, 0.0, 1e-11 * std::pow(n * s, p)) << i;
+              for (unsigned int i = 0; i < N; ++i)
+                sum += D.weight(i) * std::pow(i * s, p);
+              EXPECT_NEAR(sum,
+                          std::pow(n * s, p + 1) / (p + 1),
+                          1e-12 * std::pow(n * s, p + 1));
             }
+          const auto &Dt = D.derivative_transposed;
           for (unsigned int j = 0; j < N; ++j)
-            EXPECT_NEAR(WG[i][j], WG[j][i], 1e-13);
-        }
-      std::mt19937                           rng(n);
-      std::uniform_real_distribution<double> dist(-1, 1);
-      for (unsigned int trial = 0; trial < 20; ++trial)
-        {
-          std::vector<double> v(N);
-          for (auto &e : v)
-            e = dist(rng);
-          double energy = 0;
+            for (unsigned int k = 0; k < Dt.width(j); ++k)
+              EXPECT_EQ(Dt.values(j)[k], M[Dt.first(j) + k][j]);
+          // Narrow-stencil correction G: zero on degree q / 2 at every
+          // point, W G symmetric and positive semidefinite, and in the
+          // interior D^T W D / W + G is the compact second difference of
+          // order q, with the sign of -d^2/dx^2:
+          //   q = 4: (-1, 16, -30, 16, -1) / (12 s^2),
+          //   q = 6: (2, -27, 270, -490, 270, -27, 2) / (180 s^2).
+          const auto                      &G = D.narrow_correction;
+          std::vector<std::vector<double>> WG(N, std::vector<double>(N, 0.0));
           for (unsigned int i = 0; i < N; ++i)
+            for (unsigned int k = 0; k < G.width(i); ++k)
+              WG[i][G.first(i) + k] = D.weight(i) * G.values(i)[k];
+          for (unsigned int i = 0; i < N; ++i)
+            {
+              for (unsigned int p = 0; p <= order / 2; ++p)
+                {
+                  double sum = 0;
+                  for (unsigned int j = 0; j < N; ++j)
+                    sum += WG[i][j] * std::pow(j * s, p);
+                  EXPECT_NEAR(sum, 0.0, 1e-10 * std::pow(n * s, p)) << i;
+                }
+              for (unsigned int j = 0; j < N; ++j)
+                EXPECT_NEAR(WG[i][j], WG[j][i], 1e-13);
+            }
+          std::mt19937                           rng(n);
+          std::uniform_real_distribution<double> dist(-1, 1);
+          for (unsigned int trial = 0; trial < 20; ++trial)
+            {
+              std::vector<double> v(N);
+              for (auto &e : v)
+                e = dist(rng);
+              double energy = 0;
+              for (unsigned int i = 0; i < N; ++i)
+                for (unsigned int j = 0; j < N; ++j)
+                  energy += v[i] * WG[i][j] * v[j];
+              EXPECT_GE(energy, -1e-12);
+            }
+          const std::vector<double> compact =
+            order == 4 ? std::vector<double>{1. / 12,
+                                             -16. / 12,
+                                             30. / 12,
+                                             -16. / 12,
+                                             1. / 12}
+                       : std::vector<double>{-2. / 180,
+                                             27. / 180,
+                                             -270. / 180,
+                                             490. / 180,
+                                             -270. / 180,
+                                             27. / 180,
+                                             -2. / 180};
+          const unsigned int half = order / 2, inner = m + half;
+          for (unsigned int i = inner; i + inner <= n; ++i)
             for (unsigned int j = 0; j < N; ++j)
-              energy += v[i] * WG[i][j] * v[j];
-          EXPECT_GE(energy, -1e-12);
+              {
+                double wide = 0; // (D^T W D)_ij / W_ii
+                for (unsigned int r = 0; r < N; ++r)
+                  wide += M[r][i] * D.weight(r) * M[r][j];
+                const double expected = (j + half >= i && j <= i + half)
+                                          ? compact[j + half - i] / (s * s)
+                                          : 0.0;
+                EXPECT_NEAR((wide + WG[i][j]) / D.weight(i), expected, 1e-10)
+                  << order << ": " << i << " " << j;
+              }
         }
-      const double narrow[5] = {1, -16, 30, -16, 1};
-      for (unsigned int i = 6; i + 6 <= n; ++i)
-        for (unsigned int j = 0; j < N; ++j)
-          {
-            double wide = 0; // (D^T W D)_ij / W_ii
-            for (unsigned int r = 0; r < N; ++r)
-              wide += M[r][i] * D.weight(r) * M[r][j];
-            const double expected = (j + 2 >= i && j <= i + 2)
-                                      ? narrow[j + 2 - i] / (12 * s * s)
-                                      : 0.0;
-            EXPECT_NEAR((wide + WG[i][j]) / D.weight(i), expected, 1e-10)
-              << i << " " << j;
-          }
+      EXPECT_THROW(SBPDerivative(least - 1, 1.0, order), std::invalid_argument);
     }
-  EXPECT_THROW(SBPDerivative(7, 1.0), std::invalid_argument);
+  EXPECT_THROW(SBPDerivative(40, 1.0, 5), std::invalid_argument);
 }
 
 TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
@@ -150,118 +189,126 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
   // (L u)_a = div sigma(u) - (A_a / V_a) sigma(u)(x_a) n_a for every
   // quadratic u, boundary, edge and corner particles included: a quadratic
   // field with its own body force and nodal traction stays at rest.
-  for (const unsigned int dim : {2u, 3u})
-    {
-      const Scene  scene      = elastosph_test::free_box(dim, 9, sbp, 0.5);
-      const double lambda     = scene.material.lame_lambda,
-                   mu         = scene.material.lame_mu;
-      const double c[3][3][3] = {
-        {{0.3, -0.2, 0.1}, {-0.2, 0.5, 0.0}, {0.1, 0.0, -0.4}},
-        {{0.2, 0.1, -0.3}, {0.1, -0.6, 0.2}, {-0.3, 0.2, 0.1}},
-        {{-0.1, 0.4, 0.2}, {0.4, 0.3, -0.1}, {0.2, -0.1, 0.6}}};
-      const auto run = [&](auto dim_tag) {
-        constexpr int          d = decltype(dim_tag)::value;
-        const OperatorSetup<d> s(scene);
-        const auto            &disc = *s.disc;
-        const auto            &x    = disc.particles().position;
-        const unsigned         n    = disc.n_particles();
-        std::vector<double>    u(n * d), Lu(n * d);
-        for (unsigned int a = 0; a < n; ++a)
-          for (int i = 0; i < d; ++i)
-            {
-              double v = 0.1 * i + 0.2 * x[a][0] - 0.3 * x[a][d - 1];
-              for (int j = 0; j < d; ++j)
-                for (int k = 0; k < d; ++k)
-                  v += 0.5 * c[i][j][k] * x[a][j] * x[a][k];
-              u[a * d + i] = v;
-            }
-        s.op->vmult(Lu, u);
-        dealii::Tensor<1, d> div_sigma;
-        for (int i = 0; i < d; ++i)
-          for (int j = 0; j < d; ++j)
-            div_sigma[i] += (lambda + mu) * c[j][j][i] + mu * c[i][j][j];
-        double worst = 0;
-        for (unsigned int a = 0; a < n; ++a)
-          {
-            dealii::Tensor<2, d> G;
+  for (const unsigned int order : {4u, 6u})
+    for (const unsigned int dim : {2u, 3u})
+      {
+        const Scene  scene      = elastosph_test::free_box(dim,
+                                                     box_cells(order),
+                                                     sbp_order(order),
+                                                     0.5);
+        const double lambda     = scene.material.lame_lambda,
+                     mu         = scene.material.lame_mu;
+        const double c[3][3][3] = {
+          {{0.3, -0.2, 0.1}, {-0.2, 0.5, 0.0}, {0.1, 0.0, -0.4}},
+          {{0.2, 0.1, -0.3}, {0.1, -0.6, 0.2}, {-0.3, 0.2, 0.1}},
+          {{-0.1, 0.4, 0.2}, {0.4, 0.3, -0.1}, {0.2, -0.1, 0.6}}};
+        const auto run = [&](auto dim_tag) {
+          constexpr int          d = decltype(dim_tag)::value;
+          const OperatorSetup<d> s(scene);
+          const auto            &disc = *s.disc;
+          const auto            &x    = disc.particles().position;
+          const unsigned         n    = disc.n_particles();
+          std::vector<double>    u(n * d), Lu(n * d);
+          for (unsigned int a = 0; a < n; ++a)
             for (int i = 0; i < d; ++i)
               {
-                G[i][0] += 0.2;
-                G[i][d - 1] -= 0.3;
+                double v = 0.1 * i + 0.2 * x[a][0] - 0.3 * x[a][d - 1];
                 for (int j = 0; j < d; ++j)
                   for (int k = 0; k < d; ++k)
-                    G[i][j] += c[i][j][k] * x[a][k];
+                    v += 0.5 * c[i][j][k] * x[a][j] * x[a][k];
+                u[a * d + i] = v;
               }
-            dealii::Tensor<1, d> r;
-            for (int i = 0; i < d; ++i)
-              r[i] = Lu[a * d + i];
-            for (unsigned int p = disc.particles().patch_start[a];
-                 p < disc.particles().patch_start[a + 1];
-                 ++p)
-              {
-                const auto nrm = disc.patch_normal(p);
-                for (int i = 0; i < d; ++i)
-                  {
-                    double sn = lambda * trace(G) * nrm[i];
-                    for (int j = 0; j < d; ++j)
-                      sn += mu * (G[i][j] + G[j][i]) * nrm[j];
-                    r[i] += disc.patch_area()[p] / disc.volume()[a] * sn;
-                  }
-              }
-            worst = std::max(worst, (r - div_sigma).norm());
-          }
-        std::cout << "[measured] summation by parts, " << d
-                  << "D: largest quadratic patch-test residual " << worst
-                  << " (|div sigma| " << div_sigma.norm() << ")\n";
-        EXPECT_LT(worst, 1e-10 * div_sigma.norm());
-      };
-      if (dim == 2)
-        run(std::integral_constant<int, 2>());
-      else
-        run(std::integral_constant<int, 3>());
-    }
+          s.op->vmult(Lu, u);
+          dealii::Tensor<1, d> div_sigma;
+          for (int i = 0; i < d; ++i)
+            for (int j = 0; j < d; ++j)
+              div_sigma[i] += (lambda + mu) * c[j][j][i] + mu * c[i][j][j];
+          double worst = 0;
+          for (unsigned int a = 0; a < n; ++a)
+            {
+              dealii::Tensor<2, d> G;
+              for (int i = 0; i < d; ++i)
+                {
+                  G[i][0] += 0.2;
+                  G[i][d - 1] -= 0.3;
+                  for (int j = 0; j < d; ++j)
+                    for (int k = 0; k < d; ++k)
+                      G[i][j] += c[i][j][k] * x[a][k];
+                }
+              dealii::Tensor<1, d> r;
+              for (int i = 0; i < d; ++i)
+                r[i] = Lu[a * d + i];
+              for (unsigned int p = disc.particles().patch_start[a];
+                   p < disc.particles().patch_start[a + 1];
+                   ++p)
+                {
+                  const auto nrm = disc.patch_normal(p);
+                  for (int i = 0; i < d; ++i)
+                    {
+                      double sn = lambda * trace(G) * nrm[i];
+                      for (int j = 0; j < d; ++j)
+                        sn += mu * (G[i][j] + G[j][i]) * nrm[j];
+                      r[i] += disc.patch_area()[p] / disc.volume()[a] * sn;
+                    }
+                }
+              worst = std::max(worst, (r - div_sigma).norm());
+            }
+          std::cout << "[measured] summation by parts order " << order << ", "
+                    << d << "D: largest quadratic patch-test residual " << worst
+                    << " (|div sigma| " << div_sigma.norm() << ")\n";
+          EXPECT_LT(worst, 1e-10 * div_sigma.norm());
+        };
+        if (dim == 2)
+          run(std::integral_constant<int, 2>());
+        else
+          run(std::integral_constant<int, 3>());
+      }
 }
 
 TEST(SummationByParts, SymmetricSemidefiniteWithRigidNullSpace)
 {
   // v . V L u = u . V L v, u . V L u <= 0 for random fields, and L kills
-  // the rigid motions.
-  const Scene            scene = elastosph_test::free_box(3, 9, sbp, 0.5);
-  const OperatorSetup<3> s(scene);
-  const auto            &V = s.disc->volume();
-  const auto            &x = s.disc->particles().position;
-  const unsigned         n = s.disc->n_particles();
-  std::mt19937           rng(7);
-  std::uniform_real_distribution<double> dist(-1, 1);
-  std::vector<double> u(3 * n), v(3 * n), Lu(3 * n), Lv(3 * n);
-  for (auto &e : u)
-    e = dist(rng);
-  for (auto &e : v)
-    e = dist(rng);
-  s.op->vmult(Lu, u);
-  s.op->vmult(Lv, v);
-  double vLu = 0, uLv = 0, uLu = 0, scale = 0;
-  for (unsigned int k = 0; k < 3 * n; ++k)
+  // the rigid motions; both orders.
+  for (const unsigned int order : {4u, 6u})
     {
-      vLu += V[k / 3] * v[k] * Lu[k];
-      uLv += V[k / 3] * u[k] * Lv[k];
-      uLu += V[k / 3] * u[k] * Lu[k];
-      scale += V[k / 3] * std::abs(u[k] * Lu[k]);
+      const Scene scene =
+        elastosph_test::free_box(3, box_cells(order), sbp_order(order), 0.5);
+      const OperatorSetup<3>                 s(scene);
+      const auto                            &V = s.disc->volume();
+      const auto                            &x = s.disc->particles().position;
+      const unsigned                         n = s.disc->n_particles();
+      std::mt19937                           rng(7);
+      std::uniform_real_distribution<double> dist(-1, 1);
+      std::vector<double> u(3 * n), v(3 * n), Lu(3 * n), Lv(3 * n);
+      for (auto &e : u)
+        e = dist(rng);
+      for (auto &e : v)
+        e = dist(rng);
+      s.op->vmult(Lu, u);
+      s.op->vmult(Lv, v);
+      double vLu = 0, uLv = 0, uLu = 0, scale = 0;
+      for (unsigned int k = 0; k < 3 * n; ++k)
+        {
+          vLu += V[k / 3] * v[k] * Lu[k];
+          uLv += V[k / 3] * u[k] * Lv[k];
+          uLu += V[k / 3] * u[k] * Lu[k];
+          scale += V[k / 3] * std::abs(u[k] * Lu[k]);
+        }
+      EXPECT_LT(std::abs(vLu - uLv), 1e-12 * scale);
+      EXPECT_LT(uLu, 0.0);
+      // Rotation about the z axis plus a translation.
+      for (unsigned int a = 0; a < n; ++a)
+        {
+          u[3 * a]     = 0.3 - x[a][1];
+          u[3 * a + 1] = x[a][0];
+          u[3 * a + 2] = 0.2;
+        }
+      s.op->vmult(Lu, u);
+      double worst = 0;
+      for (const double e : Lu)
+        worst = std::max(worst, std::abs(e));
+      EXPECT_LT(worst, 1e-11) << order;
     }
-  EXPECT_LT(std::abs(vLu - uLv), 1e-12 * scale);
-  EXPECT_LT(uLu, 0.0);
-  // Rotation about the z axis plus a translation.
-  for (unsigned int a = 0; a < n; ++a)
-    {
-      u[3 * a]     = 0.3 - x[a][1];
-      u[3 * a + 1] = x[a][0];
-      u[3 * a + 2] = 0.2;
-    }
-  s.op->vmult(Lu, u);
-  double worst = 0;
-  for (const double e : Lu)
-    worst = std::max(worst, std::abs(e));
-  EXPECT_LT(worst, 1e-11);
 }
 
 namespace
@@ -280,7 +327,9 @@ namespace
       {
         const Scene box      = small_box_scene(scene, 9, with_scene);
         const auto  spectrum = box_spectrum<dim>(box, "sph", options);
-        std::cout << "[measured] summation by parts " << dim << "D box, "
+        std::cout << "[measured] summation by parts order "
+                  << scene.sph.sbp_order << ", " << dim << "D box ("
+                  << spectrum.n_dofs << " unknowns), "
                   << (with_scene ? "scene boundaries" : "free")
                   << ": growing modes " << spectrum.row.growing_modes
                   << ", largest growth rate " << spectrum.row.max_growth_rate
@@ -298,30 +347,38 @@ namespace
 
 TEST(SummationByParts, NoGrowingMode2DFreeAndLambBoxes)
 {
-  Scene scene                     = elastosph_test::free_box(2, 9, sbp, 0.5);
-  scene.boundary.free_ids         = {3};
-  scene.boundary.transmitting_ids = {0, 1, 2};
-  check_boxes<2>(scene);
+  for (const unsigned int order : {4u, 6u})
+    {
+      Scene scene = elastosph_test::free_box(2, 9, sbp_order(order), 0.5);
+      scene.boundary.free_ids         = {3};
+      scene.boundary.transmitting_ids = {0, 1, 2};
+      check_boxes<2>(scene);
+    }
 }
 
-// 3D: about 4 minutes on 2 cores (dense 4374 x 4374 eigenproblem), so not
-// in CI; run with --gtest_filter='StabilitySlow*'.
+// 3D: 9^3 (order 4) and 15^3 (order 6) boxes, dense symmetric eigenproblems
+// of 2187 x 3 and 3375 x 3 unknowns (several minutes), so not in CI; run
+// with --gtest_filter='StabilitySlow*'.
 TEST(StabilitySlow, SummationByPartsNoGrowingMode3DBoxes)
 {
-  check_boxes<3>(elastosph_test::paper_scene(
-    "subsection SPH\n set Scheme = summation by parts\nend\n"));
+  for (const unsigned int order : {4u, 6u})
+    check_boxes<3>(elastosph_test::paper_scene(
+      "subsection SPH\n set Scheme = summation by parts\n set Summation by "
+      "parts order = " +
+      std::to_string(order) + "\nend\n"));
 }
 
 TEST(SummationByParts, FreeBoxStaysBoundedOver100000Steps)
 {
-  // The real stepping (SPHSolver::advance) of an undamped 2D free box (81
-  // particles) from a random displacement at 0.95 of the solver's time-step
-  // bound: a symmetric semidefinite operator has no growing mode, so the
-  // displacement norm stays bounded (leapfrog conserves a modified energy).
+  // The real stepping (SPHSolver::advance) of an undamped 2D free box (15 x
+  // 15 particles, the default order 6) from a random displacement at 0.95 of
+  // the solver's time-step bound: a symmetric semidefinite operator has no
+  // growing mode, so the displacement norm stays bounded (leapfrog conserves a
+  // modified energy).
   const Scene free = elastosph_test::free_box(2, 8, sbp, 0.5);
   const Scene box  = small_box_scene(free, 9, false);
 #ifdef _OPENMP
-  // 81 particles: threads would only add barrier waits.
+  // 225 particles: threads would only add barrier waits.
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);
 #endif
@@ -335,6 +392,51 @@ TEST(SummationByParts, FreeBoxStaysBoundedOver100000Steps)
   EXPECT_TRUE(run.stable);
   EXPECT_LT(run.amplification, 3.0);
   EXPECT_LT(run.growth_rate, 1e-4);
+}
+
+TEST(SummationByParts, SquareLoadHasExactMomentsToDegreeFive)
+{
+  // The nodal loads V_a F_a of a square traction whose edges fall off the
+  // lattice reproduce its moments int x^i y^j dA, i, j <= 5, to round-off
+  // (quintic interpolation quadrature); the overlap rule of the other
+  // schemes only up to degree 1.
+  const std::string text =
+    "set Dimension = 3\n"
+    "subsection Geometry\n set Lower corner = -2, -2, -4\n"
+    " set Upper corner = 2, 2, 0\nend\n"
+    "subsection SPH\n set Particle spacing = 0.25\nend\n"
+    "subsection Surface load\n set Boundary id = 5\n"
+    " set Center = 0.13, -0.21, 0\n set Half width = 0.61\n"
+    " set Time function = triangle\nend\n"
+    "subsection Receivers\n set Points =\nend\n";
+  const Scene                scene = read_scene_from_string(text, "load.prm");
+  const Domain<3>            domain(scene);
+  const SPHDiscretization<3> disc(scene.sph,
+                                  domain,
+                                  generate_particles(scene, domain));
+  const SurfaceLoad<3>       load(scene, disc);
+  const unsigned int         n = disc.n_particles();
+  std::vector<double>        force(3 * n, 0.0);
+  load.add_to(1.0, force); // the triangle pulse is 1 at t = 1
+  const auto  &x    = disc.particles().position;
+  const double lo_x = 0.13 - 0.61, hi_x = 0.13 + 0.61, lo_y = -0.21 - 0.61,
+               hi_y = -0.21 + 0.61;
+  double worst      = 0;
+  for (unsigned int i = 0; i <= 5; ++i)
+    for (unsigned int j = 0; j <= 5; ++j)
+      {
+        double sum = 0;
+        for (unsigned int a = 0; a < n; ++a)
+          sum += disc.volume()[a] * force[3 * a + 2] * std::pow(x[a][0], i) *
+                 std::pow(x[a][1], j);
+        const double exact =
+          -(std::pow(hi_x, i + 1) - std::pow(lo_x, i + 1)) / (i + 1) *
+          (std::pow(hi_y, j + 1) - std::pow(lo_y, j + 1)) / (j + 1);
+        worst = std::max(worst, std::abs(sum - exact));
+      }
+  std::cout << "[measured] square load moments to degree 5: largest error "
+            << worst << "\n";
+  EXPECT_LT(worst, 1e-13);
 }
 
 TEST(SummationByParts, BadInputIsRefused)
@@ -360,7 +462,12 @@ TEST(SummationByParts, BadInputIsRefused)
   expect_error(box + "end\nsubsection SPH\n set Particle spacing = 0.5\nend\n"
                      "subsection Surface load\n set Boundary id = -1\n set "
                      "Center = 0, 0\nend\n",
-               "fewer than 8 spacings");
+               "fewer than 14 spacings");
+  // 3 / 0.25 = 12 spacings: enough for order 4 only; the message says so.
+  expect_error(box + "end\nsubsection SPH\n set Particle spacing = 0.25\nend\n"
+                     "subsection Surface load\n set Boundary id = -1\n set "
+                     "Center = 0, 0\nend\n",
+               "or Summation by parts order = 4");
   expect_error(box + " set Particle jitter = 0.2\nend\nsubsection SPH\n set "
                      "Particle spacing = 0.25\nend\nsubsection Surface load\n "
                      "set Boundary id = -1\n set Center = 0, 0\nend\n",

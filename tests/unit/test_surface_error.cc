@@ -111,7 +111,8 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
     {
       const auto surface = read_numbers(dir + "/" + method + "/surface.csv");
       const auto traces  = read_numbers(dir + "/" + method + "/receivers.csv");
-      double     sample = NAN, trace = NAN, peak = 0, t_before = -1;
+      double     sample = NAN, trace = NAN, peak = 0, t_before = -1,
+             step_motion = 0;
       for (const auto &r : surface)
         if (r[0] == 1.5 && std::abs(r[1] - 2) < 1e-9 && std::abs(r[2]) < 1e-9)
           sample = r[4];
@@ -124,13 +125,16 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
               {
                 const double w =
                   (1.5 - traces[k][4]) / (traces[k + 1][4] - traces[k][4]);
-                trace    = (1 - w) * traces[k][7] + w * traces[k + 1][7];
-                t_before = traces[k][4];
+                trace       = (1 - w) * traces[k][7] + w * traces[k + 1][7];
+                t_before    = traces[k][4];
+                step_motion = std::abs(traces[k + 1][7] - traces[k][7]);
               }
           }
       ASSERT_TRUE(std::isfinite(sample)) << method;
       ASSERT_GE(t_before, 0) << method;
-      EXPECT_NEAR(sample, trace, (method == "fem" ? 1e-9 : 2e-2) * peak)
+      EXPECT_NEAR(sample,
+                  trace,
+                  method == "fem" ? 1e-9 * peak : step_motion + 1e-12 * peak)
         << method;
     }
 

@@ -213,7 +213,13 @@ namespace elastosph
 
   /**
    * All eigenvalues of [[0, I], [A, -D]] (A = L / rho on the free dofs, D
-   * the dashpots / rho) of the operator of @p box (dense LAPACK).
+   * the dashpots / rho) of the operator of @p box (dense LAPACK). When V A
+   * is symmetric (to 1e-12; V the volumes) and the dashpot blocks are
+   * symmetric semidefinite, the eigenvalues of the symmetric
+   * V^(1/2) A V^(-1/2) instead (Eigen): the energy then cannot grow unless
+   * one of them is positive, damped or not, and n_complex is 0 by
+   * construction. The small box of @p n particles per edge is enlarged to
+   * the fewest spacings the summation-by-parts closures need.
    */
   template <int dim>
   BoxSpectrum

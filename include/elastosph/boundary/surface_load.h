@@ -31,9 +31,15 @@ namespace elastosph
    * on a patch is its average over the patch's rectangle (exact overlap of
    * the rectangle [x_b -+ s/2] clipped to the face with the square), so the
    * discrete total force sum_p A_p T_p is exact also when the square's
-   * edges fall between particles. A point force F is shared among the
-   * face's patches with weights W(x_p - x_0) A_p / sum W A, so its total is
-   * exact too.
+   * edges fall between particles. Scheme = summation by parts instead
+   * integrates the square against the tensor-product cardinal functions of
+   * piecewise quintic interpolation on the face lattice, A_p T_p =
+   * int_square T phi_p dA: the nodal loads (a few of them just outside the
+   * square, some negative) then have the exact moments of the square load
+   * up to degree 5 in each tangential coordinate, not only its total, and
+   * the load error no longer dominates the scheme's. A point force F is shared
+   * among the face's patches with weights W(x_p - x_0) A_p / sum W A, so its
+   * total is exact too.
    */
   template <int dim>
   class SurfaceLoad

@@ -76,7 +76,9 @@ namespace elastosph
    */
   struct SPHParameters
   {
-    Scheme             scheme              = Scheme::summation_by_parts;
+    Scheme scheme = Scheme::summation_by_parts;
+    /// Interior order of the summation-by-parts operator (4 or 6).
+    unsigned int       sbp_order           = 6;
     double             particle_spacing    = 0.5;
     double             smoothing_length    = 0.0; ///< 0: equal to spacing
     KernelType         kernel              = KernelType::cubic_spline;

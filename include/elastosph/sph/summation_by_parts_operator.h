@@ -35,8 +35,9 @@ namespace elastosph
    * particles per wavelength.
    *
    * Needs the box lattice (Geometry/Shape = box, Particle jitter = 0, at
-   * least 8 spacings per side). Matrix-free: two passes along lattice lines
-   * (the correction in the second); no neighbour lists.
+   * least 8 (order 4) or 14 (order 6) spacings per side). Matrix-free: two
+   * passes along lattice lines (the correction in the second); no neighbour
+   * lists.
    */
   template <int dim>
   class SummationByPartsOperator : public SPHOperator<dim>
@@ -52,10 +53,11 @@ namespace elastosph
     /**
      * Cells per axis of the box lattice of @p particles (generator order, x
      * fastest); throws InputError naming the requirement when the particles
-     * are not such a lattice or a side has fewer than 8 spacings.
+     * are not such a lattice or a side has fewer spacings than the closures
+     * of @p order need (SBPDerivative::minimum_spacings).
      */
     static std::array<unsigned int, dim>
-    lattice_shape(const ParticleSet<dim> &particles);
+    lattice_shape(const ParticleSet<dim> &particles, unsigned int order);
 
     void
     vmult(std::vector<double>       &dst,
