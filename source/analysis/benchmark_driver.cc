@@ -156,10 +156,11 @@ namespace elastosph
                       "paper: 0.5, 0.25; consistent: 0.5, 0.25",
                       Patterns::Anything(),
                       "SPH series: 'scheme: spacing, spacing, ...' separated "
-                      "by ';'; the scheme 'summation by parts order 4' is "
-                      "the default scheme with Summation by parts order = "
-                      "4. The ratio h / spacing of the base scene is "
-                      "kept.");
+                      "by ';'; 'summation by parts order 4' is the default "
+                      "scheme with Summation by parts order = 4, a scheme "
+                      "name followed by ' leapfrog' runs with Time / "
+                      "Integrator = leapfrog. The ratio h / spacing of the "
+                      "base scene is kept.");
     prm.declare_entry("FEM runs",
                       "1: 0.5; 2: 0.5",
                       Patterns::Anything(),
@@ -313,10 +314,20 @@ namespace elastosph
     };
     for (const auto &s : sph_runs)
       {
-        // 'summation by parts order q': the scheme at a non-default order.
-        const std::string sbp = "summation by parts", tag = sbp + " order ";
+        // Variants of a scheme: '<scheme> leapfrog' (Time/Integrator =
+        // leapfrog) and 'summation by parts order q'.
         std::string       scheme = s.first;
         Overrides         extra;
+        const std::string leapfrog = " leapfrog";
+        if (scheme.size() > leapfrog.size() &&
+            scheme.compare(scheme.size() - leapfrog.size(),
+                           leapfrog.size(),
+                           leapfrog) == 0)
+          {
+            extra.emplace_back("Time/Integrator", "leapfrog");
+            scheme.resize(scheme.size() - leapfrog.size());
+          }
+        const std::string sbp = "summation by parts", tag = sbp + " order ";
         if (scheme.rfind(tag, 0) == 0)
           {
             extra.emplace_back("SPH/Summation by parts order",

@@ -97,6 +97,11 @@ namespace elastosph
               }
       }
 
+    // The integrator: fourth order for the symmetric default scheme.
+    fourth_order = scene.time.integrator == Integrator::fourth_order ||
+                   (scene.time.integrator == Integrator::automatic &&
+                    scene.sph.scheme == Scheme::summation_by_parts);
+
     // Step size from the operator itself, plus what the springs (explicit
     // like L) can add to its largest eigenvalue.
     step_eigenvalue    = stable_step_eigenvalue(*op, disc->volume(), rho);
@@ -109,15 +114,25 @@ namespace elastosph
                      "Time step",
                      format_number(scene.time.time_step) +
                        " exceeds the stability bound " + format_number(bound) +
-                       " of central differences for this operator (2 / "
-                       "sqrt(lambda_max), lambda_max = " +
-                       format_number(lambda_max) +
-                       "); use at most the bound, or set Force time step = "
-                       "true.");
+                       " of the " +
+                       (fourth_order ? "fourth-order integrator (2 sqrt(3) / "
+                                       "sqrt(lambda_max)"
+                                     : "leapfrog (2 / sqrt(lambda_max)") +
+                       ", lambda_max = " + format_number(lambda_max) +
+                       ") for this operator; use at most the bound, or set "
+                       "Force time step = true.");
         dt = scene.time.time_step;
       }
     else
-      dt = scene.time.safety_factor * bound;
+      {
+        dt = scene.time.safety_factor * bound;
+        // The fourth-order step is sqrt(3) times leapfrog's: at coarse
+        // spacings it would sample the load's pulse with a handful of steps
+        // (Lamb, spacing 0.5: 7 per pulse duration), and the pulse, not the
+        // operator, would set the error. Keep 16 steps per Pulse duration.
+        if (fourth_order && scene.surface_load.active())
+          dt = std::min(dt, scene.surface_load.pulse_duration / 16);
+      }
     // Land exactly on the end time.
     const unsigned int n_steps =
       std::max(1.0, std::ceil(scene.time.end_time / dt - 1e-9));
@@ -211,11 +226,19 @@ namespace elastosph
       }
 
     u.assign(n * dim, 0.0);
-    v_half        = u;
-    v_now         = u;
-    v_new         = u;
-    force         = u;
-    Lu            = u;
+    v_half = u;
+    v_now  = u;
+    v_new  = u;
+    force  = u;
+    Lu     = u;
+    if (fourth_order)
+      {
+        corrected = u;
+        Lf        = u;
+        f_prev = f_prev2 = u;
+        if (load->active())
+          load_before = load_after = u;
+      }
     setup_seconds = std::chrono::duration<double>(
                       std::chrono::steady_clock::now() - setup_start)
                       .count();
@@ -228,7 +251,10 @@ namespace elastosph
   double
   SPHSolver<dim>::time_step_bound() const
   {
-    return 2.0 / std::sqrt(lambda_max);
+    // Leapfrog on the modified operator A + dt^2/12 A^2 is stable while
+    // dt^2 lambda (1 - dt^2 lambda / 12) <= 4 with 1 - dt^2 lambda / 12 >= 0,
+    // i.e. for dt^2 lambda_max <= 12.
+    return (fourth_order ? 2.0 * std::sqrt(3.0) : 2.0) / std::sqrt(lambda_max);
   }
 
   template <int dim>
@@ -255,6 +281,58 @@ namespace elastosph
         force = Lu;
         load->add_to(t, force);
       }
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::correct_force(const std::vector<double> &f)
+  {
+    // rho u_tt = f = L u + F gives rho u_tttt = L f / rho + F_tt, and
+    // u^{n+1} - 2 u^n + u^{n-1} = dt^2 u_tt + dt^4 / 12 u_tttt + O(dt^6):
+    // the leapfrog update with f + dt^2 / 12 (L f / rho + F_tt) is fourth
+    // order. F_tt by the central second difference of the loads (its error
+    // enters at dt^4 only); on fixed particles f is the prescribed rho g_tt
+    // in L f (their own rows are overwritten by g anyway).
+    const double       rho = scene.material.density;
+    const unsigned int n   = disc->n_particles();
+    if (!fixed.empty())
+      {
+        corrected = f;
+        for (const unsigned int a : fixed)
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              const auto &x          = disc->particles().position[a];
+              corrected[a * dim + d] = rho *
+                                       (fixed_displacement(x, d, time + dt) -
+                                        2 * fixed_displacement(x, d, time) +
+                                        fixed_displacement(x, d, time - dt)) /
+                                       (dt * dt);
+            }
+        op->vmult(Lf, corrected);
+      }
+    else
+      op->vmult(Lf, f);
+    const double c = dt * dt / 12;
+    if (load->active())
+      {
+        std::fill(load_before.begin(), load_before.end(), 0.0);
+        std::fill(load_after.begin(), load_after.end(), 0.0);
+        load->add_to(time - dt, load_before);
+        load->add_to(time + dt, load_after);
+        for (const unsigned int a : load->loaded_particles())
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              const std::size_t i = a * dim + d;
+              Lf[i] += rho *
+                       (load_after[i] - 2 * (f[i] - Lu[i]) + load_before[i]) /
+                       (dt * dt);
+            }
+      }
+// clang-format off
+#pragma omp parallel for simd schedule(static)
+    // clang-format on
+    for (std::size_t i = 0; i < std::size_t(n) * dim; ++i)
+      corrected[i] = f[i] + c * Lf[i] / rho;
   }
 
   template <int dim>
@@ -370,9 +448,13 @@ namespace elastosph
     const unsigned int n   = disc->n_particles();
     const double       rho = scene.material.density;
     compute_forces(time);
-    const std::vector<double> &f = load->active() ? force : Lu;
+    const std::vector<double> &f_plain = load->active() ? force : Lu;
     if (scene.sph.stabilization > 0)
       compute_stabilization();
+    if (fourth_order)
+      correct_force(f_plain);
+    // The force the update uses (the power below keeps the plain one).
+    const std::vector<double> &f = fourth_order ? corrected : f_plain;
 
     // Explicit rows, then the damped rows with their own small solve.
     const std::size_t n_values = u.size();
@@ -421,11 +503,33 @@ namespace elastosph
               v_new[i0 + d] = (v_new[i0 + d] - g * v_half[i0 + d]) / (1.0 + g);
           }
       }
+    // v^n: the mean of the half steps is u_t + dt^2/6 u_ttt + O(dt^4);
+    // the fourth-order integrator removes the dt^2 term with u_ttt from
+    // the one-sided second difference (3 f^n - 4 f^{n-1} + f^{n-2}) / (2 dt
+    // rho), so receivers and energies keep its order.
+    if (fourth_order && step_number >= 2)
+      {
+        const double c = dt / (12 * rho);
 // clang-format off
 #pragma omp parallel for simd schedule(static)
-    // clang-format on
-    for (std::size_t i = 0; i < n_values; ++i)
-      v_now[i] = 0.5 * (v_new[i] + v_half[i]);
+        // clang-format on
+        for (std::size_t i = 0; i < n_values; ++i)
+          v_now[i] = 0.5 * (v_new[i] + v_half[i]) -
+                     c * (3 * f_plain[i] - 4 * f_prev[i] + f_prev2[i]);
+      }
+    else
+      {
+// clang-format off
+#pragma omp parallel for simd schedule(static)
+        // clang-format on
+        for (std::size_t i = 0; i < n_values; ++i)
+          v_now[i] = 0.5 * (v_new[i] + v_half[i]);
+      }
+    if (fourth_order)
+      {
+        f_prev2.swap(f_prev);
+        f_prev = f_plain;
+      }
 
     // Power of the loads, dashpots and layer at level n, integrated every step
     // (rectangle rule); only the rows that carry them are visited.
@@ -434,7 +538,8 @@ namespace elastosph
     // f - L u is the load, non-zero on the loaded rows only.
     for (const unsigned int a : loaded)
       for (unsigned int d = 0; d < dim; ++d)
-        pw += V[a] * (f[a * dim + d] - Lu[a * dim + d]) * v_now[a * dim + d];
+        pw +=
+          V[a] * (f_plain[a * dim + d] - Lu[a * dim + d]) * v_now[a * dim + d];
     // The stabilization's dissipation counts as absorbed energy.
     if (!stab_force.empty())
       for (unsigned int i = 0; i < n * dim; ++i)
@@ -509,7 +614,7 @@ namespace elastosph
               // swap v_new holds v^{n-1/2}.
               const std::size_t i  = a * dim + d;
               const double      vm = v_new[i], vp = (g1 - g0) / dt;
-              const double      reaction = rho * (vp - vm) / dt - f[i];
+              const double      reaction = rho * (vp - vm) / dt - f_plain[i];
               load_work += dt * disc->volume()[a] * reaction * 0.5 * (vp + vm);
               u[i]      = g1;
               v_half[i] = vp;

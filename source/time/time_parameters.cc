@@ -17,9 +17,10 @@ namespace elastosph
                       "0",
                       Patterns::Double(0.0),
                       "Time step dt (time); 0 chooses Safety factor times the "
-                      "stability bound 2 / sqrt(largest eigenvalue of the "
-                      "operator). A larger value is refused unless Force time "
-                      "step is true.");
+                      "stability bound of the Integrator (leapfrog: 2 / "
+                      "sqrt(largest eigenvalue of the operator), fourth "
+                      "order: sqrt(3) times that). A larger value is refused "
+                      "unless Force time step is true.");
     prm.declare_entry("Safety factor",
                       "0.9",
                       Patterns::Double(0.0, 1.0),
@@ -30,6 +31,25 @@ namespace elastosph
                       Patterns::Bool(),
                       "Accept a Time step above the stability bound (for "
                       "stability experiments).");
+    prm.declare_entry(
+      "Integrator",
+      "auto",
+      Patterns::Selection("auto|leapfrog|fourth order"),
+      "Time integration of the SPH solver (the FEM reference always uses "
+      "leapfrog). leapfrog: central differences, second order, stable for "
+      "dt <= 2 / sqrt(lambda_max). fourth order: the same update with the "
+      "modified-equation force f + dt^2 / 12 (L f / rho + d^2F/dt^2) (f = L u "
+      "+ F, Dablain 1986), fourth order in time for the undamped operator, "
+      "two operator applications per step and stable for dt <= 2 sqrt(3) / "
+      "sqrt(lambda_max), so about 1.15x the work per simulated time (its "
+      "automatic step is also at most Pulse duration / 16, so that the "
+      "load's pulse stays resolved at coarse spacings); receivers and "
+      "energies use v^n to fourth order as well; dashpots and damping layer "
+      "are integrated as with leapfrog. auto: "
+      "fourth order for Scheme = summation by parts (symmetric, real "
+      "spectrum; on the Lamb scene its leapfrog time error is half the total "
+      "at spacing 0.0625), leapfrog for the other schemes (the paper's is "
+      "the seed's; the consistent scheme's spectrum is not real).");
     prm.leave_subsection();
   }
 
@@ -37,10 +57,14 @@ namespace elastosph
   TimeParameters::parse_parameters(dealii::ParameterHandler &prm)
   {
     prm.enter_subsection("Time");
-    end_time        = prm.get_double("End time");
-    time_step       = prm.get_double("Time step");
-    safety_factor   = prm.get_double("Safety factor");
-    force_time_step = prm.get_bool("Force time step");
+    end_time               = prm.get_double("End time");
+    time_step              = prm.get_double("Time step");
+    safety_factor          = prm.get_double("Safety factor");
+    force_time_step        = prm.get_bool("Force time step");
+    const std::string name = prm.get("Integrator");
+    integrator             = name == "leapfrog"       ? Integrator::leapfrog
+                             : name == "fourth order" ? Integrator::fourth_order
+                                                      : Integrator::automatic;
     prm.leave_subsection();
   }
 } // namespace elastosph

@@ -171,6 +171,10 @@ namespace elastosph
   private:
     void
     compute_forces(double t);
+    /// corrected = f + dt^2 / 12 (L f / rho + F_tt) (fourth-order
+    /// integrator).
+    void
+    correct_force(const std::vector<double> &f);
     void
                                 apply_filter(std::vector<double> &field) const;
     mutable std::vector<double> filter_scratch;
@@ -213,6 +217,12 @@ namespace elastosph
     double         reference_energy = 0;
 
     std::vector<double> u, v_half, v_now, v_new, force, Lu;
+    // Fourth-order integrator: the corrected force, L f and the loads at
+    // t -+ dt for d^2F/dt^2.
+    bool                fourth_order = false;
+    std::vector<double> corrected, Lf, load_before, load_after;
+    // f at the two previous levels, for v^n to fourth order.
+    std::vector<double> f_prev, f_prev2;
     double              load_work = 0, absorbed = 0;
     EnergyRow           last_energy{};
     // Receiver samples: per sample time, per receiver, u and v (raw and
