@@ -2,8 +2,10 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace elastosph
 {

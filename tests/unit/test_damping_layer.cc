@@ -330,10 +330,10 @@ TEST(DampingLayer, SPHReflectionAtNormalAnd45Degrees)
 
 // The default scheme (summation by parts) on the same lattice, with its
 // nodal dashpots and the same default layer (L = 1.5, a = 6, p = 2), both
-// orders. Measured: the bare dashpots reflect 0.023 (order 4) / 0.051
-// (order 6) at normal incidence, 4x-10x less than the consistent scheme's,
-// and 0.104 / 0.097 at 45 degrees; the layer gives 0.0077 / 0.0089 and
-// 0.0148 / 0.0152.
+// orders (fourth-order time). Measured: the bare dashpots reflect 0.021
+// (order 4) / 0.049 (order 6) at normal incidence, 4x-10x less than the
+// consistent scheme's, and 0.111 / 0.099 at 45 degrees; the layer gives
+// 0.0076 / 0.0083 and 0.0148 / 0.0152.
 TEST(DampingLayer, SummationByPartsReflectionAtNormalAnd45Degrees)
 {
   for (const char *order : {"4", "6"})
