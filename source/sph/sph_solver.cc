@@ -319,7 +319,7 @@ namespace elastosph
         std::fill(load_after.begin(), load_after.end(), 0.0);
         load->add_to(time - dt, load_before);
         load->add_to(time + dt, load_after);
-        for (const unsigned int a : load->loaded_particles())
+        for (const unsigned int a : loaded)
           for (unsigned int d = 0; d < dim; ++d)
             {
               const std::size_t i = a * dim + d;

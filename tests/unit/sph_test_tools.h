@@ -23,6 +23,24 @@
 
 namespace elastosph_test
 {
+  /// Hooke's traction sigma(G) n of the displacement gradient G.
+  template <int dim>
+  dealii::Tensor<1, dim>
+  hooke_traction(const dealii::Tensor<2, dim> &G,
+                 const dealii::Tensor<1, dim> &n,
+                 const double                  lambda,
+                 const double                  mu)
+  {
+    dealii::Tensor<1, dim> t;
+    for (int i = 0; i < dim; ++i)
+      {
+        t[i] = lambda * trace(G) * n[i];
+        for (int j = 0; j < dim; ++j)
+          t[i] += mu * (G[i][j] + G[j][i]) * n[j];
+      }
+    return t;
+  }
+
   /// The default scene file with the paper's scheme, plus @p overrides.
   inline elastosph::Scene
   paper_scene(const std::string &overrides = "")

@@ -291,14 +291,11 @@ TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)
                      p < disc.particles().patch_start[b + 1];
                      ++p)
                   {
-                    const auto n = disc.patch_normal(p);
-                    for (int i = 0; i < d; ++i)
-                      {
-                        double sn = lambda * trace(G) * n[i];
-                        for (int j = 0; j < d; ++j)
-                          sn += mu * (G[i][j] + G[j][i]) * n[j];
-                        r[i] += W * disc.patch_area()[p] * sn;
-                      }
+                    r += W * disc.patch_area()[p] *
+                         elastosph_test::hooke_traction(G,
+                                                        disc.patch_normal(p),
+                                                        lambda,
+                                                        mu);
                   }
               }
             worst = std::max(worst, (r - div_sigma).norm());

@@ -242,14 +242,11 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
                    p < disc.particles().patch_start[a + 1];
                    ++p)
                 {
-                  const auto nrm = disc.patch_normal(p);
-                  for (int i = 0; i < d; ++i)
-                    {
-                      double sn = lambda * trace(G) * nrm[i];
-                      for (int j = 0; j < d; ++j)
-                        sn += mu * (G[i][j] + G[j][i]) * nrm[j];
-                      r[i] += disc.patch_area()[p] / disc.volume()[a] * sn;
-                    }
+                  r += disc.patch_area()[p] / disc.volume()[a] *
+                       elastosph_test::hooke_traction(G,
+                                                      disc.patch_normal(p),
+                                                      lambda,
+                                                      mu);
                 }
               worst = std::max(worst, (r - div_sigma).norm());
             }
@@ -357,8 +354,8 @@ TEST(SummationByParts, NoGrowingMode2DFreeAndLambBoxes)
 }
 
 // 3D: 9^3 (order 4) and 15^3 (order 6) boxes, dense symmetric eigenproblems
-// of 2187 x 3 and 3375 x 3 unknowns (several minutes), so not in CI; run
-// with --gtest_filter='StabilitySlow*'.
+// of 2187 and 10125 unknowns (6 minutes on 2 cores), so not in CI; run with
+// --gtest_filter='StabilitySlow*'.
 TEST(StabilitySlow, SummationByPartsNoGrowingMode3DBoxes)
 {
   for (const unsigned int order : {4u, 6u})
