@@ -4,6 +4,7 @@
 #include <elastosph/sph/sph_discretization.h>
 
 #include <deal.II/base/function_parser.h>
+#include <deal.II/base/quadrature_lib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -43,14 +44,8 @@ namespace elastosph
                           const unsigned int p)
     {
       // Gauss-Legendre with (p + 1) / 2 points is exact for degree p.
-      static const std::vector<std::vector<double>> gauss_x = {
-        {0.0},
-        {-0.5773502691896257, 0.5773502691896257},
-        {-0.7745966692414834, 0.0, 0.7745966692414834}};
-      static const std::vector<std::vector<double>> gauss_w =
-        {{2.0}, {1.0, 1.0}, {5. / 9, 8. / 9, 5. / 9}};
-      const unsigned int  g = (p + 1) / 2 - 1;
-      std::vector<double> w(n + 1, 0.0);
+      const dealii::QGauss<1> gauss((p + 1) / 2);
+      std::vector<double>     w(n + 1, 0.0);
       for (unsigned int j = 0; j < n; ++j)
         {
           const double lo = std::max(a, x0 + j * s),
@@ -59,11 +54,10 @@ namespace elastosph
             continue;
           const int first =
             std::clamp(int(j) - int(p - 1) / 2, 0, int(n) - int(p));
-          for (unsigned int q = 0; q < gauss_x[g].size(); ++q)
+          for (unsigned int q = 0; q < gauss.size(); ++q)
             {
-              const double xq =
-                0.5 * (lo + hi) + 0.5 * (hi - lo) * gauss_x[g][q];
-              const double wq = 0.5 * (hi - lo) * gauss_w[g][q];
+              const double xq = lo + (hi - lo) * gauss.point(q)[0];
+              const double wq = (hi - lo) * gauss.weight(q);
               for (unsigned int k = 0; k <= p; ++k)
                 {
                   double L = 1;
@@ -124,7 +118,7 @@ namespace elastosph
     // doc/theory.md section 4).
     const bool interpolated = scene.sph.scheme == Scheme::summation_by_parts &&
                               load.active() && load.half_width > 0;
-    const unsigned int               degree = 5;
+    constexpr unsigned int           degree = 5;
     std::vector<std::vector<double>> axis_weights(dim);
     if (interpolated)
       for (unsigned int d = 0; d < dim; ++d)
