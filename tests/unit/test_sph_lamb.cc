@@ -1,6 +1,7 @@
 // The Lamb scene end to end with SPH against the exact solution: the
 // paper's scheme at its own resolution (errors pinned from measurement so
-// they can only get better) and the consistent scheme under refinement.
+// they can only get better), the consistent and the default scheme under
+// refinement.
 #include <elastosph/analysis/lamb_reference.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/sph/sph_solver.h>
@@ -57,4 +58,34 @@ TEST(SPHLamb, ConsistentSchemeConverges)
   EXPECT_LT(fine.second, 0.38);
   EXPECT_GT(std::log2(coarse.first / fine.first), 1.5);
   EXPECT_GT(std::log2(coarse.second / fine.second), 1.0);
+}
+
+TEST(SPHLamb, DefaultSchemeConverges)
+{
+  // The default scheme (summation by parts, order 6, fourth-order time) on
+  // the same smooth pulse: spacing 0.5 -> 0.25.
+  const std::string common =
+    "subsection SPH\n set Scheme = summation by parts\nend\n"
+    "subsection Surface load\n set Time function = c6 bump\nend\n"
+    "subsection Time\n set End time = 6\nend\n";
+  const auto coarse =
+    lamb_errors(common + "subsection SPH\n set Particle spacing = 0.5\n"
+                         " set Smoothing length = 0.5\nend\n",
+                false);
+  const auto fine =
+    lamb_errors(common + "subsection SPH\n set Particle spacing = 0.25\n"
+                         " set Smoothing length = 0.25\nend\n",
+                false);
+  std::cout << "[measured] default scheme, c6 bump: rel. L2 of v_z centre "
+            << coarse.first << " -> " << fine.first << ", (2,0,0) "
+            << coarse.second << " -> " << fine.second
+            << " (spacing 0.5 -> 0.25); observed orders "
+            << std::log2(coarse.first / fine.first) << ", "
+            << std::log2(coarse.second / fine.second) << "\n";
+  // Measured (end time 8, the same windows) 0.726 -> 0.058 and 0.397 ->
+  // 0.162; 0.125: 0.0145 / 0.031 (doc/benchmarks.md).
+  EXPECT_LT(fine.first, 0.064);
+  EXPECT_LT(fine.second, 0.178);
+  EXPECT_GT(std::log2(coarse.first / fine.first), 3.0);
+  EXPECT_GT(std::log2(coarse.second / fine.second), 1.1);
 }
