@@ -11,9 +11,14 @@ source/sph/sbp_derivative.cc), the diagonal norm H as mass and the narrow
 correction N. The lowest eigenvalue of the energy form at wavenumber k is
 the Rayleigh mode; its phase speed is compared with the exact c_R.
 
-Usage: scripts/sbp_rayleigh.py   (lambda = mu = rho = 1, depth 6 wavelengths)
-The last row leaves the narrow correction across the face out (order 4).
+Usage: scripts/sbp_rayleigh.py [t ...]   (lambda = mu = rho = 1, depth 6
+wavelengths). The last row leaves the narrow correction across the face out
+(order 4). Each t adds t times the unit null vector of the order conditions
+to the (3,6) closure (its one free parameter) and prints the spectral radius
+of the 1D stiffness H^-1 (D^T H D + N) (60 points, s = 1) and the Rayleigh
+errors with that closure.
 """
+import sys
 import math
 import numpy as np
 
@@ -30,7 +35,7 @@ ORDERS = {
 }
 
 
-def closure(order):
+def closure(order, free=0.0):
     interior, norm, _ = ORDERS[order]
     m, p = len(norm), len(interior)
     nc = m + p
@@ -55,13 +60,18 @@ def closure(order):
                 a[r * nc + c] = float(c) ** k
             rows.append(a)
             rhs.append(norm[r] * k * float(r) ** (k - 1) if k else 0.0)
-    q = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0]
+    A = np.array(rows)
+    q = np.linalg.lstsq(A, np.array(rhs), rcond=None)[0]
+    if free:
+        # The unit null vector of the order conditions (order 6: one).
+        _, sv, vt = np.linalg.svd(A)
+        q = q + free * vt[-1] * (1 if vt[-1][np.argmax(abs(vt[-1]))] > 0 else -1)
     return q.reshape(m, nc)
 
 
-def line_operators(order, n, s):
+def line_operators(order, n, s, free=0.0):
     interior, norm, narrow_terms = ORDERS[order]
-    qb = closure(order)
+    qb = closure(order, free)
     m, nc = qb.shape
     Q = np.zeros((n, n))
     for r in range(m, n - m):
@@ -91,10 +101,10 @@ def symbols(order, theta):
     return g, compact - g * g
 
 
-def rayleigh_speed(order, ppw, s=1.0, normal_correction=True):
+def rayleigh_speed(order, ppw, s=1.0, normal_correction=True, free=0.0):
     k = 2 * math.pi / (ppw * s)
     n = int(round(6 * ppw)) + 1
-    D, h, N = line_operators(order, n, s)
+    D, h, N = line_operators(order, n, s, free)
     if not normal_correction:
         N = 0 * N
     g, nx = symbols(order, k * s)
@@ -134,3 +144,10 @@ if __name__ == '__main__':
     errs = [rayleigh_speed(4, p, normal_correction=False) / cr - 1
             for p in ppws]
     print('4, no N across | ' + ' | '.join('%+.2e' % e for e in errs))
+    for t in map(float, sys.argv[1:]):
+        D, h, N = line_operators(6, 60, 1.0, t)
+        radius = max(np.linalg.eigvals((D.T * h) @ D / h[:, None] +
+                                       N / h[:, None]).real)
+        errs = [rayleigh_speed(6, p, free=t) / cr - 1 for p in ppws]
+        print('6, t = %+.2f (radius %.3f) | ' % (t, radius) +
+              ' | '.join('%+.2e' % e for e in errs))
