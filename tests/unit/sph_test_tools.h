@@ -23,6 +23,55 @@
 
 namespace elastosph_test
 {
+  /**
+   * The fixed quadratic field of the patch tests, u_i = 0.1 i + 0.2 x_0 -
+   * 0.3 x_{dim-1} + sum_jk c_ijk x_j x_k / 2 (c symmetric in j, k), its
+   * gradient and the constant div sigma(u).
+   */
+  template <int dim>
+  struct QuadraticField
+  {
+    static constexpr double c[3][3][3] = {
+      {{0.3, -0.2, 0.1}, {-0.2, 0.5, 0.0}, {0.1, 0.0, -0.4}},
+      {{0.2, 0.1, -0.3}, {0.1, -0.6, 0.2}, {-0.3, 0.2, 0.1}},
+      {{-0.1, 0.4, 0.2}, {0.4, 0.3, -0.1}, {0.2, -0.1, 0.6}}};
+
+    double
+    value(const dealii::Point<dim> &x, const unsigned int i) const
+    {
+      double v = 0.1 * i + 0.2 * x[0] - 0.3 * x[dim - 1];
+      for (int j = 0; j < dim; ++j)
+        for (int k = 0; k < dim; ++k)
+          v += 0.5 * c[i][j][k] * x[j] * x[k];
+      return v;
+    }
+
+    dealii::Tensor<2, dim>
+    gradient(const dealii::Point<dim> &x) const
+    {
+      dealii::Tensor<2, dim> G;
+      for (int i = 0; i < dim; ++i)
+        {
+          G[i][0] += 0.2;
+          G[i][dim - 1] -= 0.3;
+          for (int j = 0; j < dim; ++j)
+            for (int k = 0; k < dim; ++k)
+              G[i][j] += c[i][j][k] * x[k];
+        }
+      return G;
+    }
+
+    dealii::Tensor<1, dim>
+    div_sigma(const double lambda, const double mu) const
+    {
+      dealii::Tensor<1, dim> d;
+      for (int i = 0; i < dim; ++i)
+        for (int j = 0; j < dim; ++j)
+          d[i] += (lambda + mu) * c[j][j][i] + mu * c[i][j][j];
+      return d;
+    }
+  };
+
   /// Hooke's traction sigma(G) n of the displacement gradient G.
   template <int dim>
   dealii::Tensor<1, dim>

@@ -32,60 +32,59 @@ TEST(SPHLamb, PaperSchemeAtItsOwnResolution)
   EXPECT_LT(raw.second, 0.79);
 }
 
+namespace
+{
+  struct Refinement
+  {
+    std::pair<double, double> coarse, fine; ///< v_z errors centre, (2,0,0)
+  };
+
+  // Smooth pulse (C6 bump, T = 2), raw output, h = spacing, spacing 0.5 ->
+  // 0.25 with @p scheme; prints the errors and the observed orders.
+  Refinement
+  refine(const std::string &scheme)
+  {
+    const std::string common =
+      "subsection SPH\n set Scheme = " + scheme +
+      "\nend\n"
+      "subsection Surface load\n set Time function = c6 bump\nend\n"
+      "subsection Time\n set End time = 6\nend\n";
+    Refinement r;
+    r.coarse = lamb_errors(common + "subsection SPH\n set Particle spacing = "
+                                    "0.5\n set Smoothing length = 0.5\nend\n",
+                           false);
+    r.fine   = lamb_errors(common + "subsection SPH\n set Particle spacing = "
+                                    "0.25\n set Smoothing length = 0.25\nend\n",
+                         false);
+    std::cout << "[measured] " << scheme << ", c6 bump: rel. L2 of v_z centre "
+              << r.coarse.first << " -> " << r.fine.first << ", (2,0,0) "
+              << r.coarse.second << " -> " << r.fine.second
+              << " (spacing 0.5 -> 0.25); observed orders "
+              << std::log2(r.coarse.first / r.fine.first) << ", "
+              << std::log2(r.coarse.second / r.fine.second) << "\n";
+    return r;
+  }
+} // namespace
+
 TEST(SPHLamb, ConsistentSchemeConverges)
 {
-  // Smooth pulse (C6 bump, T = 2), no filter, raw output, h = spacing.
-  const std::string common =
-    "subsection SPH\n set Scheme = consistent\nend\n"
-    "subsection Surface load\n set Time function = c6 bump\nend\n"
-    "subsection Time\n set End time = 6\nend\n";
-  const auto coarse =
-    lamb_errors(common + "subsection SPH\n set Particle spacing = 0.5\n"
-                         " set Smoothing length = 0.5\nend\n",
-                false);
-  const auto fine =
-    lamb_errors(common + "subsection SPH\n set Particle spacing = 0.25\n"
-                         " set Smoothing length = 0.25\nend\n",
-                false);
-  std::cout << "[measured] consistent scheme, c6 bump: rel. L2 of v_z centre "
-            << coarse.first << " -> " << fine.first << ", (2,0,0) "
-            << coarse.second << " -> " << fine.second
-            << " (spacing 0.5 -> 0.25); observed orders "
-            << std::log2(coarse.first / fine.first) << ", "
-            << std::log2(coarse.second / fine.second) << "\n";
+  // No filter (the consistent scheme's default).
+  const auto r = refine("consistent");
   // Measured 0.828 -> 0.223 and 0.816 -> 0.361 (0.125: 0.056, 0.153).
-  EXPECT_LT(fine.first, 0.24);
-  EXPECT_LT(fine.second, 0.38);
-  EXPECT_GT(std::log2(coarse.first / fine.first), 1.5);
-  EXPECT_GT(std::log2(coarse.second / fine.second), 1.0);
+  EXPECT_LT(r.fine.first, 0.24);
+  EXPECT_LT(r.fine.second, 0.38);
+  EXPECT_GT(std::log2(r.coarse.first / r.fine.first), 1.5);
+  EXPECT_GT(std::log2(r.coarse.second / r.fine.second), 1.0);
 }
 
 TEST(SPHLamb, DefaultSchemeConverges)
 {
-  // The default scheme (summation by parts, order 6, fourth-order time) on
-  // the same smooth pulse: spacing 0.5 -> 0.25.
-  const std::string common =
-    "subsection SPH\n set Scheme = summation by parts\nend\n"
-    "subsection Surface load\n set Time function = c6 bump\nend\n"
-    "subsection Time\n set End time = 6\nend\n";
-  const auto coarse =
-    lamb_errors(common + "subsection SPH\n set Particle spacing = 0.5\n"
-                         " set Smoothing length = 0.5\nend\n",
-                false);
-  const auto fine =
-    lamb_errors(common + "subsection SPH\n set Particle spacing = 0.25\n"
-                         " set Smoothing length = 0.25\nend\n",
-                false);
-  std::cout << "[measured] default scheme, c6 bump: rel. L2 of v_z centre "
-            << coarse.first << " -> " << fine.first << ", (2,0,0) "
-            << coarse.second << " -> " << fine.second
-            << " (spacing 0.5 -> 0.25); observed orders "
-            << std::log2(coarse.first / fine.first) << ", "
-            << std::log2(coarse.second / fine.second) << "\n";
+  // The default scheme (summation by parts, order 6, fourth-order time).
+  const auto r = refine("summation by parts");
   // Measured (end time 8, the same windows) 0.726 -> 0.058 and 0.397 ->
   // 0.162; 0.125: 0.0145 / 0.031 (doc/benchmarks.md).
-  EXPECT_LT(fine.first, 0.064);
-  EXPECT_LT(fine.second, 0.178);
-  EXPECT_GT(std::log2(coarse.first / fine.first), 3.0);
-  EXPECT_GT(std::log2(coarse.second / fine.second), 1.1);
+  EXPECT_LT(r.fine.first, 0.064);
+  EXPECT_LT(r.fine.second, 0.178);
+  EXPECT_GT(std::log2(r.coarse.first / r.fine.first), 3.0);
+  EXPECT_GT(std::log2(r.coarse.second / r.fine.second), 1.1);
 }

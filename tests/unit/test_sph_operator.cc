@@ -238,41 +238,20 @@ TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)
         elastosph_test::free_box(dim, 6, " set Scheme = consistent\n", 0.5);
       const double lambda = scene.material.lame_lambda,
                    mu     = scene.material.lame_mu;
-      // u_i = sum_jk c_ijk x_j x_k / 2 + linear + constant, fixed numbers.
-      const double c[3][3][3] = {
-        {{0.3, -0.2, 0.1}, {-0.2, 0.5, 0.0}, {0.1, 0.0, -0.4}},
-        {{0.2, 0.1, -0.3}, {0.1, -0.6, 0.2}, {-0.3, 0.2, 0.1}},
-        {{-0.1, 0.4, 0.2}, {0.4, 0.3, -0.1}, {0.2, -0.1, 0.6}}};
-      const auto run = [&](auto dim_tag) {
-        constexpr int          d = decltype(dim_tag)::value;
-        const OperatorSetup<d> s(scene);
-        const auto Lu = s.apply([&](const dealii::Point<d> &x, unsigned i) {
-          double v = 0.1 * i + 0.2 * x[0] - 0.3 * x[d - 1];
-          for (int j = 0; j < d; ++j)
-            for (int k = 0; k < d; ++k)
-              v += 0.5 * c[i][j][k] * x[j] * x[k];
-          return v;
+      const auto run      = [&](auto dim_tag) {
+        constexpr int                           d = decltype(dim_tag)::value;
+        const OperatorSetup<d>                  s(scene);
+        const elastosph_test::QuadraticField<d> field;
+        const auto Lu   = s.apply([&](const dealii::Point<d> &x, unsigned i) {
+          return field.value(x, i);
         });
-        // grad u_ij = sum_k c_ijk x_k + linear part; div sigma constant.
         const auto grad = [&](const dealii::Point<d> &x) {
-          dealii::Tensor<2, d> G;
-          for (int i = 0; i < d; ++i)
-            {
-              G[i][0] += 0.2;
-              G[i][d - 1] -= 0.3;
-              for (int j = 0; j < d; ++j)
-                for (int k = 0; k < d; ++k)
-                  G[i][j] += c[i][j][k] * x[k];
-            }
-          return G;
+          return field.gradient(x);
         };
-        dealii::Tensor<1, d> div_sigma;
-        for (int i = 0; i < d; ++i)
-          for (int j = 0; j < d; ++j)
-            div_sigma[i] += (lambda + mu) * c[j][j][i] + mu * c[i][j][j];
-        const auto &disc  = *s.disc;
-        const auto &x     = disc.particles().position;
-        double      worst = 0;
+        const dealii::Tensor<1, d> div_sigma = field.div_sigma(lambda, mu);
+        const auto                &disc      = *s.disc;
+        const auto                &x         = disc.particles().position;
+        double                     worst     = 0;
         for (unsigned int a = 0; a < disc.n_particles(); ++a)
           {
             dealii::Tensor<1, d> r;

@@ -192,50 +192,30 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
   for (const unsigned int order : {4u, 6u})
     for (const unsigned int dim : {2u, 3u})
       {
-        const Scene  scene      = elastosph_test::free_box(dim,
+        const Scene  scene  = elastosph_test::free_box(dim,
                                                      box_cells(order),
                                                      sbp_order(order),
                                                      0.5);
-        const double lambda     = scene.material.lame_lambda,
-                     mu         = scene.material.lame_mu;
-        const double c[3][3][3] = {
-          {{0.3, -0.2, 0.1}, {-0.2, 0.5, 0.0}, {0.1, 0.0, -0.4}},
-          {{0.2, 0.1, -0.3}, {0.1, -0.6, 0.2}, {-0.3, 0.2, 0.1}},
-          {{-0.1, 0.4, 0.2}, {0.4, 0.3, -0.1}, {0.2, -0.1, 0.6}}};
-        const auto run = [&](auto dim_tag) {
-          constexpr int          d = decltype(dim_tag)::value;
-          const OperatorSetup<d> s(scene);
-          const auto            &disc = *s.disc;
-          const auto            &x    = disc.particles().position;
-          const unsigned         n    = disc.n_particles();
-          std::vector<double>    u(n * d), Lu(n * d);
+        const double lambda = scene.material.lame_lambda,
+                     mu     = scene.material.lame_mu;
+        const auto run      = [&](auto dim_tag) {
+          constexpr int                           d = decltype(dim_tag)::value;
+          const OperatorSetup<d>                  s(scene);
+          const elastosph_test::QuadraticField<d> field;
+          const auto                             &disc = *s.disc;
+          const auto                             &x = disc.particles().position;
+          const unsigned                          n = disc.n_particles();
+          std::vector<double>                     u(n * d), Lu(n * d);
           for (unsigned int a = 0; a < n; ++a)
             for (int i = 0; i < d; ++i)
-              {
-                double v = 0.1 * i + 0.2 * x[a][0] - 0.3 * x[a][d - 1];
-                for (int j = 0; j < d; ++j)
-                  for (int k = 0; k < d; ++k)
-                    v += 0.5 * c[i][j][k] * x[a][j] * x[a][k];
-                u[a * d + i] = v;
-              }
+              u[a * d + i] = field.value(x[a], i);
           s.op->vmult(Lu, u);
-          dealii::Tensor<1, d> div_sigma;
-          for (int i = 0; i < d; ++i)
-            for (int j = 0; j < d; ++j)
-              div_sigma[i] += (lambda + mu) * c[j][j][i] + mu * c[i][j][j];
-          double worst = 0;
+          const dealii::Tensor<1, d> div_sigma = field.div_sigma(lambda, mu);
+          double                     worst     = 0;
           for (unsigned int a = 0; a < n; ++a)
             {
-              dealii::Tensor<2, d> G;
-              for (int i = 0; i < d; ++i)
-                {
-                  G[i][0] += 0.2;
-                  G[i][d - 1] -= 0.3;
-                  for (int j = 0; j < d; ++j)
-                    for (int k = 0; k < d; ++k)
-                      G[i][j] += c[i][j][k] * x[a][k];
-                }
-              dealii::Tensor<1, d> r;
+              const dealii::Tensor<2, d> G = field.gradient(x[a]);
+              dealii::Tensor<1, d>       r;
               for (int i = 0; i < d; ++i)
                 r[i] = Lu[a * d + i];
               for (unsigned int p = disc.particles().patch_start[a];
