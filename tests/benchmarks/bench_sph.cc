@@ -106,8 +106,10 @@ namespace
     SPHSolver<3> solver;
     unsigned int n;
 
-    SteppingCube(const unsigned int cells, const std::string &scheme)
-      : scene(cube(cells, scheme))
+    SteppingCube(const unsigned int cells,
+                 const std::string &scheme,
+                 const std::string &extra = "")
+      : scene(cube(cells, scheme, extra))
       , domain(scene)
       , solver(scene, domain)
       , n(solver.discretization().n_particles())
@@ -216,10 +218,15 @@ namespace
   // narrow correction per axis and component (81 FMAs). Bytes: u read in
   // both passes (48), H sigma written and read (144), the inverse norm read
   // twice (16) and Lu written (24), plus the update's 13 x 24 B.
+  // The (2,4) operator with leapfrog (session 4's default), which the
+  // counters count; sph_step_default times the current default.
   void
   sph_step_summation_by_parts(benchmark::State &state)
   {
-    SteppingCube       c(state.range(0), "summation by parts");
+    SteppingCube       c(state.range(0),
+                   "summation by parts",
+                   "subsection SPH\n set Summation by parts order = 4\nend\n"
+                         "subsection Time\n set Integrator = leapfrog\nend\n");
     const double       seconds = c.time_steps(state);
     const unsigned int n       = c.n;
     bench::set_roofline_counters(state,
@@ -229,6 +236,18 @@ namespace
                                  2 * 36 + 30 + 2 * 36 + 2 * 81 + 18,
                                  bench::all_threads());
     state.counters["particles"] = n;
+    state.counters["operator_MB"] =
+      1e-6 * c.solver.spatial_operator().memory_consumption();
+  }
+
+  // The default scheme's step: (3,6) operator, fourth-order integrator (two
+  // operator applications and the v^n correction per step). Time only.
+  void
+  sph_step_default(benchmark::State &state)
+  {
+    SteppingCube c(state.range(0), "summation by parts");
+    c.time_steps(state);
+    state.counters["particles"] = c.n;
     state.counters["operator_MB"] =
       1e-6 * c.solver.spatial_operator().memory_consumption();
   }
@@ -606,6 +625,11 @@ BENCHMARK(sph_step_weak_form)
   ->UseRealTime();
 BENCHMARK(sph_step_summation_by_parts)
   ->Arg(21)
+  ->Arg(46)
+  ->Arg(99)
+  ->Unit(benchmark::kMillisecond)
+  ->UseRealTime();
+BENCHMARK(sph_step_default)
   ->Arg(46)
   ->Arg(99)
   ->Unit(benchmark::kMillisecond)
