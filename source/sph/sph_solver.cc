@@ -315,8 +315,10 @@ namespace elastosph
     const double c = dt * dt / 12;
     if (load->active())
       {
-        std::fill(load_before.begin(), load_before.end(), 0.0);
-        std::fill(load_after.begin(), load_after.end(), 0.0);
+        // add_to touches the loaded rows only: clear just those.
+        for (const unsigned int a : loaded)
+          for (unsigned int d = 0; d < dim; ++d)
+            load_before[a * dim + d] = load_after[a * dim + d] = 0;
         load->add_to(time - dt, load_before);
         load->add_to(time + dt, load_after);
         for (const unsigned int a : loaded)
