@@ -24,27 +24,45 @@ import numpy as np
 
 LAMBDA, MU = 1.0, 1.0
 
-# Interior central difference (offsets 1..p), Strand's norm, narrow terms.
-ORDERS = {
-    4: ([2 / 3, -1 / 12], [17 / 48, 59 / 48, 43 / 48, 49 / 48],
-        [(3, 1 / 18), (4, 1 / 144)]),
-    6: ([3 / 4, -3 / 20, 1 / 60],
-        [13649 / 43200, 12013 / 8640, 2711 / 4320, 5359 / 4320, 7877 / 8640,
-         43801 / 43200],
-        [(4, 1 / 80), (5, 1 / 600), (6, 1 / 3600)]),
+# The closures, as in source/sph/sbp_derivative.cc: interior central
+# difference (offsets 1..p), closure rows m, boundary accuracy tau, pinned
+# norm weights {row: h} and pinned closure entries {(row, col): Q}, narrow
+# terms (difference order, weight). The closure rows of Q = H D and the
+# free norm weights solve Q + Q^T = diag(-1, 0, ...) where they meet the
+# interior and Q x^k = H k x^{k-1}, k <= tau, plus the pins; minimum norm
+# where that leaves freedom.
+NARROW = {4: [(3, 1 / 18), (4, 1 / 144)],
+          6: [(4, 1 / 80), (5, 1 / 600), (6, 1 / 3600)]}
+INTERIOR = {4: [2 / 3, -1 / 12], 6: [3 / 4, -3 / 20, 1 / 60]}
+STRAND = {4: [17 / 48, 59 / 48, 43 / 48, 49 / 48],
+          6: [13649 / 43200, 12013 / 8640, 2711 / 4320, 5359 / 4320,
+              7877 / 8640, 43801 / 43200]}
+# Order 6, boundary accuracy 2: five free parameters (two norm weights,
+# three entries of Q), chosen by `--optimise` (below).
+OPTIMISED_PINS = ({2: 0.380162, 3: 1.334826},
+                  {(1, 2): 0.198, (1, 3): 0.525157, (2, 3): 0.241903})
+CLOSURES = {
+    4: (4, 2, dict(enumerate(STRAND[4])), {}),
+    6: (6, 3, dict(enumerate(STRAND[6])), {}),
+    'optimised': (6, 2) + OPTIMISED_PINS,
 }
 
 
-def closure(order, free=0.0):
-    interior, norm, _ = ORDERS[order]
-    m, p = len(norm), len(interior)
-    nc = m + p
+def order_of(kind):
+    return CLOSURES[kind][0]
+
+
+def closure_system(kind):
+    order, tau, _, _ = CLOSURES[kind]
+    interior = INTERIOR[order]
+    m, p = order, len(interior)
+    nc, nq = m + p, m * (m + len(interior))
     q_int = lambda r, c: 0.0 if c == r or abs(c - r) > p else \
         (1 if c > r else -1) * interior[abs(c - r) - 1]
     rows, rhs = [], []
     for r in range(m):
         for c in range(nc):
-            a = np.zeros(m * nc)
+            a = np.zeros(nq + m)
             b = -1.0 if r == 0 and c == 0 else 0.0
             a[r * nc + c] += 1
             if c < m:
@@ -54,40 +72,68 @@ def closure(order, free=0.0):
             rows.append(a)
             rhs.append(b)
     for r in range(m):
-        for k in range(order // 2 + 1):
-            a = np.zeros(m * nc)
+        for k in range(tau + 1):
+            a = np.zeros(nq + m)
             for c in range(nc):
                 a[r * nc + c] = float(c) ** k
+            if k:
+                a[nq + r] = -k * float(r) ** (k - 1)
             rows.append(a)
-            rhs.append(norm[r] * k * float(r) ** (k - 1) if k else 0.0)
-    A = np.array(rows)
-    q = np.linalg.lstsq(A, np.array(rhs), rcond=None)[0]
+            rhs.append(0.0)
+    return np.array(rows), np.array(rhs), m, nc
+
+
+def closure(kind, free=0.0, pins=None):
+    """Closure rows Q (m x nc, unit spacing) and norm weights h (m)."""
+    A, b, m, nc = closure_system(kind)
+    norm_pins, entry_pins = pins if pins else CLOSURES[kind][2:]
+    rows, rhs = list(A), list(b)
+    for r, v in norm_pins.items():
+        a = np.zeros(A.shape[1])
+        a[m * nc + r] = 1
+        rows.append(a)
+        rhs.append(v)
+    for (r, c), v in entry_pins.items():
+        a = np.zeros(A.shape[1])
+        a[r * nc + c] = 1
+        rows.append(a)
+        rhs.append(v)
+    M, y = np.array(rows), np.array(rhs)
+    x = np.linalg.lstsq(M, y, rcond=None)[0]
+    assert np.linalg.norm(M @ x - y) < 1e-10, 'inconsistent closure pins'
     if free:
-        # The unit null vector of the order conditions (order 6: one).
-        _, sv, vt = np.linalg.svd(A)
-        q = q + free * vt[-1] * (1 if vt[-1][np.argmax(abs(vt[-1]))] > 0 else -1)
-    return q.reshape(m, nc)
+        # The unit null vector of the order conditions ((3,6): one).
+        _, sv, vt = np.linalg.svd(M)
+        x = x + free * vt[-1] * (1 if vt[-1][np.argmax(abs(vt[-1]))] > 0 else -1)
+    return x[:m * nc].reshape(m, nc), x[m * nc:]
 
 
-def line_operators(order, n, s, free=0.0):
-    interior, norm, narrow_terms = ORDERS[order]
-    qb = closure(order, free)
+def line_operators(kind, n, s, free=0.0, pins=None):
+    order = order_of(kind)
+    qb, hb = closure(kind, free, pins)
     m, nc = qb.shape
     Q = np.zeros((n, n))
     for r in range(m, n - m):
-        for k, v in enumerate(interior, start=1):
+        for k, v in enumerate(INTERIOR[order], start=1):
             Q[r, r + k], Q[r, r - k] = v, -v
     Q[:m, :nc] = qb
     Q[n - m:, n - nc:] = -qb[::-1, ::-1]
     h = np.ones(n)
-    h[:m] = norm
-    h[n - m:] = norm[::-1]
+    h[:m] = hb
+    h[n - m:] = hb[::-1]
     N = np.zeros((n, n))
-    for q, w in narrow_terms:
+    for q, w in NARROW[order]:
         d = np.array([(-1) ** (q - k) * math.comb(q, k) for k in range(q + 1)])
         for r in range(n - q):
             N[r:r + q + 1, r:r + q + 1] += w * np.outer(d, d) / s
     return Q / (h[:, None] * s), h * s, N
+
+
+def spectral_radius(kind, free=0.0, pins=None):
+    """Largest eigenvalue of the 1D stiffness H^-1 (D^T H D + N), s = 1."""
+    D, h, N = line_operators(kind, 60, 1.0, free, pins)
+    return max(np.linalg.eigvals((D.T * h) @ D / h[:, None] +
+                                 N / h[:, None]).real)
 
 
 def symbols(order, theta):
@@ -101,10 +147,12 @@ def symbols(order, theta):
     return g, compact - g * g
 
 
-def rayleigh_speed(order, ppw, s=1.0, normal_correction=True, free=0.0):
+def rayleigh_speed(kind, ppw, s=1.0, normal_correction=True, free=0.0,
+                   pins=None):
+    order = order_of(kind)
     k = 2 * math.pi / (ppw * s)
     n = int(round(6 * ppw)) + 1
-    D, h, N = line_operators(order, n, s, free)
+    D, h, N = line_operators(kind, n, s, free, pins)
     if not normal_correction:
         N = 0 * N
     g, nx = symbols(order, k * s)
@@ -133,21 +181,59 @@ def exact_rayleigh_speed():
     return 0.5 * (lo + hi)
 
 
-if __name__ == '__main__':
+def optimise(ppws=(4, 5, 6, 8, 12), radius_allowance=1.05):
+    """The five free parameters of the order-6 closure of boundary accuracy
+    2: least squares of the Rayleigh-speed errors at ppws (in %) with the
+    1D spectral radius at most radius_allowance times that of the (3,6)
+    closure (a penalty), starting from the (3,6) closure (which belongs to
+    the family). Without the bound the optimum reaches +0.89 % at 4 ppw
+    (the along-face floor) with a 3.7x larger spectral radius."""
+    from scipy.optimize import minimize
     cr = exact_rayleigh_speed()
-    ppws = (4, 6, 8, 10, 16)
+    r_max = radius_allowance * spectral_radius(6)
+    q6, h6 = closure(6)
+    norm_rows = sorted(OPTIMISED_PINS[0])
+    entries = sorted(OPTIMISED_PINS[1])
+    x = np.array([h6[r] for r in norm_rows] + [q6[e] for e in entries])
+    pins = lambda x: (dict(zip(norm_rows, x[:len(norm_rows)])),
+                      dict(zip(entries, x[len(norm_rows):])))
+
+    def objective(x):
+        _, h = closure('optimised', pins=pins(x))
+        if min(h) < 0.05:
+            return 1e6
+        radius = spectral_radius('optimised', pins=pins(x))
+        return sum((100 * (rayleigh_speed('optimised', p, pins=pins(x)) /
+                           cr - 1)) ** 2 for p in ppws) + \
+            1e3 * max(0.0, radius / r_max - 1) ** 2
+
+    for method, options in (('Powell', {'xtol': 1e-7, 'ftol': 1e-10}),
+                            ('Nelder-Mead', {'xatol': 1e-7, 'fatol': 1e-10})):
+        x = minimize(objective, x, method=method,
+                     options=dict(options, maxiter=3000)).x
+    norm_pins, entry_pins = pins(x)
+    print('optimised pins: norm %s, Q %s' %
+          ({r: round(v, 6) for r, v in norm_pins.items()},
+           {e: round(v, 6) for e, v in entry_pins.items()}))
+
+
+if __name__ == '__main__':
+    if sys.argv[1:] == ['--optimise']:
+        optimise()
+        sys.exit()
+    cr = exact_rayleigh_speed()
+    ppws = (4, 5, 6, 8, 10, 16)
     print('exact c_R = %.6f (c_s = 1)' % cr)
-    print('order | ' + ' | '.join('%d ppw' % p for p in ppws))
-    for order in (4, 6):
-        errs = [rayleigh_speed(order, p) / cr - 1 for p in ppws]
-        print('%5d | ' % order + ' | '.join('%+.2e' % e for e in errs))
+    print('closure (1D spectral radius) | ' +
+          ' | '.join('%d ppw' % p for p in ppws))
+    for kind in (4, 6, 'optimised'):
+        errs = [rayleigh_speed(kind, p) / cr - 1 for p in ppws]
+        print('%s (%.3f) | ' % (kind, spectral_radius(kind)) +
+              ' | '.join('%+.2e' % e for e in errs))
     errs = [rayleigh_speed(4, p, normal_correction=False) / cr - 1
             for p in ppws]
     print('4, no N across | ' + ' | '.join('%+.2e' % e for e in errs))
     for t in map(float, sys.argv[1:]):
-        D, h, N = line_operators(6, 60, 1.0, t)
-        radius = max(np.linalg.eigvals((D.T * h) @ D / h[:, None] +
-                                       N / h[:, None]).real)
         errs = [rayleigh_speed(6, p, free=t) / cr - 1 for p in ppws]
-        print('6, t = %+.2f (radius %.3f) | ' % (t, radius) +
+        print('6, t = %+.2f (radius %.3f) | ' % (t, spectral_radius(6, t)) +
               ' | '.join('%+.2e' % e for e in errs))

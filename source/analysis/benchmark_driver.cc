@@ -157,8 +157,10 @@ namespace elastosph
                       Patterns::Anything(),
                       "SPH series: 'scheme: spacing, spacing, ...' separated "
                       "by ';'; 'summation by parts order 4' is the default "
-                      "scheme with Summation by parts order = 4, a scheme "
-                      "name followed by ' leapfrog' runs with Time / "
+                      "scheme with Summation by parts order = 4, "
+                      "'summation by parts highest order' the default scheme "
+                      "with Summation by parts closure = highest order, a "
+                      "scheme name followed by ' leapfrog' runs with Time / "
                       "Integrator = leapfrog. The ratio h / spacing of the "
                       "base scene is kept.");
     prm.declare_entry("FEM runs",
@@ -315,18 +317,23 @@ namespace elastosph
     for (const auto &s : sph_runs)
       {
         // Variants of a scheme: '<scheme> leapfrog' (Time/Integrator =
-        // leapfrog) and 'summation by parts order q'.
-        std::string       scheme = s.first;
-        Overrides         extra;
-        const std::string leapfrog = " leapfrog";
-        if (scheme.size() > leapfrog.size() &&
-            scheme.compare(scheme.size() - leapfrog.size(),
-                           leapfrog.size(),
-                           leapfrog) == 0)
-          {
-            extra.emplace_back("Time/Integrator", "leapfrog");
-            scheme.resize(scheme.size() - leapfrog.size());
-          }
+        // leapfrog), 'summation by parts highest order' (Summation by parts
+        // closure = highest order) and 'summation by parts order q'.
+        std::string scheme = s.first;
+        Overrides   extra;
+        const auto  strip = [&scheme](const std::string &suffix) {
+          if (scheme.size() <= suffix.size() ||
+              scheme.compare(scheme.size() - suffix.size(),
+                             suffix.size(),
+                             suffix) != 0)
+            return false;
+          scheme.resize(scheme.size() - suffix.size());
+          return true;
+        };
+        if (strip(" leapfrog"))
+          extra.emplace_back("Time/Integrator", "leapfrog");
+        if (strip(" highest order"))
+          extra.emplace_back("SPH/Summation by parts closure", "highest order");
         const std::string sbp = "summation by parts", tag = sbp + " order ";
         if (scheme.rfind(tag, 0) == 0)
           {

@@ -292,6 +292,7 @@ namespace elastosph
         box.sph.virtual_layers = std::max(box.sph.virtual_layers, reach);
         const Domain<dim>            domain(box);
         const SPHDiscretization<dim> disc(box.sph,
+                                          box.boundary,
                                           domain,
                                           generate_particles(box, domain));
         // Matrix-free schemes: the rows from operator applications.
@@ -650,6 +651,7 @@ namespace elastosph
     if (options.jitter > 0)
       jittered.geometry.jitter = options.jitter;
     const SPHDiscretization<dim> disc(box.sph,
+                                      box.boundary,
                                       domain,
                                       generate_particles(jittered, domain));
     const auto                   op = create_sph_operator(disc, box.material);
@@ -993,6 +995,7 @@ namespace elastosph
       {
         const Domain<dim>            domain(scene);
         const SPHDiscretization<dim> disc(scene.sph,
+                                          scene.boundary,
                                           domain,
                                           generate_particles(scene, domain));
         const auto   op  = create_sph_operator(disc, scene.material);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 
 namespace elastosph
@@ -38,81 +39,121 @@ namespace elastosph
 
   namespace
   {
-    // The data of one order: the interior central difference (offsets 1..p,
-    // antisymmetric), the diagonal norm of the closure rows (Strand 1994)
-    // and the narrow-stencil terms (difference order, weight).
-    struct OrderData
+    // The data of one closure: the interior central difference (offsets
+    // 1..p, antisymmetric), the m closure rows, their accuracy (degree tau
+    // exact), the pinned norm weights (row, h / s) and closure entries
+    // (row, column, Q), and the narrow-stencil terms (difference order,
+    // weight).
+    struct ClosureData
     {
-      std::vector<double>                          interior;
-      std::vector<double>                          norm;
-      std::vector<std::pair<unsigned int, double>> narrow;
+      std::vector<double>                                         interior;
+      unsigned int                                                m, tau;
+      std::vector<std::pair<unsigned int, double>>                norm_pins;
+      std::vector<std::tuple<unsigned int, unsigned int, double>> entry_pins;
+      std::vector<std::pair<unsigned int, double>>                narrow;
     };
 
-    OrderData
-    order_data(const unsigned int order)
+    std::vector<std::pair<unsigned int, double>>
+    all_rows(const std::vector<double> &h)
+    {
+      std::vector<std::pair<unsigned int, double>> pins;
+      for (unsigned int r = 0; r < h.size(); ++r)
+        pins.emplace_back(r, h[r]);
+      return pins;
+    }
+
+    ClosureData
+    closure_data(const unsigned int order, const SBPClosure kind)
     {
       if (order == 4)
         return {{2. / 3, -1. / 12},
-                {17. / 48, 59. / 48, 43. / 48, 49. / 48},
+                4,
+                2,
+                all_rows({17. / 48, 59. / 48, 43. / 48, 49. / 48}),
+                {},
                 {{3, 1. / 18}, {4, 1. / 144}}};
-      if (order == 6)
-        return {{3. / 4, -3. / 20, 1. / 60},
-                {13649. / 43200,
-                 12013. / 8640,
-                 2711. / 4320,
-                 5359. / 4320,
-                 7877. / 8640,
-                 43801. / 43200},
-                {{4, 1. / 80}, {5, 1. / 600}, {6, 1. / 3600}}};
-      throw std::invalid_argument("The summation-by-parts order must be 4 or "
-                                  "6 (got " +
-                                  std::to_string(order) + ")");
+      if (order != 6)
+        throw std::invalid_argument("The summation-by-parts order must be 4 "
+                                    "or 6 (got " +
+                                    std::to_string(order) + ")");
+      const std::vector<double> interior{3. / 4, -3. / 20, 1. / 60};
+      const std::vector<std::pair<unsigned int, double>> narrow{{4, 1. / 80},
+                                                                {5, 1. / 600},
+                                                                {6, 1. / 3600}};
+      if (kind == SBPClosure::highest_order)
+        return {interior,
+                6,
+                3,
+                all_rows({13649. / 43200,
+                          12013. / 8640,
+                          2711. / 4320,
+                          5359. / 4320,
+                          7877. / 8640,
+                          43801. / 43200}),
+                {},
+                narrow};
+      // Boundary accuracy 2 leaves five free parameters (two norm weights,
+      // three entries of the 6 x 6 block), chosen to minimise the phase
+      // error of the discrete Rayleigh wave at 4-12 particles per
+      // wavelength (scripts/sbp_rayleigh.py --optimise; doc/theory.md,
+      // section 4).
+      return {interior,
+              6,
+              2,
+              {{2, 0.380162}, {3, 1.334826}},
+              {{1, 2, 0.198}, {1, 3, 0.525157}, {2, 3, 0.241903}},
+              narrow};
     }
 
-    // The closure Q_b (m rows, m + p columns, unit spacing) of D = H^{-1} Q:
-    // the minimum-norm solution of Q + Q^T = diag(-1, 0, ...) where it meets
-    // the interior rows and of the accuracy conditions Q x^k = H k x^{k-1},
-    // k <= order / 2, on the closure rows. For order 4 the solution is
-    // unique (Strand's operator); for order 6 it has one free parameter,
+    // The closure Q_b (m rows, m + p columns, unit spacing) of D = H^{-1} Q
+    // and the norm weights of its rows: the minimum-norm solution of
+    // Q + Q^T = diag(-1, 0, ...) where it meets the interior rows, the
+    // accuracy conditions Q x^k = H k x^{k-1}, k <= tau, on the closure
+    // rows (linear in Q and H together) and the pins. Order 4: unique
+    // (Strand's operator); order 6 with Strand's norm: one free parameter,
     // which barely moves the operator (its spectral radius changes by
-    // 0.05 % over [-0.3, 0.3]).
-    Eigen::MatrixXd
-    closure(const OrderData &o, const unsigned int order)
+    // 0.05 % over [-0.3, 0.3]); order 6 optimised: unique.
+    std::pair<Eigen::MatrixXd, std::vector<double>>
+    closure(const ClosureData &o)
     {
-      const unsigned int m = o.norm.size(), p = o.interior.size(), nc = m + p,
-                         n_unknowns = m * nc;
-      const auto interior_q         = [&](const int r, const int c) {
+      const unsigned int m = o.m, p = o.interior.size(), nc = m + p,
+                         nq = m * nc, n_unknowns = nq + m;
+      const auto interior_q = [&](const int r, const int c) {
         const int d = c - r;
         return d == 0 || std::abs(d) > int(p)
-                         ? 0.0
-                         : (d > 0 ? 1 : -1) * o.interior[std::abs(d) - 1];
+                 ? 0.0
+                 : (d > 0 ? 1 : -1) * o.interior[std::abs(d) - 1];
       };
       std::vector<Eigen::VectorXd> rows;
       std::vector<double>          rhs;
+      const auto                   new_row = [&](const double b) {
+        rows.push_back(Eigen::VectorXd::Zero(n_unknowns));
+        rhs.push_back(b);
+        return rows.size() - 1;
+      };
       for (unsigned int r = 0; r < m; ++r)
         for (unsigned int c = 0; c < nc; ++c)
           {
-            Eigen::VectorXd a = Eigen::VectorXd::Zero(n_unknowns);
-            double          b = (r == 0 && c == 0) ? -1.0 : 0.0;
-            a[r * nc + c] += 1;
+            const auto i = new_row((r == 0 && c == 0) ? -1.0 : 0.0);
+            rows[i][r * nc + c] += 1;
             if (c < m)
-              a[c * nc + r] += 1;
+              rows[i][c * nc + r] += 1;
             else
-              b -= interior_q(c, r);
-            rows.push_back(a);
-            rhs.push_back(b);
+              rhs[i] -= interior_q(c, r);
           }
       for (unsigned int r = 0; r < m; ++r)
-        for (unsigned int k = 0; k <= order / 2; ++k)
+        for (unsigned int k = 0; k <= o.tau; ++k)
           {
-            Eigen::VectorXd a(n_unknowns);
-            a.setZero();
+            const auto i = new_row(0.0);
             for (unsigned int c = 0; c < nc; ++c)
-              a[r * nc + c] = std::pow(double(c), k);
-            rows.push_back(a);
-            rhs.push_back(k == 0 ? 0.0
-                                 : o.norm[r] * k * std::pow(double(r), k - 1));
+              rows[i][r * nc + c] = std::pow(double(c), k);
+            if (k > 0)
+              rows[i][nq + r] = -double(k) * std::pow(double(r), k - 1);
           }
+      for (const auto &[r, h] : o.norm_pins)
+        rows[new_row(h)][nq + r] = 1;
+      for (const auto &[r, c, q] : o.entry_pins)
+        rows[new_row(q)][r * nc + c] = 1;
       Eigen::MatrixXd A(rows.size(), n_unknowns);
       Eigen::VectorXd b(rows.size());
       for (unsigned int i = 0; i < rows.size(); ++i)
@@ -120,16 +161,24 @@ namespace elastosph
           A.row(i) = rows[i].transpose();
           b[i]     = rhs[i];
         }
-      const Eigen::VectorXd q =
+      const Eigen::VectorXd x =
         Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(A).solve(b);
-      if ((A * q - b).norm() > 1e-10)
+      if ((A * x - b).norm() > 1e-10)
         throw std::logic_error("summation-by-parts closure: the order "
                                "conditions have no solution");
       Eigen::MatrixXd Q(m, nc);
       for (unsigned int r = 0; r < m; ++r)
         for (unsigned int c = 0; c < nc; ++c)
-          Q(r, c) = q[r * nc + c];
-      return Q;
+          Q(r, c) = x[r * nc + c];
+      std::vector<double> h(m);
+      for (unsigned int r = 0; r < m; ++r)
+        {
+          h[r] = x[nq + r];
+          if (!(h[r] > 0))
+            throw std::logic_error("summation-by-parts closure: a norm "
+                                   "weight is not positive");
+        }
+      return {Q, h};
     }
   } // namespace
 
@@ -142,35 +191,41 @@ namespace elastosph
     return order == 4 ? 8 : 14;
   }
 
-  SBPDerivative::SBPDerivative(const unsigned int n,
-                               const double       s,
-                               const unsigned int order)
+  SBPDerivative::SBPDerivative(const unsigned int              n,
+                               const double                    s,
+                               const unsigned int              order,
+                               const std::array<SBPClosure, 2> ends)
   {
-    const OrderData o = order_data(order);
+    const ClosureData lower = closure_data(order, ends[0]),
+                      upper = closure_data(order, ends[1]);
     if (n < minimum_spacings(order) || !(s > 0))
       throw std::invalid_argument(
         "The summation-by-parts operator of order " + std::to_string(order) +
         " needs at least " + std::to_string(minimum_spacings(order)) +
         " spacings per side (got " + std::to_string(n) + ")");
-    const unsigned int N = n + 1, m = o.norm.size(), p = o.interior.size();
-    // Round-off zeros of the solve would widen the band rows.
-    const Eigen::MatrixXd Qb = closure(o, order).unaryExpr(
-      [](const double v) { return std::abs(v) < 1e-13 ? 0.0 : v; });
-    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(N, N);
+    const unsigned int N = n + 1, m = lower.m, p = lower.interior.size();
+    Eigen::MatrixXd    D = Eigen::MatrixXd::Zero(N, N);
     for (unsigned int r = m; r + m <= n; ++r)
       for (unsigned int k = 1; k <= p; ++k)
         {
-          D(r, r + k) = o.interior[k - 1] / s;
-          D(r, r - k) = -o.interior[k - 1] / s;
+          D(r, r + k) = lower.interior[k - 1] / s;
+          D(r, r - k) = -lower.interior[k - 1] / s;
         }
     norm.assign(N, s);
-    for (unsigned int r = 0; r < m; ++r)
+    // The upper end is the lower closure of the mirrored line.
+    for (const bool at_upper : {false, true})
       {
-        norm[r] = norm[n - r] = o.norm[r] * s;
-        for (unsigned int c = 0; c < Qb.cols(); ++c)
+        auto [Q, h] = closure(at_upper ? upper : lower);
+        // Round-off zeros of the solve would widen the band rows.
+        Q = Q.unaryExpr(
+          [](const double v) { return std::abs(v) < 1e-13 ? 0.0 : v; });
+        for (unsigned int r = 0; r < m; ++r)
           {
-            D(r, c)         = Qb(r, c) / (o.norm[r] * s);
-            D(n - r, n - c) = -Qb(r, c) / (o.norm[r] * s);
+            const unsigned int i = at_upper ? n - r : r;
+            norm[i]              = h[r] * s;
+            for (unsigned int c = 0; c < Q.cols(); ++c)
+              D(i, at_upper ? n - c : c) =
+                (at_upper ? -1 : 1) * Q(r, c) / (h[r] * s);
           }
       }
     // Band rows (without the zeros at the ends of each row).
@@ -198,7 +253,7 @@ namespace elastosph
     // The narrow-stencil correction: every difference of the orders the
     // interior needs that fits on the line, weighted by s.
     Eigen::MatrixXd narrow = Eigen::MatrixXd::Zero(N, N);
-    for (const auto &[q, weight] : o.narrow)
+    for (const auto &[q, weight] : lower.narrow)
       {
         Eigen::VectorXd d(q + 1); // (-1)^(q-k) binomial(q, k)
         d[0] = q % 2 ? -1 : 1;

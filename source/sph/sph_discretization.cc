@@ -7,8 +7,9 @@ namespace elastosph
 {
   template <int dim>
   SPHDiscretization<dim>::SPHDiscretization(const SPHParameters &parameters,
-                                            const Domain<dim>   &domain,
-                                            ParticleSet<dim>     particles)
+                                            const BoundaryParameters &boundary,
+                                            const Domain<dim>        &domain,
+                                            ParticleSet<dim>          particles)
     : prm(parameters)
     , particle_set(std::move(particles))
     , kernel_function(parameters.kernel, parameters.h())
@@ -94,7 +95,17 @@ namespace elastosph
         unsigned int                  st = 1;
         for (unsigned int d = 0; d < dim; ++d)
           {
-            sbp.emplace_back(cells[d], particle_set.spacing, prm.sbp_order);
+            // The box's faces are colorized: id 2 d at the lower end of
+            // axis d, 2 d + 1 at the upper end.
+            std::array<SBPClosure, 2> ends;
+            for (const unsigned int e : {0u, 1u})
+              ends[e] = boundary.kind(2 * d + e) == BoundaryKind::free
+                          ? prm.sbp_closure
+                          : SBPClosure::highest_order;
+            sbp.emplace_back(cells[d],
+                             particle_set.spacing,
+                             prm.sbp_order,
+                             ends);
             stride[d] = st;
             st *= cells[d] + 1;
           }

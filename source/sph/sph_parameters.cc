@@ -88,6 +88,21 @@ namespace elastosph
       "semidefinite and exact for quadratic displacements; on the Lamb "
       "scene order 6 is 1.4-1.8x more accurate at spacing 0.125 for 1.2x "
       "the run time (doc/benchmarks.md). Other schemes ignore it.");
+    prm.declare_entry(
+      "Summation by parts closure",
+      "optimised",
+      Patterns::Selection("optimised|highest order"),
+      "Boundary closure of Summation by parts order = 6 at free (traction "
+      "or load) faces; fixed and transmitting faces always take the "
+      "highest-order closure (it reflects less at the dashpots), and order "
+      "4 has one closure. optimised: closure rows exact for quadratics "
+      "whose five free parameters minimise the phase error of the discrete "
+      "Rayleigh wave (+1.3 % at 4, +0.20 % at 6 particles per wavelength; "
+      "1D spectral radius 5 % larger); highest order: closure rows exact "
+      "for cubics with Strand's norm (+2.0 %, +0.49 %). On the Lamb scene "
+      "at spacing 0.125 the optimised closure lowers the v_z errors at the "
+      "load centre and six surface points 1.1-2.6x (doc/theory.md, "
+      "section 4).");
     prm.declare_entry("Particle spacing",
                       "0.5",
                       Patterns::Double(0.0),
@@ -197,10 +212,13 @@ namespace elastosph
                                     : scheme_name == "consistent" ? Scheme::consistent
                                                                   : Scheme::summation_by_parts;
     sbp_order                     = prm.get_integer("Summation by parts order");
-    particle_spacing              = prm.get_double("Particle spacing");
-    smoothing_length              = prm.get_double("Smoothing length");
-    kernel                        = kernel_type_from_string(prm.get("Kernel"));
-    const std::string filter      = prm.get("Filter coefficient");
+    sbp_closure      = prm.get("Summation by parts closure") == "optimised"
+                         ? SBPClosure::optimised
+                         : SBPClosure::highest_order;
+    particle_spacing = prm.get_double("Particle spacing");
+    smoothing_length = prm.get_double("Smoothing length");
+    kernel           = kernel_type_from_string(prm.get("Kernel"));
+    const std::string filter = prm.get("Filter coefficient");
     if (filter == "auto")
       filter_coefficient = scheme == Scheme::paper ? 0.1 : 0.0;
     else

@@ -26,6 +26,7 @@ namespace elastosph
   {
     const auto setup_start = std::chrono::steady_clock::now();
     disc                   = std::make_unique<SPHDiscretization<dim>>(scene.sph,
+                                                    scene.boundary,
                                                     domain,
                                                     generate_particles(scene,
                                                                        domain));

@@ -163,6 +163,7 @@ namespace
     const Scene                scene = cube(cells, scheme);
     const Domain<3>            domain(scene);
     const SPHDiscretization<3> disc(scene.sph,
+                                    scene.boundary,
                                     domain,
                                     generate_particles(scene, domain));
     const VeryWeakOperator<3>  op(disc, scene.material);
@@ -270,6 +271,7 @@ namespace
     const Scene                       scene = cube(cells, "paper");
     const Domain<3>                   domain(scene);
     const SPHDiscretization<3>        disc(scene.sph,
+                                    scene.boundary,
                                     domain,
                                     generate_particles(scene, domain));
     const VeryWeakOperator<3>         assembled(disc, scene.material);
@@ -390,7 +392,10 @@ namespace
     const auto      start     = bench::Clock::now();
     for (auto _ : state)
       {
-        const SPHDiscretization<3> disc(scene.sph, domain, particles);
+        const SPHDiscretization<3> disc(scene.sph,
+                                        scene.boundary,
+                                        domain,
+                                        particles);
         benchmark::DoNotOptimize(disc.volume().data());
       }
     per_particle(state, bench::seconds_since(start), particles.n_real());
@@ -402,6 +407,7 @@ namespace
     const Scene                scene = cube(state.range(0), scheme);
     const Domain<3>            domain(scene);
     const SPHDiscretization<3> disc(scene.sph,
+                                    scene.boundary,
                                     domain,
                                     generate_particles(scene, domain));
     const auto                 start = bench::Clock::now();
@@ -422,6 +428,7 @@ namespace
     const Scene                scene = cube(state.range(0), scheme);
     const Domain<3>            domain(scene);
     const SPHDiscretization<3> disc(scene.sph,
+                                    scene.boundary,
                                     domain,
                                     generate_particles(scene, domain));
     const auto                 op = create_sph_operator(disc, scene.material);
@@ -443,6 +450,7 @@ namespace
     const Scene                scene = cube(state.range(0), scheme);
     const Domain<3>            domain(scene);
     const SPHDiscretization<3> disc(scene.sph,
+                                    scene.boundary,
                                     domain,
                                     generate_particles(scene, domain));
     const VeryWeakOperator<3>  op(disc, scene.material);

@@ -173,6 +173,7 @@ namespace elastosph_test
       , domain(std::make_unique<elastosph::Domain<dim>>(scene))
       , disc(std::make_unique<elastosph::SPHDiscretization<dim>>(
           scene.sph,
+          scene.boundary,
           *domain,
           elastosph::generate_particles(scene, *domain)))
       , op(elastosph::create_sph_operator(*disc, scene.material))

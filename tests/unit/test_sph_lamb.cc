@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 using namespace elastosph;
 using elastosph_test::lamb_errors;
@@ -34,57 +35,69 @@ TEST(SPHLamb, PaperSchemeAtItsOwnResolution)
 
 namespace
 {
-  struct Refinement
-  {
-    std::pair<double, double> coarse, fine; ///< v_z errors centre, (2,0,0)
-  };
+  using Errors = std::pair<double, double>; ///< v_z errors centre, (2,0,0)
 
-  // Smooth pulse (C6 bump, T = 2), raw output, h = spacing, spacing 0.5 ->
-  // 0.25 with @p scheme; prints the errors and the observed orders.
-  Refinement
-  refine(const std::string &scheme)
+  // Smooth pulse (C6 bump, T = 2), raw output, h = spacing, at each of
+  // @p spacings with @p scheme; prints the errors and the observed orders.
+  std::vector<Errors>
+  refine(const std::string &scheme, const std::vector<double> &spacings)
   {
     const std::string common =
       "subsection SPH\n set Scheme = " + scheme +
       "\nend\n"
       "subsection Surface load\n set Time function = c6 bump\nend\n"
       "subsection Time\n set End time = 6\nend\n";
-    Refinement r;
-    r.coarse = lamb_errors(common + "subsection SPH\n set Particle spacing = "
-                                    "0.5\n set Smoothing length = 0.5\nend\n",
-                           false);
-    r.fine   = lamb_errors(common + "subsection SPH\n set Particle spacing = "
-                                    "0.25\n set Smoothing length = 0.25\nend\n",
-                         false);
-    std::cout << "[measured] " << scheme << ", c6 bump: rel. L2 of v_z centre "
-              << r.coarse.first << " -> " << r.fine.first << ", (2,0,0) "
-              << r.coarse.second << " -> " << r.fine.second
-              << " (spacing 0.5 -> 0.25); observed orders "
-              << std::log2(r.coarse.first / r.fine.first) << ", "
-              << std::log2(r.coarse.second / r.fine.second) << "\n";
-    return r;
+    std::vector<Errors> e;
+    for (const double s : spacings)
+      {
+        std::ostringstream sph;
+        sph << "subsection SPH\n set Particle spacing = " << s
+            << "\n set Smoothing length = " << s << "\nend\n";
+        e.push_back(lamb_errors(common + sph.str(), false));
+        std::cout << "[measured] " << scheme << ", c6 bump, spacing " << s
+                  << ": rel. L2 of v_z centre " << e.back().first
+                  << ", (2,0,0) " << e.back().second;
+        if (e.size() > 1)
+          std::cout << "; observed orders "
+                    << std::log2(e[e.size() - 2].first / e.back().first) << ", "
+                    << std::log2(e[e.size() - 2].second / e.back().second);
+        std::cout << "\n";
+      }
+    return e;
+  }
+
+  double
+  order(const double coarse, const double fine)
+  {
+    return std::log2(coarse / fine);
   }
 } // namespace
 
 TEST(SPHLamb, ConsistentSchemeConverges)
 {
   // No filter (the consistent scheme's default).
-  const auto r = refine("consistent");
+  const auto e = refine("consistent", {0.5, 0.25});
   // Measured 0.828 -> 0.223 and 0.816 -> 0.361 (0.125: 0.056, 0.153).
-  EXPECT_LT(r.fine.first, 0.24);
-  EXPECT_LT(r.fine.second, 0.38);
-  EXPECT_GT(std::log2(r.coarse.first / r.fine.first), 1.5);
-  EXPECT_GT(std::log2(r.coarse.second / r.fine.second), 1.0);
+  EXPECT_LT(e[1].first, 0.24);
+  EXPECT_LT(e[1].second, 0.38);
+  EXPECT_GT(order(e[0].first, e[1].first), 1.5);
+  EXPECT_GT(order(e[0].second, e[1].second), 1.0);
 }
 
 TEST(SPHLamb, DefaultSchemeConverges)
 {
-  // The default scheme (summation by parts, order 6, fourth-order time).
-  const auto r = refine("summation by parts");
-  // Measured (end time 8, the same windows) 0.726 -> 0.058 and 0.397 ->
-  // 0.162; 0.125: 0.0145 / 0.031 (doc/benchmarks.md).
-  EXPECT_LT(r.fine.first, 0.064);
-  EXPECT_LT(r.fine.second, 0.178);
-  EXPECT_GT(std::log2(r.coarse.first / r.fine.first), 3.0);
-  EXPECT_GT(std::log2(r.coarse.second / r.fine.second), 1.1);
+  // The default scheme (summation by parts, order 6, the optimised closure
+  // at the free face, fourth-order time), 0.5 -> 0.25 -> 0.125 (2.5 s).
+  const auto e = refine("summation by parts", {0.5, 0.25, 0.125});
+  // Measured (end time 8, the benchmark's sampling) 0.616 -> 0.080 ->
+  // 0.0113 at the centre and 0.271 -> 0.151 -> 0.0118 at (2,0,0): orders
+  // 2.94, 2.83 and 0.85, 3.68 (the first step at the surface point is
+  // pre-asymptotic for every method, doc/benchmarks.md). 10 % margin on
+  // the finest errors.
+  EXPECT_LT(e[2].first, 0.0125);
+  EXPECT_LT(e[2].second, 0.013);
+  EXPECT_GT(order(e[0].first, e[1].first), 2.5);
+  EXPECT_GT(order(e[1].first, e[2].first), 2.5);
+  EXPECT_GT(order(e[0].second, e[1].second), 0.7);
+  EXPECT_GT(order(e[1].second, e[2].second), 3.0);
 }

@@ -201,6 +201,7 @@ TEST(SPHOperator, SurfaceLoadTotalForce)
             rule + "\n set Traction quadrature = " + quadrature + "\nend\n");
           const Domain<3>      domain(s);
           SPHDiscretization<3> disc(s.sph,
+                                    s.boundary,
                                     domain,
                                     generate_particles(s, domain));
           const SurfaceLoad<3> load(s, disc);

@@ -16,8 +16,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
+#include <tuple>
 #ifdef _OPENMP
 #  include <omp.h>
 #endif
@@ -46,6 +48,20 @@ namespace
     return SBPDerivative::minimum_spacings(order) + 1;
   }
 
+  // The operators the 2D/3D tests below check: order 4, order 6 with the
+  // default (optimised) closure and with the highest-order closure.
+  struct Variant
+  {
+    unsigned int order;
+    std::string  name, prm;
+  };
+  const std::array<Variant, 3> variants{
+    {{4, "order 4", sbp_order(4)},
+     {6, "order 6", sbp_order(6)},
+     {6,
+      "order 6 highest-order closure",
+      sbp_order(6) + " set Summation by parts closure = highest order\n"}}};
+
   // Dense D of the 1D operator.
   std::vector<std::vector<double>>
   dense(const SBPDerivative &D)
@@ -61,17 +77,29 @@ namespace
 
 TEST(SummationByParts, OneDimensionalOperatorProperties)
 {
-  // Order q = 4 and 6 (closures of m = q rows): exact for degree q / 2 in
-  // every row and degree q in the interior rows, H D + (H D)^T = B, the
-  // norm integrates degree q - 1, the narrow correction makes the interior
-  // the compact second difference of order q.
-  for (const unsigned int order : {4u, 6u})
+  // Order q = 4 and 6 (closures of m = q rows) with boundary accuracy tau
+  // (4: 2; 6: 3 for the highest-order closure, 2 for the optimised one):
+  // exact for degree tau in every row and degree q in the interior rows,
+  // H D + (H D)^T = B, the norm positive and exact for degree 2 tau - 1,
+  // the narrow correction makes the interior the compact second difference
+  // of order q; also with different closures at the two ends (the
+  // optimised one at a free face, the highest-order one at a transmitting
+  // face).
+  constexpr auto highest_order = SBPClosure::highest_order;
+  constexpr auto optimised     = SBPClosure::optimised;
+  const std::array<std::tuple<unsigned int, SBPClosure, SBPClosure, unsigned>,
+                   4>
+    closures{{{4, optimised, optimised, 2},
+              {6, highest_order, highest_order, 3},
+              {6, optimised, optimised, 2},
+              {6, optimised, highest_order, 2}}};
+  for (const auto &[order, lower, upper, tau] : closures)
     {
       const unsigned int least = SBPDerivative::minimum_spacings(order);
       for (const unsigned int n : {least, least + 5, 40u})
         {
           const double        s = 0.25;
-          const SBPDerivative D(n, s, order);
+          const SBPDerivative D(n, s, order, {{lower, upper}});
           const auto          M = dense(D);
           const unsigned int  N = n + 1, m = order;
           double              worst_boundary = 0, worst_interior = 0;
@@ -85,7 +113,7 @@ TEST(SummationByParts, OneDimensionalOperatorProperties)
                 const double err   = std::abs(sum - exact) / std::pow(n * s, p);
                 if (i >= m && i + m <= n)
                   worst_interior = std::max(worst_interior, err);
-                else if (p <= order / 2)
+                else if (p <= tau)
                   worst_boundary = std::max(worst_boundary, err);
               }
           EXPECT_LT(worst_boundary, 1e-12) << order << " " << n;
@@ -101,9 +129,11 @@ TEST(SummationByParts, OneDimensionalOperatorProperties)
                                               D.weight(j) * M[j][i] - B));
               }
           EXPECT_LT(worst_sbp, 1e-13) << order << " " << n;
-          // The norm integrates degree q - 1 exactly; the transposed rows
-          // match.
-          for (unsigned int p = 0; p < order; ++p)
+          // The norm is positive and integrates degree 2 tau - 1 exactly;
+          // the transposed rows match.
+          for (unsigned int i = 0; i < N; ++i)
+            EXPECT_GT(D.weight(i), 0.2 * s);
+          for (unsigned int p = 0; p < 2 * tau; ++p)
             {
               double sum = 0;
               for (unsigned int i = 0; i < N; ++i)
@@ -189,13 +219,11 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
   // (L u)_a = div sigma(u) - (A_a / V_a) sigma(u)(x_a) n_a for every
   // quadratic u, boundary, edge and corner particles included: a quadratic
   // field with its own body force and nodal traction stays at rest.
-  for (const unsigned int order : {4u, 6u})
+  for (const auto &[order, name, prm] : variants)
     for (const unsigned int dim : {2u, 3u})
       {
-        const Scene  scene  = elastosph_test::free_box(dim,
-                                                     box_cells(order),
-                                                     sbp_order(order),
-                                                     0.5);
+        const Scene scene =
+          elastosph_test::free_box(dim, box_cells(order), prm, 0.5);
         const double lambda = scene.material.lame_lambda,
                      mu     = scene.material.lame_mu;
         const auto run      = [&](auto dim_tag) {
@@ -230,8 +258,8 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
                 }
               worst = std::max(worst, (r - div_sigma).norm());
             }
-          std::cout << "[measured] summation by parts order " << order << ", "
-                    << d << "D: largest quadratic patch-test residual " << worst
+          std::cout << "[measured] summation by parts " << name << ", " << d
+                    << "D: largest quadratic patch-test residual " << worst
                     << " (|div sigma| " << div_sigma.norm() << ")\n";
           EXPECT_LT(worst, 1e-10 * div_sigma.norm());
         };
@@ -245,11 +273,11 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
 TEST(SummationByParts, SymmetricSemidefiniteWithRigidNullSpace)
 {
   // v . V L u = u . V L v, u . V L u <= 0 for random fields, and L kills
-  // the rigid motions; both orders.
-  for (const unsigned int order : {4u, 6u})
+  // the rigid motions; every variant.
+  for (const auto &[order, name, prm] : variants)
     {
       const Scene scene =
-        elastosph_test::free_box(3, box_cells(order), sbp_order(order), 0.5);
+        elastosph_test::free_box(3, box_cells(order), prm, 0.5);
       const OperatorSetup<3>                 s(scene);
       const auto                            &V = s.disc->volume();
       const auto                            &x = s.disc->particles().position;
@@ -284,7 +312,7 @@ TEST(SummationByParts, SymmetricSemidefiniteWithRigidNullSpace)
       double worst = 0;
       for (const double e : Lu)
         worst = std::max(worst, std::abs(e));
-      EXPECT_LT(worst, 1e-11) << order;
+      EXPECT_LT(worst, 1e-11) << name;
     }
 }
 
@@ -324,9 +352,9 @@ namespace
 
 TEST(SummationByParts, NoGrowingMode2DFreeAndLambBoxes)
 {
-  for (const unsigned int order : {4u, 6u})
+  for (const auto &variant : variants)
     {
-      Scene scene = elastosph_test::free_box(2, 9, sbp_order(order), 0.5);
+      Scene scene = elastosph_test::free_box(2, 9, variant.prm, 0.5);
       scene.boundary.free_ids         = {3};
       scene.boundary.transmitting_ids = {0, 1, 2};
       check_boxes<2>(scene);
@@ -389,6 +417,7 @@ TEST(SummationByParts, SquareLoadHasExactMomentsToDegreeFive)
   const Scene                scene = read_scene_from_string(text, "load.prm");
   const Domain<3>            domain(scene);
   const SPHDiscretization<3> disc(scene.sph,
+                                  scene.boundary,
                                   domain,
                                   generate_particles(scene, domain));
   const SurfaceLoad<3>       load(scene, disc);

@@ -48,6 +48,7 @@ namespace
       domain                     = std::make_unique<Domain<dim>>(scene);
       disc =
         std::make_unique<SPHDiscretization<dim>>(scene.sph,
+                                                 scene.boundary,
                                                  *domain,
                                                  generate_particles(scene,
                                                                     *domain));
@@ -415,6 +416,7 @@ TEST(SPHWeakForm, NodalLoadHasTheExactTotalForce)
     "subsection SPH\n set Scheme = weak form\nend\n");
   const Domain<3>            domain(scene);
   const SPHDiscretization<3> disc(scene.sph,
+                                  scene.boundary,
                                   domain,
                                   generate_particles(scene, domain));
   EXPECT_EQ(disc.particles().n_virtual(), 0u);
@@ -432,6 +434,7 @@ TEST(SPHWeakForm, NodalLoadHasTheExactTotalForce)
   const Scene consistent = elastosph_test::paper_scene(
     "subsection SPH\n set Scheme = consistent\nend\n");
   const SPHDiscretization<3> cdisc(consistent.sph,
+                                   consistent.boundary,
                                    domain,
                                    generate_particles(consistent, domain));
   const SurfaceLoad<3>       spread(consistent, cdisc);

@@ -1,6 +1,7 @@
 #ifndef elastosph_sph_sbp_derivative_h
 #define elastosph_sph_sbp_derivative_h
 
+#include <array>
 #include <vector>
 
 namespace elastosph
@@ -48,21 +49,37 @@ namespace elastosph
   interior_stencil(const BandRows &B);
 
   /**
+   * Which closure of the order-6 operator (order 4 has one):
+   * highest_order, boundary rows exact for cubics with Strand's norm; or
+   * optimised, boundary rows exact for quadratics whose five free
+   * parameters minimise the phase error of the discrete Rayleigh wave.
+   */
+  enum class SBPClosure
+  {
+    optimised,
+    highest_order
+  };
+
+  /**
    * The first-derivative summation-by-parts operator of order (2, 4) or
    * (3, 6) on n + 1 equidistant points of spacing s (Strand 1994; Mattsson
    * and Nordstrom 2004): D = H^{-1} Q with a diagonal norm H and
    * Q + Q^T = diag(-1, 0, ..., 0, 1). Interior rows are the central
-   * difference of order 4 (6), the m = 4 (6) boundary rows at each end are
-   * exact for polynomials of degree 2 (3), and H integrates polynomials of
-   * degree 3 (5) exactly; these properties make the project's default
-   * scheme symmetric and exact for quadratic fields at once (doc/theory.md,
-   * section 4). H is Strand's norm,
-   *   order 4: s diag(17/48, 59/48, 43/48, 49/48, 1, ...),
-   *   order 6: s diag(13649/43200, 12013/8640, 2711/4320, 5359/4320,
-   *                   7877/8640, 43801/43200, 1, ...),
-   * and the closure rows of Q are solved from the conditions above (unique
-   * for order 4; the minimum-norm member of the one-parameter family for
-   * order 6).
+   * difference of order 4 (6); the m = 4 (6) boundary rows at each end are
+   * exact for polynomials of degree tau and H integrates degree 2 tau - 1
+   * exactly, tau = 2 (order 4), 3 (order 6, highest_order) or 2 (order 6,
+   * optimised); these properties make the project's default scheme
+   * symmetric and exact for quadratic fields at once (doc/theory.md,
+   * section 4). The closure rows of Q and the norm weights of the closure
+   * rows solve the SBP and accuracy conditions (linear in Q and H
+   * together) with pinned values:
+   *   order 4: Strand's norm s diag(17/48, 59/48, 43/48, 49/48, 1, ...),
+   *            unique;
+   *   order 6, highest_order: Strand's norm s diag(13649/43200,
+   *            12013/8640, 2711/4320, 5359/4320, 7877/8640, 43801/43200,
+   *            1, ...), the minimum-norm member of a one-parameter family;
+   *   order 6, optimised: h_2, h_3, Q_12, Q_13, Q_23 pinned to the values
+   *            of scripts/sbp_rayleigh.py --optimise, unique.
    */
   class SBPDerivative
   {
@@ -71,9 +88,14 @@ namespace elastosph
     static unsigned int
     minimum_spacings(unsigned int order);
 
-    /// Throws std::invalid_argument for an order other than 4 or 6,
-    /// n < minimum_spacings(order) or s <= 0.
-    SBPDerivative(unsigned int n, double s, unsigned int order = 6);
+    /// The closures at the lower and upper end may differ (both are SBP
+    /// with their own norm weights). Throws std::invalid_argument for an
+    /// order other than 4 or 6, n < minimum_spacings(order) or s <= 0.
+    SBPDerivative(unsigned int              n,
+                  double                    s,
+                  unsigned int              order = 6,
+                  std::array<SBPClosure, 2> ends  = {
+                     {SBPClosure::optimised, SBPClosure::optimised}});
 
     unsigned int
     n_points() const

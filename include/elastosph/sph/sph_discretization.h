@@ -1,6 +1,7 @@
 #ifndef elastosph_sph_sph_discretization_h
 #define elastosph_sph_sph_discretization_h
 
+#include <elastosph/boundary/boundary_parameters.h>
 #include <elastosph/sph/kernel.h>
 #include <elastosph/sph/neighbor_list.h>
 #include <elastosph/sph/particle_set.h>
@@ -35,9 +36,13 @@ namespace elastosph
   class SPHDiscretization
   {
   public:
-    SPHDiscretization(const SPHParameters &parameters,
-                      const Domain<dim>   &domain,
-                      ParticleSet<dim>     particles);
+    /// @p boundary says which faces are free: Scheme = summation by parts
+    /// puts its Summation by parts closure there and the highest-order
+    /// closure on fixed and transmitting faces.
+    SPHDiscretization(const SPHParameters      &parameters,
+                      const BoundaryParameters &boundary,
+                      const Domain<dim>        &domain,
+                      ParticleSet<dim>          particles);
 
     const ParticleSet<dim> &
     particles() const

@@ -1,6 +1,8 @@
 #ifndef elastosph_sph_sph_parameters_h
 #define elastosph_sph_sph_parameters_h
 
+#include <elastosph/sph/sbp_derivative.h>
+
 #include <string>
 
 namespace dealii
@@ -78,7 +80,9 @@ namespace elastosph
   {
     Scheme scheme = Scheme::summation_by_parts;
     /// Interior order of the summation-by-parts operator (4 or 6).
-    unsigned int       sbp_order           = 6;
+    unsigned int sbp_order = 6;
+    /// Closure of the order-6 operator.
+    SBPClosure         sbp_closure         = SBPClosure::optimised;
     double             particle_spacing    = 0.5;
     double             smoothing_length    = 0.0; ///< 0: equal to spacing
     KernelType         kernel              = KernelType::cubic_spline;
