@@ -81,13 +81,14 @@ namespace elastosph
       "6",
       Patterns::Selection("4|6"),
       "Interior order of Scheme = summation by parts: 6, the (3,6) operator "
-      "(sixth-order interior, closures exact for cubics 6 points deep, needs "
-      "at least 14 spacings per side), or 4, the (2,4) operator (fourth-order "
-      "interior, closures exact for quadratics 4 points deep, at least 8 "
-      "spacings per side; for small boxes). Both are symmetric, "
-      "semidefinite and exact for quadratic displacements; on the Lamb "
-      "scene order 6 is 1.4-1.8x more accurate at spacing 0.125 for 1.2x "
-      "the run time (doc/benchmarks.md). Other schemes ignore it.");
+      "(sixth-order interior, closures 6 points deep, see Summation by "
+      "parts closure; needs at least 14 spacings per side), or 4, the (2,4) "
+      "operator (fourth-order interior, closures exact for quadratics 4 "
+      "points deep, at least 8 spacings per side; for small boxes). Both "
+      "are symmetric, semidefinite and exact for quadratic displacements; "
+      "on the Lamb scene order 6 is 2.3x / 5.4x more accurate at spacing "
+      "0.125 for 1.3x the run time (doc/benchmarks.md). Other schemes "
+      "ignore it.");
     prm.declare_entry(
       "Summation by parts closure",
       "optimised",
