@@ -12,11 +12,16 @@ correction N. The lowest eigenvalue of the energy form at wavenumber k is
 the Rayleigh mode; its phase speed is compared with the exact c_R.
 
 Usage: scripts/sbp_rayleigh.py [t ...]   (lambda = mu = rho = 1, depth 6
-wavelengths). The last row leaves the narrow correction across the face out
-(order 4). Each t adds t times the unit null vector of the order conditions
+wavelengths) prints the errors of the order-4, the (3,6) and the optimised
+order-6 closure (doc/theory.md, section 4). The last row leaves the narrow
+correction across the face out (order 4). Each t adds t times the unit null vector of the order conditions
 to the (3,6) closure (its one free parameter) and prints the spectral radius
 of the 1D stiffness H^-1 (D^T H D + N) (60 points, s = 1) and the Rayleigh
 errors with that closure.
+
+       scripts/sbp_rayleigh.py --optimise   (about a minute) recomputes the
+five free parameters of the optimised closure (OPTIMISED_PINS below and in
+source/sph/sbp_derivative.cc) from the (3,6) closure.
 """
 import sys
 import math
