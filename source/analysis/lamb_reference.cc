@@ -4,6 +4,7 @@
 #include <elastosph/scene/scene.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -103,26 +104,41 @@ namespace elastosph
   ReceiverSeries<dim>
   resample(const ReceiverSeries<dim> &series, const std::vector<double> &times)
   {
+    // Cubic Lagrange interpolation through the four samples around each
+    // time (one-sided at the ends; linear for fewer than four samples).
+    // Linear interpolation would be a second-order measurement error: at
+    // the step of the Lamb scene at spacing 0.0625 (dt = 0.033) it alone
+    // is 0.0017 / 0.0019 of v_z at the two receivers, as large as the
+    // scheme's error; the cubic one 1e-5 (doc/benchmarks.md).
     ReceiverSeries<dim> out(series.positions());
     const auto         &t = series.times();
+    const unsigned int  n = t.size(), width = std::min(n, 4u);
     unsigned int        j = 0;
-    for (const double tk : times)
+    for (const double tk_in : times)
       {
-        while (j + 2 < t.size() && t[j + 1] < tk)
+        const double tk =
+          n == 0 ? tk_in : std::clamp(tk_in, t.front(), t.back());
+        while (j + 2 < n && t[j + 1] < tk)
           ++j;
-        const double w =
-          t.size() < 2 ? 0.0
-                       : std::clamp((tk - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0);
-        std::vector<dealii::Tensor<1, dim>> u, v;
-        for (unsigned int r = 0; r < series.n_receivers(); ++r)
+        const unsigned int first =
+          std::min(j > 0 ? j - 1 : 0u, n > width ? n - width : 0u);
+        std::array<double, 4> w{{0, 0, 0, 0}};
+        for (unsigned int a = 0; a < width; ++a)
           {
-            const unsigned int j1 = std::min<unsigned int>(j + 1, t.size() - 1);
-            u.push_back((1 - w) * series.displacement(r, j) +
-                        w * series.displacement(r, j1));
-            v.push_back((1 - w) * series.velocity(r, j) +
-                        w * series.velocity(r, j1));
+            w[a] = 1;
+            for (unsigned int b = 0; b < width; ++b)
+              if (b != a)
+                w[a] *= (tk - t[first + b]) / (t[first + a] - t[first + b]);
           }
-        out.add_sample(tk, u, v);
+        std::vector<dealii::Tensor<1, dim>> u(series.n_receivers()),
+          v(series.n_receivers());
+        for (unsigned int r = 0; r < series.n_receivers(); ++r)
+          for (unsigned int a = 0; a < width; ++a)
+            {
+              u[r] += w[a] * series.displacement(r, first + a);
+              v[r] += w[a] * series.velocity(r, first + a);
+            }
+        out.add_sample(tk_in, u, v);
       }
     return out;
   }

@@ -86,8 +86,8 @@ namespace elastosph
       "operator (fourth-order interior, closures exact for quadratics 4 "
       "points deep, at least 8 spacings per side; for small boxes). Both "
       "are symmetric, semidefinite and exact for quadratic displacements; "
-      "on the Lamb scene order 6 is 2.3x / 5.4x more accurate at spacing "
-      "0.125 for 1.3x the run time (doc/benchmarks.md). Other schemes "
+      "on the Lamb scene order 6 is 2.9x / 8.3x more accurate at spacing "
+      "0.125 for 1.2x the run time (doc/benchmarks.md). Other schemes "
       "ignore it.");
     prm.declare_entry(
       "Summation by parts closure",
@@ -102,7 +102,7 @@ namespace elastosph
       "1D spectral radius 5 % larger); highest order: closure rows exact "
       "for cubics with Strand's norm (+2.0 %, +0.49 %). On the Lamb scene "
       "at spacing 0.125 the optimised closure lowers the v_z errors at the "
-      "load centre and six surface points 1.1-2.6x (doc/theory.md, "
+      "load centre and six surface points 1.3-3.7x (doc/theory.md, "
       "section 4).");
     prm.declare_entry("Particle spacing",
                       "0.5",

@@ -2,11 +2,14 @@
 // quadrature, Boussinesq/Love statics, arrival times, the plane-wave limit
 // and two independent patch integrations. Each check states its tolerance
 // and the value measured when it was written.
+#include <elastosph/analysis/lamb_reference.h>
 #include <elastosph/analytic/lamb_3d.h>
 #include <elastosph/analytic/lamb_function.h>
+#include <elastosph/io/receiver_series.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <vector>
@@ -348,4 +351,46 @@ TEST(Lamb3D, DealIIFunctionInterface)
   f2.set_time(2.1);
   EXPECT_DOUBLE_EQ(f2.value(dealii::Point<2>(1.5, 0.0), 1),
                    L2.velocity_z(1.5, 2.1));
+}
+
+TEST(LambReference, ResampleIsExactForCubicsInTime)
+{
+  // The computed traces are resampled to the reference times by cubic
+  // Lagrange interpolation (linear interpolation would be a measurement
+  // error of 0.002 at dt = 0.033 on the Lamb scene): a cubic in time on
+  // uneven samples comes back exact, a quartic with the interpolation
+  // error of its fourth derivative, and times outside the samples hold the
+  // end values.
+  const auto cubic   = [](const double t) { return t * t * t - 2 * t + 1; };
+  const auto quartic = [](const double t) { return t * t * t * t; };
+  elastosph::ReceiverSeries<3> series{std::vector<dealii::Point<3>>(1)};
+  std::vector<double>          sample_times;
+  for (double t = 0; t <= 2.0; t += 0.1 + 0.05 * std::sin(7 * t))
+    sample_times.push_back(t);
+  for (const double t : sample_times)
+    {
+      dealii::Tensor<1, 3> u, v;
+      u[2] = cubic(t);
+      v[2] = quartic(t);
+      series.add_sample(t, {u}, {v});
+    }
+  std::vector<double> times;
+  for (unsigned int k = 0; k <= 300; ++k)
+    times.push_back(-0.1 + k * 0.01);
+  const auto   out         = elastosph::resample(series, times);
+  const double t_end       = sample_times.back();
+  double       worst_cubic = 0, worst_quartic = 0;
+  for (unsigned int k = 0; k < times.size(); ++k)
+    {
+      const double t = std::clamp(times[k], 0.0, t_end);
+      worst_cubic =
+        std::max(worst_cubic, std::abs(out.displacement(0, k)[2] - cubic(t)));
+      worst_quartic =
+        std::max(worst_quartic, std::abs(out.velocity(0, k)[2] - quartic(t)));
+    }
+  // Gaps h <= 0.15: the quartic's error is |prod (t - t_i)| <= 6 h^4 =
+  // 3e-3 (one-sided at the ends) and not zero.
+  EXPECT_LT(worst_cubic, 1e-12);
+  EXPECT_GT(worst_quartic, 1e-7);
+  EXPECT_LT(worst_quartic, 3.1e-3);
 }

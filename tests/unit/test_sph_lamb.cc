@@ -26,8 +26,10 @@ TEST(SPHLamb, PaperSchemeAtItsOwnResolution)
             << "(sharpened) centre " << sharp.first << ", (2,0,0) "
             << sharp.second << "; raw " << raw.first << ", " << raw.second
             << "\n";
-  // Measured 0.706 / 0.592 sharpened, 0.358 / 0.755 raw; 5 % margin.
-  EXPECT_LT(sharp.first, 0.74);
+  // Measured 0.758 / 0.586 sharpened, 0.343 / 0.750 raw (traces resampled
+  // cubically to the reference times; linearly: 0.706 / 0.592, 0.358 /
+  // 0.755); 5 % margin.
+  EXPECT_LT(sharp.first, 0.80);
   EXPECT_LT(sharp.second, 0.62);
   EXPECT_LT(raw.first, 0.38);
   EXPECT_LT(raw.second, 0.79);
@@ -89,13 +91,14 @@ TEST(SPHLamb, DefaultSchemeConverges)
   // The default scheme (summation by parts, order 6, the optimised closure
   // at the free face, fourth-order time), 0.5 -> 0.25 -> 0.125 (2.5 s).
   const auto e = refine("summation by parts", {0.5, 0.25, 0.125});
-  // Measured (end time 8, the benchmark's sampling) 0.616 -> 0.080 ->
-  // 0.0113 at the centre and 0.271 -> 0.151 -> 0.0118 at (2,0,0): orders
-  // 2.94, 2.83 and 0.85, 3.68 (the first step at the surface point is
-  // pre-asymptotic for every method, doc/benchmarks.md). 10 % margin on
-  // the finest errors.
-  EXPECT_LT(e[2].first, 0.0125);
-  EXPECT_LT(e[2].second, 0.013);
+  // Measured (end time 8, the benchmark's sampling) 0.634 -> 0.091 ->
+  // 0.0077 at the centre and 0.262 -> 0.147 -> 0.0071 at (2,0,0): orders
+  // 2.81, 3.57 and 0.83, 4.37 (the first step at the surface point is
+  // pre-asymptotic for every method, doc/benchmarks.md); session 5's
+  // closure has 0.0113 / 0.0265 at 0.125. About 10 % margin on the finest
+  // errors.
+  EXPECT_LT(e[2].first, 0.0085);
+  EXPECT_LT(e[2].second, 0.008);
   EXPECT_GT(order(e[0].first, e[1].first), 2.5);
   EXPECT_GT(order(e[1].first, e[2].first), 2.5);
   EXPECT_GT(order(e[0].second, e[1].second), 0.7);

@@ -495,8 +495,10 @@ TEST(SPHWeakForm, LambSpacingHalf)
   std::cout << "[measured] weak form, spacing 0.5, c6 bump, auto filter: "
             << "rel. L2 of v_z centre " << e.first << ", (2,0,0) " << e.second
             << "\n";
-  // Measured 0.795 / 0.998 (the consistent scheme: 0.83 / 0.82; both
-  // resolve the pulse poorly at 0.5); 5 % margin.
-  EXPECT_LT(e.first, 0.84);
+  // Measured 0.930 / 1.005 with the cubic resampling of the traces (0.795
+  // / 0.998 linearly: at 23 steps the samples are 0.35 apart; the
+  // consistent scheme: 0.83 / 0.82; both resolve the pulse poorly at 0.5);
+  // 5 % margin.
+  EXPECT_LT(e.first, 0.98);
   EXPECT_LT(e.second, 1.05);
 }

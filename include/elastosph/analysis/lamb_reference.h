@@ -37,7 +37,9 @@ namespace elastosph
   ReceiverSeries<dim>
   lamb_reference(const Scene &scene, const std::vector<double> &times);
 
-  /// @p series linearly interpolated to @p times (within its time range).
+  /// @p series interpolated to @p times by cubic Lagrange interpolation
+  /// through the four nearest samples (held constant outside its time
+  /// range).
   template <int dim>
   ReceiverSeries<dim>
   resample(const ReceiverSeries<dim> &series, const std::vector<double> &times);
