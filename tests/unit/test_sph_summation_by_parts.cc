@@ -233,11 +233,9 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
           const auto                             &disc = *s.disc;
           const auto                             &x = disc.particles().position;
           const unsigned                          n = disc.n_particles();
-          std::vector<double>                     u(n * d), Lu(n * d);
-          for (unsigned int a = 0; a < n; ++a)
-            for (int i = 0; i < d; ++i)
-              u[a * d + i] = field.value(x[a], i);
-          s.op->vmult(Lu, u);
+          const auto Lu = s.apply([&](const dealii::Point<d> &p, unsigned i) {
+            return field.value(p, i);
+          });
           const dealii::Tensor<1, d> div_sigma = field.div_sigma(lambda, mu);
           double                     worst     = 0;
           for (unsigned int a = 0; a < n; ++a)
