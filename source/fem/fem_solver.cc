@@ -1227,8 +1227,11 @@ namespace elastosph
         node.inverse = invert(A);
       }
 
-    // Receiver samples at k * interval (every step for interval 0), the
-    // values interpolated linearly between the steps around them.
+    // Receiver samples at the first step at or after each k * interval
+    // (every step for interval 0), at that step's own time, as SPH does:
+    // the error measures resample traces to their times by cubic
+    // interpolation, where a linear interpolation here between steps
+    // would add an O(dt^2) error of its own to the FEM traces.
     const double        interval = scene.receivers.interval;
     const unsigned long n_samples =
       interval > 0 ? static_cast<unsigned long>(
@@ -1243,10 +1246,10 @@ namespace elastosph
     samples.reserve(n_samples * n_rec * 2 * dim);
     std::vector<double> sample_t;
     unsigned long       next_sample = 0;
-    // Receiver displacement at steps n-1, n, n+1 and velocity at n-1, n:
+    // Receiver displacement at steps n-1, n, n+1 and velocity at n:
     // v_r^n = (u_r^{n+1} - u_r^{n-1}) / (2 dt), exactly the average of the
     // half-step velocities, without a ghost exchange of v.
-    std::vector<double> ur_prev, ur_cur, ur_next, vr_prev, vr_cur, tmp;
+    std::vector<double> ur_prev, ur_cur, ur_next, vr_cur, tmp;
     evaluate_receivers(u, ur_cur);
     {
       VectorType u_old(u);
@@ -1261,12 +1264,13 @@ namespace elastosph
     double work = 0, absorbed = 0; // local, cumulative
     double work_start = 0, absorbed_start = 0;
     // Instability: energy above 1000 (E0 + max |load work|).
-    double        initial_energy = 0, max_work = 0;
-    double        snapshot_next     = 0;
-    const double  snapshot_interval = scene.output.snapshot_interval;
-    VectorType    v_save, v_bar;
-    unsigned long progress_every = 0;
-    double        t_loop_start   = 0;
+    double              initial_energy = 0, max_work = 0;
+    double              snapshot_next     = 0;
+    const double        snapshot_interval = scene.output.snapshot_interval;
+    VectorType          v_save, v_bar;
+    std::vector<double> surface_v_old;
+    unsigned long       progress_every = 0;
+    double              t_loop_start   = 0;
 
     setup_surface();
     out << "FEM: Q" << degree << " " << op->name() << ", " << summary.n_cells
@@ -1306,6 +1310,24 @@ namespace elastosph
         // -dt/2 F^n v^{n+1/2} (and the same at m = 0) to close the balance
         // exactly. The instability check uses 1/2 |v^m|_M^2 instead, which
         // is >= 0.
+        // Surface samples due in [t_n, t_n+1) need v^{n-1/2} there.
+        const auto surface_due = [&](const double T) {
+          return T >= t - 1e-9 * dt &&
+                 (T < t + dt - 1e-9 * dt || n == n_steps) &&
+                 std::find(surface.times.begin(), surface.times.end(), T) ==
+                   surface.times.end();
+        };
+        const bool surface_step =
+          std::any_of(scene.receivers.surface_times.begin(),
+                      scene.receivers.surface_times.end(),
+                      surface_due);
+        if (surface_step)
+          {
+            surface_v_old.resize(surface_dofs.size());
+            for (unsigned int k = 0; k < surface_dofs.size(); ++k)
+              surface_v_old[k] = vp[surface_dofs[k]];
+          }
+
         double kinetic = 0, mean_kinetic = 0, strain = 0, work_end = 0,
                absorbed_end = 0;
         for (unsigned int i = 0; i < n_owned; ++i)
@@ -1433,16 +1455,24 @@ namespace elastosph
             output_timer.stop();
           }
 
-        // Surface samples for T in [t_n, t_n+1): u^n + (T - t_n) v^{n+1/2}.
-        for (const double T : scene.receivers.surface_times)
-          if (T >= t - 1e-9 * dt && (T < t + dt - 1e-9 * dt || n == n_steps) &&
-              std::find(surface.times.begin(), surface.times.end(), T) ==
-                surface.times.end())
-            {
-              surface.times.push_back(T);
-              for (const unsigned int i : surface_dofs)
-                surface.values.push_back(up[i] + (T - t) * vp[i]);
-            }
+        // Surface samples for T in [t_n, t_n+1), third order as SPH's:
+        // u^n + tau v^n + tau^2/2 a^n, v^n the mean of the half steps and
+        // a^n their difference over dt (u^n + tau v^{n+1/2} alone is
+        // the linear interpolation between the steps, O(dt^2)).
+        if (surface_step)
+          for (const double T : scene.receivers.surface_times)
+            if (surface_due(T))
+              {
+                surface.times.push_back(T);
+                const double tau = T - t;
+                for (unsigned int k = 0; k < surface_dofs.size(); ++k)
+                  {
+                    const unsigned int i  = surface_dofs[k];
+                    const double       vo = surface_v_old[k], vn = vp[i];
+                    surface.values.push_back(up[i] + tau * 0.5 * (vo + vn) +
+                                             0.5 * tau * tau * (vn - vo) / dt);
+                  }
+              }
 
         // u^{n+1} (not at the last step: the run ends with u^N, t_N).
         if (n < n_steps)
@@ -1467,24 +1497,18 @@ namespace elastosph
         vr_cur.resize(ur_cur.size());
         for (unsigned int j = 0; j < ur_cur.size(); ++j)
           vr_cur[j] = (ur_next[j] - ur_prev[j]) / (2 * dt);
-        while (next_sample < n_samples &&
-               sample_time(next_sample) <= t + 1e-9 * dt)
+        if (next_sample < n_samples &&
+            sample_time(next_sample) <= t + 1e-9 * dt)
           {
-            const double ts = sample_time(next_sample);
-            const double theta =
-              n == 0 ? 1. : std::clamp((ts - (t - dt)) / dt, 0., 1.);
-            for (unsigned int j = 0; j < n_rec * dim; ++j)
-              samples.push_back((1 - theta) * ur_prev[j] + theta * ur_cur[j]);
-            for (unsigned int j = 0; j < n_rec * dim; ++j)
-              samples.push_back((1 - theta) *
-                                  (n == 0 ? vr_cur[j] : vr_prev[j]) +
-                                theta * vr_cur[j]);
-            sample_t.push_back(ts);
-            ++next_sample;
+            samples.insert(samples.end(), ur_cur.begin(), ur_cur.end());
+            samples.insert(samples.end(), vr_cur.begin(), vr_cur.end());
+            sample_t.push_back(t);
+            while (next_sample < n_samples &&
+                   sample_time(next_sample) <= t + 1e-9 * dt)
+              ++next_sample;
           }
         ur_prev.swap(ur_cur);
         ur_cur.swap(ur_next);
-        vr_prev.swap(vr_cur);
 
         // After a few steps: how often to print progress (every ~5 s on
         // runs that take more than ~5 s), decided on rank 0's clock.

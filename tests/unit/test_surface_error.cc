@@ -103,10 +103,11 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
   const analytic::Lamb3D exact(lamb_material(scene), lamb_load(scene));
 
   // The receiver (2, 0, 0) is a FEM node and an SPH particle: its surface
-  // sample at t = 1.5 is its trace at t = 1.5. FEM interpolates both
-  // linearly between the same steps (equal to round-off); SPH samples its
-  // receivers at the first step after each sample time, so the two differ
-  // by at most one step's motion.
+  // sample at t = 1.5 is its trace at t = 1.5. Both methods record their
+  // receivers at the first step at or after each sample time and take the
+  // surface sample from the step before t = 1.5 (third-order Taylor), so
+  // the sample and the trace interpolated linearly between the recorded
+  // steps around t = 1.5 differ by less than one step's motion.
   for (const std::string method : {"fem", "sph"})
     {
       const auto surface = read_numbers(dir + "/" + method + "/surface.csv");
@@ -132,10 +133,8 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
           }
       ASSERT_TRUE(std::isfinite(sample)) << method;
       ASSERT_GE(t_before, 0) << method;
-      EXPECT_NEAR(sample,
-                  trace,
-                  method == "fem" ? 1e-9 * peak : step_motion + 1e-12 * peak)
-        << method;
+      EXPECT_GT(step_motion, 0) << method;
+      EXPECT_NEAR(sample, trace, step_motion) << method;
     }
 
   // errInf / solInf recomputed from surface.csv and the exact solution.
