@@ -676,6 +676,17 @@ TEST(FEMOutput, FilesAreWritten)
         EXPECT_EQ(back.displacement(r, k), rec.displacement(r, k));
       }
   EXPECT_NEAR(rec.times()[20], 1.0, 1e-12);
+  // Each sample is the first step at or after k x 0.05, at that step's own
+  // time (no interpolation between steps: the error measures resample).
+  const double dt = solver.time_step();
+  ASSERT_LT(dt, 0.05);
+  for (unsigned int k = 0; k < rec.n_times(); ++k)
+    {
+      const double t = rec.times()[k];
+      EXPECT_NEAR(t / dt, std::round(t / dt), 1e-9) << k;
+      EXPECT_GE(t, 0.05 * k - 1e-9 * dt) << k;
+      EXPECT_LT(t, 0.05 * k + dt - 1e-9 * dt) << k;
+    }
 
   // HDF5: the datasets, and the optional "raw" group.
   rec.write_hdf5(dir + "/raw.h5", &rec);
