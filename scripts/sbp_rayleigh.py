@@ -57,11 +57,16 @@ def order_of(kind):
     return CLOSURES[kind][0]
 
 
-def closure_system(kind):
+def closure_system(kind, x=None):
+    """The SBP and accuracy conditions on the closure rows of Q and the
+    norm weights; x: the node positions (unit spacing when None; the
+    accuracy conditions use them, e.g. for boundary-optimised nodes)."""
     order, tau, _, _ = CLOSURES[kind]
     interior = INTERIOR[order]
     m, p = order, len(interior)
     nc, nq = m + p, m * (m + len(interior))
+    if x is None:
+        x = np.arange(nc, dtype=float)
     q_int = lambda r, c: 0.0 if c == r or abs(c - r) > p else \
         (1 if c > r else -1) * interior[abs(c - r) - 1]
     rows, rhs = [], []
@@ -80,9 +85,9 @@ def closure_system(kind):
         for k in range(tau + 1):
             a = np.zeros(nq + m)
             for c in range(nc):
-                a[r * nc + c] = float(c) ** k
+                a[r * nc + c] = x[c] ** k
             if k:
-                a[nq + r] = -k * float(r) ** (k - 1)
+                a[nq + r] = -k * x[r] ** (k - 1)
             rows.append(a)
             rhs.append(0.0)
     return np.array(rows), np.array(rhs), m, nc
@@ -113,9 +118,12 @@ def closure(kind, free=0.0, pins=None):
     return x[:m * nc].reshape(m, nc), x[m * nc:]
 
 
-def line_operators(kind, n, s, free=0.0, pins=None):
+def line_operators(kind, n, s, free=0.0, pins=None, rows=None, skip=0):
+    """D, norm h and narrow correction N on n nodes, both ends alike; rows:
+    closure (Q rows, h) to use instead of kind's; skip: rows at each end
+    the narrow correction leaves out."""
     order = order_of(kind)
-    qb, hb = closure(kind, free, pins)
+    qb, hb = rows if rows is not None else closure(kind, free, pins)
     m, nc = qb.shape
     Q = np.zeros((n, n))
     for r in range(m, n - m):
@@ -129,14 +137,15 @@ def line_operators(kind, n, s, free=0.0, pins=None):
     N = np.zeros((n, n))
     for q, w in NARROW[order]:
         d = np.array([(-1) ** (q - k) * math.comb(q, k) for k in range(q + 1)])
-        for r in range(n - q):
+        for r in range(skip, n - q - skip):
             N[r:r + q + 1, r:r + q + 1] += w * np.outer(d, d) / s
     return Q / (h[:, None] * s), h * s, N
 
 
-def spectral_radius(kind, free=0.0, pins=None):
+def spectral_radius(kind, free=0.0, pins=None, operators=None):
     """Largest eigenvalue of the 1D stiffness H^-1 (D^T H D + N), s = 1."""
-    D, h, N = line_operators(kind, 60, 1.0, free, pins)
+    D, h, N = operators(60, 1.0) if operators else \
+        line_operators(kind, 60, 1.0, free, pins)
     return max(np.linalg.eigvals((D.T * h) @ D / h[:, None] +
                                  N / h[:, None]).real)
 
@@ -153,11 +162,14 @@ def symbols(order, theta):
 
 
 def rayleigh_speed(kind, ppw, s=1.0, normal_correction=True, free=0.0,
-                   pins=None):
+                   pins=None, operators=None):
+    """operators(n, s) -> (D, h, N) of the depth line replaces the closure
+    of kind (its interior order still sets the tangential symbols)."""
     order = order_of(kind)
     k = 2 * math.pi / (ppw * s)
     n = int(round(6 * ppw)) + 1
-    D, h, N = line_operators(kind, n, s, free, pins)
+    D, h, N = operators(n, s) if operators else \
+        line_operators(kind, n, s, free, pins)
     if not normal_correction:
         N = 0 * N
     g, nx = symbols(order, k * s)
