@@ -107,13 +107,17 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
   // receivers at the first step at or after each sample time and take the
   // surface sample from the step before t = 1.5 (third-order Taylor), so
   // the sample and the trace interpolated linearly between the recorded
-  // steps around t = 1.5 differ by less than one step's motion.
+  // steps around t = 1.5 differ by less than one step's motion. The
+  // interval (0.01) is below both steps, so every step is recorded; FEM's
+  // v^n and a^n are the central differences of its u, so its sample is the
+  // quadratic through the trace at the three steps around t = 1.5 (to
+  // round-off).
   for (const std::string method : {"fem", "sph"})
     {
       const auto surface = read_numbers(dir + "/" + method + "/surface.csv");
       const auto traces  = read_numbers(dir + "/" + method + "/receivers.csv");
       double     sample = NAN, trace = NAN, peak = 0, t_before = -1,
-             step_motion = 0;
+             step_motion = 0, quadratic = NAN;
       for (const auto &r : surface)
         if (r[0] == 1.5 && std::abs(r[1] - 2) < 1e-9 && std::abs(r[2]) < 1e-9)
           sample = r[4];
@@ -129,12 +133,29 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
                 trace       = (1 - w) * traces[k][7] + w * traces[k + 1][7];
                 t_before    = traces[k][4];
                 step_motion = std::abs(traces[k + 1][7] - traces[k][7]);
+                if (k > 0 && traces[k - 1][0] == 1)
+                  {
+                    const double *t0 = &traces[k - 1][4], *t1 = &traces[k][4],
+                                 *t2 = &traces[k + 1][4];
+                    EXPECT_NEAR(*t2 - *t1, *t1 - *t0, 1e-12) << method;
+                    const double x = 1.5;
+                    quadratic      = traces[k - 1][7] * (x - *t1) * (x - *t2) /
+                                  ((*t0 - *t1) * (*t0 - *t2)) +
+                                traces[k][7] * (x - *t0) * (x - *t2) /
+                                  ((*t1 - *t0) * (*t1 - *t2)) +
+                                traces[k + 1][7] * (x - *t0) * (x - *t1) /
+                                  ((*t2 - *t0) * (*t2 - *t1));
+                  }
               }
           }
       ASSERT_TRUE(std::isfinite(sample)) << method;
       ASSERT_GE(t_before, 0) << method;
       EXPECT_GT(step_motion, 0) << method;
       EXPECT_NEAR(sample, trace, step_motion) << method;
+      if (method == "fem")
+        {
+          EXPECT_NEAR(sample, quadratic, 1e-9 * peak);
+        }
     }
 
   // errInf / solInf recomputed from surface.csv and the exact solution.
