@@ -1304,12 +1304,6 @@ namespace elastosph
           assemble_traction(t);
         const double s = load_scale(t);
 
-        // Energies at t_n (see doc/fem.md): kinetic is the leap-frog one,
-        // 1/2 v^{n+1/2} M v^{n-1/2}, strain 1/2 u^n K u^n; the work sums
-        // dt F^m v^m (v^m the mean of the half steps) need the end terms
-        // -dt/2 F^n v^{n+1/2} (and the same at m = 0) to close the balance
-        // exactly. The instability check uses 1/2 |v^m|_M^2 instead, which
-        // is >= 0.
         // Surface samples due in [t_n, t_n+1) need v^{n-1/2} there.
         const auto surface_due = [&](const double T) {
           return T >= t - 1e-9 * dt &&
@@ -1328,6 +1322,12 @@ namespace elastosph
               surface_v_old[k] = vp[surface_dofs[k]];
           }
 
+        // Energies at t_n (see doc/fem.md): kinetic is the leap-frog one,
+        // 1/2 v^{n+1/2} M v^{n-1/2}, strain 1/2 u^n K u^n; the work sums
+        // dt F^m v^m (v^m the mean of the half steps) need the end terms
+        // -dt/2 F^n v^{n+1/2} (and the same at m = 0) to close the balance
+        // exactly. The instability check uses 1/2 |v^m|_M^2 instead, which
+        // is >= 0.
         double kinetic = 0, mean_kinetic = 0, strain = 0, work_end = 0,
                absorbed_end = 0;
         for (unsigned int i = 0; i < n_owned; ++i)

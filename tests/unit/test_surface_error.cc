@@ -135,16 +135,15 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
                 step_motion = std::abs(traces[k + 1][7] - traces[k][7]);
                 if (k > 0 && traces[k - 1][0] == 1)
                   {
-                    const double *t0 = &traces[k - 1][4], *t1 = &traces[k][4],
-                                 *t2 = &traces[k + 1][4];
-                    EXPECT_NEAR(*t2 - *t1, *t1 - *t0, 1e-12) << method;
-                    const double x = 1.5;
-                    quadratic      = traces[k - 1][7] * (x - *t1) * (x - *t2) /
-                                  ((*t0 - *t1) * (*t0 - *t2)) +
-                                traces[k][7] * (x - *t0) * (x - *t2) /
-                                  ((*t1 - *t0) * (*t1 - *t2)) +
-                                traces[k + 1][7] * (x - *t0) * (x - *t1) /
-                                  ((*t2 - *t0) * (*t2 - *t1));
+                    const double t0 = traces[k - 1][4], t1 = traces[k][4],
+                                 t2 = traces[k + 1][4], x = 1.5;
+                    EXPECT_NEAR(t2 - t1, t1 - t0, 1e-12) << method;
+                    quadratic = traces[k - 1][7] * (x - t1) * (x - t2) /
+                                  ((t0 - t1) * (t0 - t2)) +
+                                traces[k][7] * (x - t0) * (x - t2) /
+                                  ((t1 - t0) * (t1 - t2)) +
+                                traces[k + 1][7] * (x - t0) * (x - t1) /
+                                  ((t2 - t0) * (t2 - t1));
                   }
               }
           }
