@@ -152,6 +152,15 @@ namespace elastosph
                       "Scene entries changed for every configuration, "
                       "'Section/Entry = value' separated by ';', e.g. "
                       "'Surface load/Time function = c6 bump'.");
+    prm.declare_entry("Receivers",
+                      "",
+                      Patterns::Anything(),
+                      "Receiver points of every configuration, 'x, y, z' "
+                      "separated by ';' (replaces the scene's Receivers / "
+                      "Points, which the Overrides cannot carry). The first "
+                      "gives the 'err centre' column, the worst of the others "
+                      "the 'err outside' column; the tables list each one's "
+                      "error and observed order. Empty: the base scene's.");
     prm.declare_entry("SPH runs",
                       "paper: 0.5, 0.25; consistent: 0.5, 0.25",
                       Patterns::Anything(),
@@ -218,6 +227,18 @@ namespace elastosph
     quick          = prm.get_bool("Quick");
     quick_end_time = prm.get_double("Quick end time");
     overrides = parse_overrides(prm.get("Overrides"), fail_for("Overrides"));
+    receivers = prm.get("Receivers");
+    for (const auto &p : split_list(receivers, ';'))
+      try
+        {
+          parse_numbers(p, "Receivers", 3);
+        }
+      catch (const InputError &)
+        {
+          fail_for("Receivers")("'" + p +
+                                "' is not a point 'x, y, z' (points are "
+                                "separated by ';').");
+        }
 
     const auto series = [&](const std::string &entry) {
       std::vector<std::pair<std::string, std::vector<double>>> result;
@@ -287,6 +308,8 @@ namespace elastosph
       c.overrides.insert(c.overrides.begin(),
                          overrides.begin(),
                          overrides.end());
+      if (!receivers.empty())
+        c.overrides.emplace_back("Receivers/Points", receivers);
       c.overrides.emplace_back("Output/Plot", "false");
       c.overrides.emplace_back("Output/Snapshot interval", "0");
       if (quick && quick_end_time > 0)
@@ -382,6 +405,8 @@ namespace elastosph
       double                 setup_s = NAN, solve_s = NAN, total_s = NAN;
       double                 peak_mb = NAN, wall_s = NAN;
       double                 err_centre = NAN, err_outside = NAN, err_max = NAN;
+      /// Relative L2 error of v_z at each receiver, in the scene's order.
+      std::vector<double> receiver_errors;
       /// SW4's surface measure per time (Receivers/Surface times).
       std::map<double, double> surface;
     };
@@ -453,7 +478,11 @@ namespace elastosph
               r.get<std::string>("component") != "vz")
             continue;
           const double l2 = r.get<double>("rel_l2");
-          if (r.get<int>("receiver") == 0)
+          const auto   i  = r.get<unsigned int>("receiver");
+          if (row.receiver_errors.size() <= i)
+            row.receiver_errors.resize(i + 1, NAN);
+          row.receiver_errors[i] = l2;
+          if (i == 0)
             row.err_centre = l2;
           else
             outside = std::max(outside, l2);
@@ -484,6 +513,13 @@ namespace elastosph
               surface_times.end())
             surface_times.push_back(e.first);
       std::sort(surface_times.begin(), surface_times.end());
+      std::size_t n_receivers = 0;
+      for (const auto &r : rows)
+        n_receivers = std::max(n_receivers, r.receiver_errors.size());
+      const auto receiver_error = [](const BenchmarkRow &r,
+                                     const std::size_t   i) {
+        return i < r.receiver_errors.size() ? r.receiver_errors[i] : NAN;
+      };
       const auto surface_value = [](const BenchmarkRow &r, const double t) {
         const auto it = r.surface.find(t);
         return it == r.surface.end() ? NAN : it->second;
@@ -497,6 +533,8 @@ namespace elastosph
                "peak_memory_mb,err_centre,err_outside,err_max";
         for (const double t : surface_times)
           csv << ",surface_err_t" << t;
+        for (std::size_t i = 0; i < n_receivers; ++i)
+          csv << ",err_receiver_" << i;
         csv << ",wall_s,status\n" << std::setprecision(6);
         for (const auto &r : rows)
           {
@@ -508,6 +546,8 @@ namespace elastosph
                 << r.err_outside << "," << r.err_max;
             for (const double t : surface_times)
               csv << "," << surface_value(r, t);
+            for (std::size_t i = 0; i < n_receivers; ++i)
+              csv << "," << receiver_error(r, i);
             csv << "," << r.wall_s << "," << r.status << "\n";
           }
       }
@@ -537,6 +577,57 @@ namespace elastosph
           for (const double t : surface_times)
             md << " " << surface_value(r, t) << " |";
           md << " " << r.status << " |\n";
+        }
+      if (n_receivers == 0)
+        return;
+      // Per receiver: the error and the observed order log(e_coarse /
+      // e_fine) / log(r_coarse / r_fine) between consecutive resolutions of
+      // a series (the convergence target reads these).
+      md << "\nObserved orders of the v_z error per receiver (receiver 0 is "
+            "'err centre'; 'worst outside' is the lowest order of the "
+            "others). Receivers:";
+      const auto points =
+        read_scene(sweep.scene_file,
+                   sweep.receivers.empty()
+                     ? std::string()
+                     : "subsection Receivers\nset Points = " + sweep.receivers +
+                         "\nend\n")
+          .receivers.points;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        {
+          md << (i ? "," : "") << " r" << i << " = (";
+          for (std::size_t d = 0; d < points[i].size(); ++d)
+            md << (d ? ", " : "") << points[i][d];
+          md << ")";
+        }
+      md << ".\n\n| method | variant | step |";
+      for (std::size_t i = 0; i < n_receivers; ++i)
+        md << " r" << i << " |";
+      md << " worst outside |\n|---|---|---|";
+      for (std::size_t i = 0; i <= n_receivers; ++i)
+        md << "---|";
+      md << "\n" << std::setprecision(3);
+      for (std::size_t k = 1; k < rows.size(); ++k)
+        {
+          const auto &a = rows[k - 1], &b = rows[k];
+          if (a.config.method != b.config.method ||
+              a.config.variant != b.config.variant ||
+              !(b.config.resolution < a.config.resolution) ||
+              a.status != "ok" || b.status != "ok")
+            continue;
+          md << "| " << b.config.method << " | " << b.config.variant << " | "
+             << a.config.resolution << " -> " << b.config.resolution << " |";
+          double worst = INFINITY;
+          for (std::size_t i = 0; i < n_receivers; ++i)
+            {
+              const double order =
+                std::log(receiver_error(a, i) / receiver_error(b, i)) /
+                std::log(a.config.resolution / b.config.resolution);
+              md << " " << order << " |";
+              if (i > 0 && std::isfinite(order))
+                worst = std::min(worst, order);
+            }
+          md << " " << worst << " |\n";
         }
     }
   } // namespace

@@ -192,10 +192,74 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
     EXPECT_NE(output.find("Cell size"), std::string::npos) << output;
   }
   {
+    const auto [status, output] =
+      sweep_with(" set Receivers = 0, 0; 2, 0, 0\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("'Receivers'"), std::string::npos) << output;
+    EXPECT_NE(output.find("'0, 0'"), std::string::npos) << output;
+  }
+  {
     const auto [status, output] = sweep_with(" set FEM runs = 9: 1\n");
     EXPECT_EQ(status, 1);
     EXPECT_NE(output.find("degree '9'"), std::string::npos) << output;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "runs"));
   EXPECT_FALSE(std::filesystem::exists(dir / "tables"));
+}
+
+// The sweep's own Receivers replace the scene's: every receiver's error is
+// a column, 'err outside' is the worst of those after the first, and the
+// markdown's observed orders are log(e_coarse / e_fine) / log 2 of them.
+TEST(BenchmarkDriver, ReceiversAndObservedOrders)
+{
+  const auto dir = scratch("orders");
+  std::ofstream(dir / "sweep.prm")
+    << "subsection Benchmark\n set Scene = " << lamb_scene
+    << "\n set Name = orders\n set Directory = " << dir.string()
+    << "\n set Work directory = " << (dir / "runs").string()
+    << "\n set Overrides = Time/End time = 1.5; Surface load/Time function "
+       "= c6 bump\n set Receivers = 0, 0, 0; 2, 0, 0; 1.5, 1.5, 0\n"
+       " set SPH runs = summation by parts: 0.5, 0.25\n set FEM runs =\n"
+       "end\n";
+  const auto [status, output] =
+    run_program("--benchmark " + (dir / "sweep.prm").string());
+  ASSERT_EQ(status, 0) << output;
+  const auto rows = read_csv(dir / "orders.csv");
+  ASSERT_EQ(rows.size(), 2u) << output;
+  std::array<std::array<double, 3>, 2> e{};
+  for (unsigned int k = 0; k < 2; ++k)
+    {
+      ASSERT_EQ(rows[k].count("err_receiver_2"), 1u);
+      EXPECT_EQ(rows[k].count("err_receiver_3"), 0u);
+      for (unsigned int i = 0; i < 3; ++i)
+        e[k][i] = std::stod(rows[k].at("err_receiver_" + std::to_string(i)));
+      EXPECT_DOUBLE_EQ(std::stod(rows[k].at("err_centre")), e[k][0]);
+      EXPECT_DOUBLE_EQ(std::stod(rows[k].at("err_outside")),
+                       std::max(e[k][1], e[k][2]));
+      // The point (1.5, 1.5, 0) has its own error: it is not a copy.
+      EXPECT_NE(e[k][1], e[k][2]);
+    }
+  std::ifstream     md(dir / "orders.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  const auto line_at = text.str().find("| sph | summation by parts | 0.5 -> "
+                                       "0.25 |");
+  ASSERT_NE(line_at, std::string::npos) << text.str();
+  std::stringstream line(
+    text.str().substr(line_at, text.str().find('\n', line_at) - line_at));
+  std::vector<double> orders;
+  std::string         cell;
+  while (std::getline(line, cell, '|'))
+    {
+      char        *end   = nullptr;
+      const double value = std::strtod(cell.c_str(), &end);
+      if (end != cell.c_str() && cell.find("->") == std::string::npos)
+        orders.push_back(value);
+    }
+  ASSERT_EQ(orders.size(), 4u) << text.str(); // r0, r1, r2, worst outside
+  for (unsigned int i = 0; i < 3; ++i)
+    EXPECT_NEAR(orders[i],
+                std::log2(e[0][i] / e[1][i]),
+                2e-3 * (1 + std::abs(orders[i])));
+  EXPECT_DOUBLE_EQ(orders[3], std::min(orders[1], orders[2]));
 }

@@ -48,6 +48,9 @@ namespace elastosph
     bool                                             quick          = false;
     double                                           quick_end_time = 0;
     std::vector<std::pair<std::string, std::string>> overrides;
+    /// Receivers/Points of every configuration ('x, y, z; ...'); empty: the
+    /// base scene's.
+    std::string receivers;
     /// (scheme, spacings) of the SPH series.
     std::vector<std::pair<std::string, std::vector<double>>> sph_runs;
     /// (degree, cell sizes) of the FEM series.
