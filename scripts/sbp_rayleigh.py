@@ -19,6 +19,12 @@ to the (3,6) closure (its one free parameter) and prints the spectral radius
 of the 1D stiffness H^-1 (D^T H D + N) (60 points, s = 1) and the Rayleigh
 errors with that closure.
 
+       scripts/sbp_rayleigh.py --split   splits the optimised closure's
+error into the part along the face (interior symbols of order 6 to 16,
+or exact) and the part across it (the depth line at the lattice spacing,
+or 8x finer), and prints the group speed of the (3,6) and the optimised
+closure.
+
        scripts/sbp_rayleigh.py --optimise   (about a minute) recomputes the
 five free parameters of the optimised closure (OPTIMISED_PINS below and in
 source/sph/sbp_derivative.cc) from the (3,6) closure.
@@ -151,25 +157,34 @@ def spectral_radius(kind, free=0.0, pins=None, operators=None):
 
 
 def symbols(order, theta):
+    """Interior symbols along the face at theta = k s: g of the central
+    first difference of the order (s g / s = its wavenumber) and the narrow
+    correction theta_compact^2 - g^2 (the order's compact second
+    difference), from the series of arcsin; order 'exact' gives (theta, 0)."""
+    if order == 'exact':
+        return theta, 0.0
     sig = math.sin(theta / 2) ** 2
-    if order == 4:
-        g = math.sin(theta) * (1 + 2 * sig / 3)
-        compact = 4 * sig + 4 / 3 * sig ** 2
-    else:
-        g = math.sin(theta) * (1 + 2 * sig / 3 + 8 * sig ** 2 / 15)
-        compact = 4 * sig + 4 / 3 * sig ** 2 + 32 / 45 * sig ** 3
+    f = math.factorial
+    p = order // 2
+    g = math.sin(theta) * sum(4 ** n * f(n) ** 2 / f(2 * n + 1) * sig ** n
+                              for n in range(p))
+    compact = sum(2 * 4 ** n * f(n - 1) ** 2 / f(2 * n) * sig ** n
+                  for n in range(1, p + 1))
     return g, compact - g * g
 
 
 def rayleigh_speed(kind, ppw, s=1.0, normal_correction=True, free=0.0,
-                   pins=None, operators=None):
+                   pins=None, operators=None, tangential=None, refine=1):
     """operators(n, s) -> (D, h, N) of the depth line replaces the closure
-    of kind (its interior order still sets the tangential symbols)."""
-    order = order_of(kind)
+    of kind (its interior order still sets the tangential symbols);
+    tangential: the order of the symbols along the face instead of kind's
+    ('exact': exact derivatives); refine: the depth line's spacing is
+    s / refine (refine = 8: the depth direction nearly exact)."""
+    order = order_of(kind) if tangential is None else tangential
     k = 2 * math.pi / (ppw * s)
-    n = int(round(6 * ppw)) + 1
-    D, h, N = operators(n, s) if operators else \
-        line_operators(kind, n, s, free, pins)
+    n = int(round(6 * ppw * refine)) + 1
+    D, h, N = operators(n, s / refine) if operators else \
+        line_operators(kind, n, s / refine, free, pins)
     if not normal_correction:
         N = 0 * N
     g, nx = symbols(order, k * s)
@@ -185,6 +200,14 @@ def rayleigh_speed(kind, ppw, s=1.0, normal_correction=True, free=0.0,
     r = 1 / np.sqrt(np.concatenate([h, h]))
     w2 = np.linalg.eigvalsh(r[:, None] * K * r[None, :])
     return math.sqrt(w2[0]) / k
+
+
+def rayleigh_group_speed(kind, ppw, s=1.0):
+    """d omega / d k of the discrete Rayleigh mode (central difference in
+    k, the depth line's length fixed)."""
+    k, dk = 2 * math.pi / (ppw * s), 1e-3 * 2 * math.pi / (ppw * s)
+    omega = lambda q: q * rayleigh_speed(kind, 2 * math.pi / (q * s), s)
+    return (omega(k + dk) - omega(k - dk)) / (2 * dk)
 
 
 def exact_rayleigh_speed():
@@ -237,6 +260,28 @@ def optimise(ppws=(4, 5, 6, 8, 12), radius_allowance=1.05):
 if __name__ == '__main__':
     if sys.argv[1:] == ['--optimise']:
         optimise()
+        sys.exit()
+    if sys.argv[1:] == ['--split']:
+        # Which direction carries the optimised closure's Rayleigh error:
+        # the symbols along the face (order 6, 8, 10, 16 or exact) times
+        # the depth line at the lattice spacing or 8x finer.
+        cr = exact_rayleigh_speed()
+        ppws = (3, 4, 5, 6)
+        print('along face, depth line | ' +
+              ' | '.join('%d ppw' % p for p in ppws))
+        for tangential in (6, 8, 10, 16, 'exact'):
+            for refine in (1, 8):
+                errs = [rayleigh_speed('optimised', p, tangential=tangential,
+                                       refine=refine) / cr - 1 for p in ppws]
+                print('%s, %s | ' % (tangential, 'lattice' if refine == 1
+                                     else 'exact (s/8)') +
+                      ' | '.join('%+.2f %%' % (100 * e) for e in errs))
+        # The packet travels at the group speed: its error is several
+        # times the phase error where the phase error changes fastest.
+        for kind in (6, 'optimised'):
+            errs = [rayleigh_group_speed(kind, p) / cr - 1 for p in ppws]
+            print('group speed, closure %s | ' % kind +
+                  ' | '.join('%+.2f %%' % (100 * e) for e in errs))
         sys.exit()
     cr = exact_rayleigh_speed()
     ppws = (4, 5, 6, 8, 10, 16)

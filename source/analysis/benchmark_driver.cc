@@ -633,6 +633,14 @@ namespace elastosph
   } // namespace
 
   void
+  print_benchmark_parameters(std::ostream &out)
+  {
+    dealii::ParameterHandler prm;
+    BenchmarkParameters::declare_parameters(prm);
+    prm.print_parameters(out, dealii::ParameterHandler::PRM);
+  }
+
+  void
   run_benchmark(const std::string &sweep_file,
                 const std::string &program,
                 std::ostream      &out)

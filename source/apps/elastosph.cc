@@ -25,6 +25,8 @@ namespace
     "                       (doc/benchmarks.md, prm/benchmarks/)\n"
     "  --print-parameters   print every parameter with its default and\n"
     "                       documentation in .prm form\n"
+    "  --print-benchmark-parameters\n"
+    "                       the same for a sweep file's Benchmark section\n"
     "  --help               this text\n";
 } // namespace
 
@@ -52,6 +54,12 @@ main(int argc, char **argv)
         {
           if (root)
             elastosph::print_parameters(std::cout);
+          return 0;
+        }
+      else if (arg == "--print-benchmark-parameters")
+        {
+          if (root)
+            elastosph::print_benchmark_parameters(std::cout);
           return 0;
         }
       else if (arg == "--validate")

@@ -75,6 +75,11 @@ namespace elastosph
     std::pair<std::string, std::vector<std::pair<std::string, std::string>>>> &
   benchmark_ablations();
 
+  /// The `Benchmark` section's entries with defaults and documentation, in
+  /// .prm form (`elastosph --print-benchmark-parameters`).
+  void
+  print_benchmark_parameters(std::ostream &out);
+
   /**
    * Read @p sweep_file, check every configuration's scene, run each one as
    * a child process of @p program (this executable) and write
