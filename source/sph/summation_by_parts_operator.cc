@@ -98,10 +98,53 @@ namespace elastosph
             v *= modulus;
           axis_stiffness.push_back(std::move(K));
         }
-    x_stencil = {{interior_stencil(derivative[0].derivative),
-                  interior_stencil(derivative[0].derivative_transposed),
-                  interior_stencil(axis_stiffness[0]),
-                  interior_stencil(axis_stiffness[1])}};
+    const auto split = [](const BandRows &B) {
+      XLine L;
+      L.interior       = interior_stencil(B);
+      const auto block = [&B](const unsigned int r0, const unsigned int r1) {
+        typename XLine::EndBlock E;
+        if (r1 <= r0)
+          return E;
+        E.row0   = r0;
+        E.n_rows = r1 - r0;
+        E.padded = (E.n_rows + 7) / 8 * 8;
+        if (E.padded > E.max_rows)
+          throw std::logic_error("SummationByPartsOperator: closure block of " +
+                                 std::to_string(E.n_rows) + " rows");
+        unsigned int c0 = B.first(r0), c1 = 0;
+        for (unsigned int r = r0; r < r1; ++r)
+          {
+            c0 = std::min(c0, B.first(r));
+            c1 = std::max(c1, B.first(r) + B.width(r));
+          }
+        E.col0   = c0;
+        E.n_cols = c1 - c0;
+        E.columns.assign(std::size_t(E.n_cols) * E.padded, 0.0);
+        for (unsigned int r = r0; r < r1; ++r)
+          for (unsigned int k = 0; k < B.width(r); ++k)
+            E.columns[std::size_t(B.first(r) + k - c0) * E.padded + r - r0] =
+              B.values(r)[k];
+        return E;
+      };
+      L.left  = block(0, L.interior.lo);
+      L.right = block(L.interior.hi, B.row_first.size());
+      return L;
+    };
+    const auto widen = [this](const BandRows &B) {
+      for (unsigned int r = 0; r < B.row_first.size(); ++r)
+        max_band_width = std::max(max_band_width, B.width(r));
+    };
+    for (const auto &K : axis_stiffness)
+      widen(K);
+    for (const auto &D : derivative)
+      {
+        widen(D.derivative);
+        widen(D.derivative_transposed);
+      }
+    x_line = {{split(derivative[0].derivative),
+               split(derivative[0].derivative_transposed),
+               split(axis_stiffness[0]),
+               split(axis_stiffness[1])}};
   }
 
   template <int dim>
@@ -162,39 +205,108 @@ namespace elastosph
 
   namespace
   {
-    // out = B in along one line (contiguous in and out): the end rows one
-    // by one, the interior as width contiguous AXPYs (vectorised).
+    // out = B in along one line (contiguous in and out). Each output is
+    // summed over its columns in increasing order, as a row-by-row dot
+    // product would: the end blocks column by column across their rows,
+    // the interior one translated stencil per output (vectorised over x).
+    template <typename Line>
     void
-    apply_along_x(const BandRows        &B,
-                  const InteriorStencil &S,
-                  const double *const    in,
-                  double *const          out)
+    apply_along_x(const Line &L, const double *const in, double *const out)
     {
-      const unsigned int N = B.row_first.size();
-      for (unsigned int x = 0; x < N; ++x)
+      // Eight outputs at a time in one register: acc[j] += c * in[...+ j].
+      constexpr unsigned int V = 8;
+      for (const auto *E : {&L.left, &L.right})
+        for (unsigned int r0 = 0; r0 < E->n_rows; r0 += V)
+          {
+            double        acc[V] = {};
+            const double *a      = E->columns.data() + r0;
+            for (unsigned int c = 0; c < E->n_cols; ++c, a += E->padded)
+              {
+                const double v = in[E->col0 + c];
+#pragma omp simd
+                for (unsigned int j = 0; j < V; ++j)
+                  acc[j] += a[j] * v;
+              }
+            for (unsigned int j = 0; j < V && r0 + j < E->n_rows; ++j)
+              out[E->row0 + r0 + j] = acc[j];
+          }
+      const auto         &S = L.interior;
+      const double *const q = in + S.offset;
+      unsigned int        x = S.lo;
+      for (; x + V <= S.hi; x += V)
         {
-          if (x == S.lo)
-            x = S.hi;
-          if (x >= N)
-            break;
-          const unsigned int f = B.first(x), w = B.width(x);
-          const double      *v   = B.values(x);
-          double             sum = 0;
-          for (unsigned int k = 0; k < w; ++k)
-            sum += v[k] * in[f + k];
+          double acc[V] = {};
+          for (unsigned int k = 0; k < S.width; ++k)
+            {
+              const double  c  = S.values[k];
+              const double *qk = q + x + k;
+#pragma omp simd
+              for (unsigned int j = 0; j < V; ++j)
+                acc[j] += c * qk[j];
+            }
+#pragma omp simd
+          for (unsigned int j = 0; j < V; ++j)
+            out[x + j] = acc[j];
+        }
+      for (; x < S.hi; ++x)
+        {
+          double sum = 0;
+          for (unsigned int k = 0; k < S.width; ++k)
+            sum += S.values[k] * q[x + k];
           out[x] = sum;
         }
+    }
+
+    // out[x] = (accumulate ? out[x] : 0) + sum_k c[k] src[k][x], x < nx:
+    // one row of a band matrix across lines (w source lines), summed in
+    // the order of k with the partial sums in one register per 8 outputs.
+    // The last, partial group is an overlapping full group computed first
+    // (from the untouched out) and written last.
+    template <bool accumulate>
+    void
+    combine_lines(const double *const        c,
+                  const double *const *const src,
+                  const unsigned int         w,
+                  const unsigned int         nx,
+                  double *const              out)
+    {
+      constexpr unsigned int V = 8;
+      const auto group = [&](const unsigned int x, double *const result) {
+        double acc[V];
 #pragma omp simd
-      for (unsigned int x = S.lo; x < S.hi; ++x)
-        out[x] = 0;
-      for (unsigned int k = 0; k < S.width; ++k)
+        for (unsigned int j = 0; j < V; ++j)
+          acc[j] = accumulate ? out[x + j] : 0.0;
+        for (unsigned int k = 0; k < w; ++k)
+          {
+            const double        ck = c[k];
+            const double *const sk = src[k] + x;
+#pragma omp simd
+            for (unsigned int j = 0; j < V; ++j)
+              acc[j] += ck * sk[j];
+          }
+#pragma omp simd
+        for (unsigned int j = 0; j < V; ++j)
+          result[j] = acc[j];
+      };
+      if (nx < V) // not on a lattice this operator accepts; kept correct
         {
-          const double        c = S.values[k];
-          const double *const q = in + S.offset + int(k);
-#pragma omp simd
-          for (unsigned int x = S.lo; x < S.hi; ++x)
-            out[x] += c * q[x];
+          for (unsigned int x = 0; x < nx; ++x)
+            {
+              double sum = accumulate ? out[x] : 0.0;
+              for (unsigned int k = 0; k < w; ++k)
+                sum += c[k] * src[k][x];
+              out[x] = sum;
+            }
+          return;
         }
+      const unsigned int full = nx / V * V;
+      double             tail[V];
+      if (full < nx)
+        group(nx - V, tail);
+      for (unsigned int x = 0; x < full; x += V)
+        group(x, out + x);
+      for (unsigned int x = full; x < nx; ++x)
+        out[x] = tail[x - (nx - V)];
     }
   } // namespace
 
@@ -223,14 +335,14 @@ namespace elastosph
           U[std::size_t(i) * n + a] = src[std::size_t(a) * dim + i];
 
       // Pass 1: P_ij = H sigma_ij(grad u) on every line.
-      std::vector<double> g(dim * dim * nx); // g[(i*dim+j)*nx+x]
+      std::vector<double>         g(dim * dim * nx); // g[(i*dim+j)*nx+x]
+      std::vector<const double *> src(max_band_width);
 #pragma omp for schedule(static)
       for (unsigned int line = 0; line < n_lines; ++line)
         {
           const unsigned int base = line * nx;
           for (unsigned int i = 0; i < dim; ++i)
-            apply_along_x(derivative[0].derivative,
-                          x_stencil[0],
+            apply_along_x(x_line[0],
                           U + std::size_t(i) * n + base,
                           g.data() + (i * dim + 0) * nx);
           for (unsigned int j = 1; j < dim; ++j)
@@ -241,19 +353,14 @@ namespace elastosph
               const double      *v = D.values(ij);
               for (unsigned int i = 0; i < dim; ++i)
                 {
-                  double *gi = g.data() + (i * dim + j) * nx;
-#pragma omp simd
-                  for (unsigned int x = 0; x < nx; ++x)
-                    gi[x] = 0;
                   for (unsigned int k = 0; k < w; ++k)
-                    {
-                      const double *ub = U + std::size_t(i) * n + base +
-                                         (f + k) * stride[j] - ij * stride[j];
-                      const double c = v[k];
-#pragma omp simd
-                      for (unsigned int x = 0; x < nx; ++x)
-                        gi[x] += c * ub[x];
-                    }
+                    src[k] = U + std::size_t(i) * n + base +
+                             (f + k) * stride[j] - ij * stride[j];
+                  combine_lines<false>(v,
+                                       src.data(),
+                                       w,
+                                       nx,
+                                       g.data() + (i * dim + j) * nx);
                 }
             }
             // Hooke's law times the norm.
@@ -291,20 +398,19 @@ namespace elastosph
     {
       // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm);
       // t: one x-direction result.
-      std::vector<double> f(dim * nx), c(dim * nx), t(nx); // f[i * nx + x]
+      std::vector<double>         f(dim * nx), c(dim * nx); // f[i * nx + x]
+      std::vector<const double *> src(max_band_width);
 #pragma omp for schedule(static)
       for (unsigned int line = 0; line < n_lines; ++line)
         {
           const unsigned int base = line * nx;
           for (unsigned int i = 0; i < dim; ++i)
             {
-              apply_along_x(derivative[0].derivative_transposed,
-                            x_stencil[1],
+              apply_along_x(x_line[1],
                             P + std::size_t(i * dim + 0) * n + base,
                             f.data() + i * nx);
               const unsigned int k0 = i == 0 ? 0 : 1;
-              apply_along_x(axis_stiffness[k0],
-                            x_stencil[2 + k0],
+              apply_along_x(x_line[2 + k0],
                             U + std::size_t(i) * n + base,
                             c.data() + i * nx);
             }
@@ -314,36 +420,25 @@ namespace elastosph
               const BandRows    &B  = derivative[j].derivative_transposed;
               const unsigned int r = B.first(ij), w = B.width(ij);
               const double      *v = B.values(ij);
-              for (unsigned int k = 0; k < w; ++k)
+              for (unsigned int i = 0; i < dim; ++i)
                 {
-                  const std::size_t other =
-                    base + (r + k) * stride[j] - ij * stride[j];
-                  const double cv = v[k];
-                  for (unsigned int i = 0; i < dim; ++i)
-                    {
-                      const double *Pi =
-                        P + std::size_t(i * dim + j) * n + other;
-                      double *fi = f.data() + i * nx;
-#pragma omp simd
-                      for (unsigned int x = 0; x < nx; ++x)
-                        fi[x] += cv * Pi[x];
-                    }
+                  for (unsigned int k = 0; k < w; ++k)
+                    src[k] = P + std::size_t(i * dim + j) * n + base +
+                             (r + k) * stride[j] - ij * stride[j];
+                  combine_lines<true>(v, src.data(), w, nx, f.data() + i * nx);
                 }
               for (unsigned int i = 0; i < dim; ++i)
                 {
                   const BandRows &K = axis_stiffness[2 * j + (i == j ? 0 : 1)];
                   const unsigned int rk = K.first(ij), wk = K.width(ij);
-                  const double      *vk = K.values(ij);
-                  double            *ci = c.data() + i * nx;
                   for (unsigned int k = 0; k < wk; ++k)
-                    {
-                      const double *ub = U + std::size_t(i) * n + base +
-                                         (rk + k) * stride[j] - ij * stride[j];
-                      const double cv = vk[k];
-#pragma omp simd
-                      for (unsigned int x = 0; x < nx; ++x)
-                        ci[x] += cv * ub[x];
-                    }
+                    src[k] = U + std::size_t(i) * n + base +
+                             (rk + k) * stride[j] - ij * stride[j];
+                  combine_lines<true>(K.values(ij),
+                                      src.data(),
+                                      wk,
+                                      nx,
+                                      c.data() + i * nx);
                 }
             }
           double *d = dst.data() + std::size_t(base) * dim;

@@ -105,8 +105,29 @@ namespace elastosph
      * [2 j + 1] for the others.
      */
     std::vector<BandRows> axis_stiffness;
-    /// Interiors along x of D_0, D_0^T, axis_stiffness[0], [1].
-    std::array<InteriorStencil, 4> x_stencil;
+    /**
+     * A band matrix along x split for speed: the interior as one translated
+     * stencil and the closure rows at each end as a dense block (rows
+     * [row0, row0 + n_rows) times columns [col0, col0 + n_cols), stored
+     * column by column with rows padded to a multiple of 8), applied as
+     * vectorised column updates instead of scalar dot products.
+     */
+    struct XLine
+    {
+      struct EndBlock
+      {
+        static constexpr unsigned int max_rows = 64;
+        unsigned int                  row0 = 0, n_rows = 0, padded = 0;
+        unsigned int                  col0 = 0, n_cols = 0;
+        std::vector<double>           columns;
+      };
+      InteriorStencil interior;
+      EndBlock        left, right;
+    };
+    /// Along x: D_0, D_0^T, axis_stiffness[0], [1].
+    std::array<XLine, 4> x_line;
+    /// The widest row of any band matrix above (source lines per output).
+    unsigned int max_band_width = 0;
     /// dst = -H^{-1} sum_j D_j^T P_.j - sum_j K_j u, P and U component-major
     /// (P[(i dim + j) n + a], U[i n + a]).
     void
