@@ -313,9 +313,10 @@ namespace elastosph
   // The passes run over lattice lines along x (contiguous particles), on
   // component-major copies of the fields (U[i n + a], P[(i dim + j) n + a])
   // so that every inner loop is contiguous. Along an axis j > 0 the stencil
-  // depends only on the line's own index i_j: each stencil entry is one
-  // AXPY over the whole line; along x the interior is one translated
-  // stencil (width AXPYs) and only the end rows are done one by one.
+  // depends only on the line's own index i_j: each output line sums its
+  // band's source lines in registers; along x the interior is one
+  // translated stencil and the end rows are a dense block, both applied
+  // eight outputs per register.
   template <int dim>
   void
   SummationByPartsOperator<dim>::vmult(std::vector<double>       &dst,

@@ -45,7 +45,7 @@ namespace elastosph
   public:
     SummationByPartsOperator(const SPHDiscretization<dim> &discretization,
                              const Material               &material);
-    // x_stencil points into its own band rows.
+    // x_line's interior stencils point into its own band rows.
     SummationByPartsOperator(const SummationByPartsOperator &) = delete;
     SummationByPartsOperator &
     operator=(const SummationByPartsOperator &) = delete;
