@@ -38,13 +38,21 @@ namespace
 
   using elastosph_test::run_program;
 
-  BenchmarkParameters
-  parse_sweep(const std::string &body, const std::filesystem::path &dir)
+  // dir/sweep.prm: a Benchmark section on the Lamb scene with @p body.
+  std::filesystem::path
+  write_sweep(const std::filesystem::path &dir, const std::string &body)
   {
     const auto file = dir / "sweep.prm";
     std::ofstream(file) << "subsection Benchmark\n set Scene = " << lamb_scene
                         << "\n"
                         << body << "end\n";
+    return file;
+  }
+
+  BenchmarkParameters
+  parse_sweep(const std::string &body, const std::filesystem::path &dir)
+  {
+    const auto               file = write_sweep(dir, body);
     dealii::ParameterHandler prm;
     BenchmarkParameters::declare_parameters(prm);
     std::ifstream in(file);
@@ -119,16 +127,14 @@ TEST(BenchmarkDriver, ConfigurationsCarryTheirOverrides)
 
 TEST(BenchmarkDriver, QuickSweepWritesTheTable)
 {
-  const auto dir = scratch("quick");
-  std::ofstream(dir / "sweep.prm")
-    << "subsection Benchmark\n set Scene = " << lamb_scene
-    << "\n set Name = quick\n set Directory = " << dir.string()
-    << "\n set Work directory = " << (dir / "runs").string()
-    << "\n set Quick = true\n set Quick end time = 0.5\n"
-       " set SPH runs = paper: 0.5, 0.25\n set FEM runs = 1: 1, 0.5\n"
-       "end\n";
-  const auto [status, output] =
-    run_program("--benchmark " + (dir / "sweep.prm").string());
+  const auto dir   = scratch("quick");
+  const auto sweep = write_sweep(
+    dir,
+    " set Name = quick\n set Directory = " + dir.string() +
+      "\n set Work directory = " + (dir / "runs").string() +
+      "\n set Quick = true\n set Quick end time = 0.5\n"
+      " set SPH runs = paper: 0.5, 0.25\n set FEM runs = 1: 1, 0.5\n");
+  const auto [status, output] = run_program("--benchmark " + sweep.string());
   ASSERT_EQ(status, 0) << output;
   const auto rows = read_csv(dir / "quick.csv");
   ASSERT_EQ(rows.size(), 2u) << output; // quick: the first resolutions
@@ -167,12 +173,12 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
 {
   const auto dir        = scratch("bad");
   const auto sweep_with = [&](const std::string &body) {
-    std::ofstream(dir / "sweep.prm")
-      << "subsection Benchmark\n set Scene = " << lamb_scene
-      << "\n set Directory = " << (dir / "tables").string()
-      << "\n set Work directory = " << (dir / "runs").string() << "\n"
-      << body << "end\n";
-    return run_program("--benchmark " + (dir / "sweep.prm").string());
+    const auto sweep =
+      write_sweep(dir,
+                  " set Directory = " + (dir / "tables").string() +
+                    "\n set Work directory = " + (dir / "runs").string() +
+                    "\n" + body);
+    return run_program("--benchmark " + sweep.string());
   };
   {
     const auto [status, output] = sweep_with(" set Ablations = no fliter\n");
@@ -212,17 +218,15 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
 // markdown's observed orders are log(e_coarse / e_fine) / log 2 of them.
 TEST(BenchmarkDriver, ReceiversAndObservedOrders)
 {
-  const auto dir = scratch("orders");
-  std::ofstream(dir / "sweep.prm")
-    << "subsection Benchmark\n set Scene = " << lamb_scene
-    << "\n set Name = orders\n set Directory = " << dir.string()
-    << "\n set Work directory = " << (dir / "runs").string()
-    << "\n set Overrides = Time/End time = 1.5; Surface load/Time function "
-       "= c6 bump\n set Receivers = 0, 0, 0; 2, 0, 0; 1.5, 1.5, 0\n"
-       " set SPH runs = summation by parts: 0.5, 0.25\n set FEM runs =\n"
-       "end\n";
-  const auto [status, output] =
-    run_program("--benchmark " + (dir / "sweep.prm").string());
+  const auto dir   = scratch("orders");
+  const auto sweep = write_sweep(
+    dir,
+    " set Name = orders\n set Directory = " + dir.string() +
+      "\n set Work directory = " + (dir / "runs").string() +
+      "\n set Overrides = Time/End time = 1.5; Surface load/Time function "
+      "= c6 bump\n set Receivers = 0, 0, 0; 2, 0, 0; 1.5, 1.5, 0\n"
+      " set SPH runs = summation by parts: 0.5, 0.25\n set FEM runs =\n");
+  const auto [status, output] = run_program("--benchmark " + sweep.string());
   ASSERT_EQ(status, 0) << output;
   const auto rows = read_csv(dir / "orders.csv");
   ASSERT_EQ(rows.size(), 2u) << output;
