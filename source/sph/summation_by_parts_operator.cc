@@ -397,8 +397,7 @@ namespace elastosph
     const unsigned int n_lines = n / nx;
 #pragma omp parallel
     {
-      // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm);
-      // t: one x-direction result.
+      // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm).
       std::vector<double>         f(dim * nx), c(dim * nx); // f[i * nx + x]
       std::vector<const double *> src(max_band_width);
 #pragma omp for schedule(static)
