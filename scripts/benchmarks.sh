@@ -6,7 +6,8 @@
 #
 # Usage: scripts/benchmarks.sh [micro|sweeps|all] (default all)
 # Writes doc/benchmarks/micro_sph.txt, micro_fem.txt, lamb_3d.{csv,md,png},
-# lamb_3d_point.{csv,md,png}. The sweeps take about an hour on 2 cores.
+# lamb_3d_point.{csv,md,png}, lamb_3d_layer.{csv,md,png}. The sweeps take
+# about an hour on 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 what=${1:-all}
@@ -23,7 +24,7 @@ if [ "$what" = micro ] || [ "$what" = all ]; then
   done
 fi
 if [ "$what" = sweeps ] || [ "$what" = all ]; then
-  for sweep in lamb_3d lamb_3d_point; do
+  for sweep in lamb_3d lamb_3d_point lamb_3d_layer; do
     echo "== sweep prm/benchmarks/$sweep.prm"
     build/elastosph --benchmark "prm/benchmarks/$sweep.prm"
   done

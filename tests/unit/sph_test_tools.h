@@ -20,6 +20,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace elastosph_test
 {
@@ -104,11 +105,11 @@ namespace elastosph_test
 
   /**
    * Run the SPH solver on paper_scene(@p overrides) and return the relative
-   * L2 errors of v_z (raw or sharpened output) at the load centre and at
-   * (2, 0, 0) against the exact solution.
+   * L2 error of v_z (raw or sharpened output) at each receiver against the
+   * exact solution.
    */
-  inline std::pair<double, double>
-  lamb_errors(const std::string &overrides, const bool sharpened)
+  inline std::vector<double>
+  lamb_vz_errors(const std::string &overrides, const bool sharpened)
   {
     using namespace elastosph;
     const auto dir = std::filesystem::temp_directory_path() /
@@ -123,11 +124,23 @@ namespace elastosph_test
     std::vector<double> times;
     for (unsigned int k = 0; k <= 400; ++k)
       times.push_back(k * scene.time.end_time / 400);
-    const auto ref = lamb_reference<3>(scene, times);
-    const auto rows =
-      compare_traces(scene, ref, solver.traces(sharpened), "sph");
+    const auto          ref = lamb_reference<3>(scene, times);
+    std::vector<double> vz;
+    for (const auto &row :
+         compare_traces(scene, ref, solver.traces(sharpened), "sph"))
+      if (row.component == "vz")
+        vz.push_back(row.rel_l2);
     std::filesystem::remove_all(dir);
-    return {rows[1].rel_l2, rows[3].rel_l2}; // vz of receivers 0 and 1
+    return vz;
+  }
+
+  /// lamb_vz_errors at the load centre and at (2, 0, 0), the scene's two
+  /// receivers.
+  inline std::pair<double, double>
+  lamb_errors(const std::string &overrides, const bool sharpened)
+  {
+    const auto vz = lamb_vz_errors(overrides, sharpened);
+    return {vz.at(0), vz.at(1)};
   }
 
   /// A free box [0, n s]^dim (all faces free, no load, no receivers), the

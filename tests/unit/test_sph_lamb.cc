@@ -15,6 +15,7 @@
 
 using namespace elastosph;
 using elastosph_test::lamb_errors;
+using elastosph_test::lamb_vz_errors;
 
 TEST(SPHLamb, PaperSchemeAtItsOwnResolution)
 {
@@ -103,4 +104,44 @@ TEST(SPHLamb, DefaultSchemeConverges)
   EXPECT_GT(order(e[1].first, e[2].first), 2.5);
   EXPECT_GT(order(e[0].second, e[1].second), 0.7);
   EXPECT_GT(order(e[1].second, e[2].second), 3.0);
+}
+
+TEST(SPHLamb, DefaultSchemeFirstStepOverTheWholeTrace)
+{
+  // Issue 8's target over the window of its own table, t in [0, 6], which
+  // the paper's 7 x 7 x 7 box cannot give (its faces reflect into the
+  // window): the box of prm/benchmarks/lamb_3d_layer.prm, enlarged by a
+  // damping layer of 1.5 on the transmitting sides (2 below), the seven
+  // surface receivers of the Lamb sweeps, spacing 0.5 -> 0.25 (3 s).
+  const std::string scene =
+    "subsection SPH\n set Scheme = summation by parts\nend\n"
+    "subsection Surface load\n set Time function = c6 bump\nend\n"
+    "subsection Time\n set End time = 6\nend\n"
+    "subsection Geometry\n set Lower corner = -5, -5, -9\n"
+    " set Upper corner = 5, 5, 0\nend\n"
+    "subsection Boundary conditions\n set Damping layer width = 1.5\nend\n"
+    "subsection Receivers\n set Points = 0, 0, 0; 2, 0, 0; 1, 0, 0; "
+    "1.5, 0, 0; 1.5, 1.5, 0; 2, 1, 0; 1, 1, 0\n"
+    " set Error window end = 6\nend\n";
+  std::vector<std::vector<double>> e;
+  for (const double s : {0.5, 0.25})
+    {
+      std::ostringstream sph;
+      sph << "subsection SPH\n set Particle spacing = " << s
+          << "\n set Smoothing length = " << s << "\nend\n";
+      e.push_back(lamb_vz_errors(scene + sph.str(), false));
+    }
+  ASSERT_EQ(e[0].size(), 7u);
+  ASSERT_EQ(e[1].size(), 7u);
+  // Measured (here and in the sweep): orders 2.83, 1.59, 2.07, 2.37, 1.84,
+  // 2.06, 2.58 at r0-r6; at spacing 0.25 0.090 at the centre and
+  // 0.080-0.122 outside. On the 7 x 7 x 7 box with the short window the
+  // same step has 0.32-0.84 at three of these (DefaultSchemeConverges).
+  for (unsigned int r = 0; r < 7; ++r)
+    {
+      std::cout << "[measured] receiver " << r << ": " << e[0][r] << " -> "
+                << e[1][r] << ", order " << order(e[0][r], e[1][r]) << "\n";
+      EXPECT_GT(order(e[0][r], e[1][r]), 1.5) << "receiver " << r;
+      EXPECT_LT(e[1][r], 0.135) << "receiver " << r;
+    }
 }
