@@ -3,6 +3,7 @@
 // anything runs.
 #include <elastosph/analysis/benchmark_driver.h>
 #include <elastosph/scene/scene.h>
+#include <elastosph/scene/simulation.h>
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -266,4 +267,37 @@ TEST(BenchmarkDriver, ReceiversAndObservedOrders)
                 std::log2(e[0][i] / e[1][i]),
                 2e-3 * (1 + std::abs(orders[i])));
   EXPECT_DOUBLE_EQ(orders[3], std::min(orders[1], orders[2]));
+}
+
+// Every sweep file shipped in prm/benchmarks/ parses and each of its
+// configurations passes the scene checks the driver makes before a run
+// (so a sweep a user starts from the docs cannot stop halfway on input).
+TEST(BenchmarkDriver, ShippedSweepsAreValid)
+{
+  const auto dir =
+    std::filesystem::path(ELASTOSPH_SOURCE_DIR) / "prm" / "benchmarks";
+  unsigned int n_sweeps = 0;
+  for (const auto &entry : std::filesystem::directory_iterator(dir))
+    {
+      if (entry.path().extension() != ".prm")
+        continue;
+      const std::string        file = entry.path().string();
+      dealii::ParameterHandler prm;
+      BenchmarkParameters::declare_parameters(prm);
+      std::ifstream in(file);
+      ASSERT_NO_THROW(prm.parse_input(in, file, "", false)) << file;
+      BenchmarkParameters sweep;
+      ASSERT_NO_THROW(sweep.parse_parameters(prm, file)) << file;
+      const auto configs = sweep.configurations();
+      EXPECT_FALSE(configs.empty()) << file;
+      for (const auto &c : configs)
+        {
+          std::ostringstream report;
+          EXPECT_NO_THROW(
+            validate_scene(read_scene(sweep.scene_file, c.prm_lines()), report))
+            << file << ": " << c.id();
+        }
+      ++n_sweeps;
+    }
+  EXPECT_GE(n_sweeps, 3u);
 }
