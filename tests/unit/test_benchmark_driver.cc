@@ -1,6 +1,6 @@
 // The benchmark driver (elastosph --benchmark): configurations made from a
-// sweep file, a quick sweep run end to end, and bad sweeps refused before
-// anything runs.
+// sweep file, a quick sweep run end to end, bad sweeps refused before
+// anything runs, and the shipped sweeps valid.
 #include <elastosph/analysis/benchmark_driver.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/scene/simulation.h>
