@@ -81,7 +81,11 @@ namespace elastosph
       "damped medium. Both methods apply it (SPH per particle, FEM per node "
       "of the lumped mass), the damping implicitly like the dashpots, and "
       "count its dissipation as absorbed energy. Boxes only. 0: no layer "
-      "(no cost). Measured reflections in doc/theory.md.");
+      "(no cost). Make L about a dominant wavelength: for the Lamb "
+      "benchmark's pulse (c6 bump, duration 2) L = 1.5 around the paper's "
+      "box absorbs well, L = 1 inside it "
+      "reflects more than the bare dashpots (doc/benchmarks.md, whole "
+      "trace). Measured reflections in doc/theory.md.");
     prm.declare_entry(
       "Damping layer strength",
       "6",
