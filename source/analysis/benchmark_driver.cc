@@ -640,10 +640,8 @@ namespace elastosph
     prm.print_parameters(out, dealii::ParameterHandler::PRM);
   }
 
-  void
-  run_benchmark(const std::string &sweep_file,
-                const std::string &program,
-                std::ostream      &out)
+  BenchmarkParameters
+  read_sweep(const std::string &sweep_file)
   {
     dealii::ParameterHandler prm;
     BenchmarkParameters::declare_parameters(prm);
@@ -680,6 +678,16 @@ namespace elastosph
                            " (base scene " + sweep.scene_file +
                            " plus its overrides) is invalid: " + e.what());
         }
+    return sweep;
+  }
+
+  void
+  run_benchmark(const std::string &sweep_file,
+                const std::string &program,
+                std::ostream      &out)
+  {
+    const BenchmarkParameters sweep   = read_sweep(sweep_file);
+    const auto                configs = sweep.configurations();
 
     out << "Benchmark " << sweep.name << ": " << configs.size()
         << " configurations of " << sweep.scene_file

@@ -2,10 +2,8 @@
 // sweep file, a quick sweep run end to end, bad sweeps refused before
 // anything runs, and the shipped sweeps valid.
 #include <elastosph/analysis/benchmark_driver.h>
+#include <elastosph/base/exceptions.h>
 #include <elastosph/scene/scene.h>
-#include <elastosph/scene/simulation.h>
-
-#include <deal.II/base/parameter_handler.h>
 
 #include "cli_test_tools.h"
 #include <gtest/gtest.h>
@@ -50,17 +48,12 @@ namespace
     return file;
   }
 
+  // The sweep of write_sweep(@p dir, @p body), read and checked as the
+  // driver does.
   BenchmarkParameters
   parse_sweep(const std::string &body, const std::filesystem::path &dir)
   {
-    const auto               file = write_sweep(dir, body);
-    dealii::ParameterHandler prm;
-    BenchmarkParameters::declare_parameters(prm);
-    std::ifstream in(file);
-    prm.parse_input(in, file.string(), "", false);
-    BenchmarkParameters sweep;
-    sweep.parse_parameters(prm, file.string());
-    return sweep;
+    return read_sweep(write_sweep(dir, body).string());
   }
 
   // CSV rows as maps from the header's column names.
@@ -278,26 +271,19 @@ TEST(BenchmarkDriver, ShippedSweepsAreValid)
     std::filesystem::path(ELASTOSPH_SOURCE_DIR) / "prm" / "benchmarks";
   unsigned int n_sweeps = 0;
   for (const auto &entry : std::filesystem::directory_iterator(dir))
-    {
-      if (entry.path().extension() != ".prm")
-        continue;
-      const std::string        file = entry.path().string();
-      dealii::ParameterHandler prm;
-      BenchmarkParameters::declare_parameters(prm);
-      std::ifstream in(file);
-      ASSERT_NO_THROW(prm.parse_input(in, file, "", false)) << file;
-      BenchmarkParameters sweep;
-      ASSERT_NO_THROW(sweep.parse_parameters(prm, file)) << file;
-      const auto configs = sweep.configurations();
-      EXPECT_FALSE(configs.empty()) << file;
-      for (const auto &c : configs)
-        {
-          std::ostringstream report;
-          EXPECT_NO_THROW(
-            validate_scene(read_scene(sweep.scene_file, c.prm_lines()), report))
-            << file << ": " << c.id();
-        }
-      ++n_sweeps;
-    }
+    if (entry.path().extension() == ".prm")
+      {
+        try
+          {
+            EXPECT_FALSE(
+              read_sweep(entry.path().string()).configurations().empty())
+              << entry.path();
+          }
+        catch (const InputError &e)
+          {
+            ADD_FAILURE() << e.what();
+          }
+        ++n_sweeps;
+      }
   EXPECT_GE(n_sweeps, 3u);
 }

@@ -40,6 +40,16 @@ namespace
 {
   using Errors = std::pair<double, double>; ///< v_z errors centre, (2,0,0)
 
+  // The SPH section for particle spacing @p s with h = s.
+  std::string
+  spacing_lines(const double s)
+  {
+    std::ostringstream sph;
+    sph << "subsection SPH\n set Particle spacing = " << s
+        << "\n set Smoothing length = " << s << "\nend\n";
+    return sph.str();
+  }
+
   // Smooth pulse (C6 bump, T = 2), raw output, h = spacing, at each of
   // @p spacings with @p scheme; prints the errors and the observed orders.
   std::vector<Errors>
@@ -53,10 +63,7 @@ namespace
     std::vector<Errors> e;
     for (const double s : spacings)
       {
-        std::ostringstream sph;
-        sph << "subsection SPH\n set Particle spacing = " << s
-            << "\n set Smoothing length = " << s << "\nend\n";
-        e.push_back(lamb_errors(common + sph.str(), false));
+        e.push_back(lamb_errors(common + spacing_lines(s), false));
         std::cout << "[measured] " << scheme << ", c6 bump, spacing " << s
                   << ": rel. L2 of v_z centre " << e.back().first
                   << ", (2,0,0) " << e.back().second;
@@ -112,7 +119,7 @@ TEST(SPHLamb, DefaultSchemeFirstStepOverTheWholeTrace)
   // the paper's 7 x 7 x 7 box cannot give (its faces reflect into the
   // window): the box of prm/benchmarks/lamb_3d_layer.prm, enlarged by a
   // damping layer of 1.5 on the transmitting sides (2 below), the seven
-  // surface receivers of the Lamb sweeps, spacing 0.5 -> 0.25 (3 s).
+  // surface receivers of the Lamb sweeps, spacing 0.5 -> 0.25 (1 s).
   const std::string scene =
     "subsection SPH\n set Scheme = summation by parts\nend\n"
     "subsection Surface load\n set Time function = c6 bump\nend\n"
@@ -125,12 +132,7 @@ TEST(SPHLamb, DefaultSchemeFirstStepOverTheWholeTrace)
     " set Error window end = 6\nend\n";
   std::vector<std::vector<double>> e;
   for (const double s : {0.5, 0.25})
-    {
-      std::ostringstream sph;
-      sph << "subsection SPH\n set Particle spacing = " << s
-          << "\n set Smoothing length = " << s << "\nend\n";
-      e.push_back(lamb_vz_errors(scene + sph.str(), false));
-    }
+    e.push_back(lamb_vz_errors(scene + spacing_lines(s), false));
   ASSERT_EQ(e[0].size(), 7u);
   ASSERT_EQ(e[1].size(), 7u);
   // Measured (here and in the sweep): orders 2.83, 1.59, 2.07, 2.37, 1.84,

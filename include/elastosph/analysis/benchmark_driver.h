@@ -81,6 +81,14 @@ namespace elastosph
   print_benchmark_parameters(std::ostream &out);
 
   /**
+   * Read @p sweep_file and check every configuration's scene (the scene
+   * parser and validate_scene). Throws InputError naming the file and, for
+   * a bad configuration, its id.
+   */
+  BenchmarkParameters
+  read_sweep(const std::string &sweep_file);
+
+  /**
    * Read @p sweep_file, check every configuration's scene, run each one as
    * a child process of @p program (this executable) and write
    * <Directory>/<Name>.csv, .md and .png. Throws InputError for a bad sweep
