@@ -331,11 +331,17 @@ namespace elastosph
                        (dt * dt);
             }
       }
+    // The vector loops below work on local pointers and constants: a store
+    // through a double* may alias the member dt, which otherwise is
+    // reloaded (and divided) per element and keeps the loop scalar.
+    const double        c_rho = c / rho;
+    const double *const fv = f.data(), *const lf = Lf.data();
+    double *const out = corrected.data();
 // clang-format off
 #pragma omp parallel for simd schedule(static)
     // clang-format on
     for (std::size_t i = 0; i < std::size_t(n) * dim; ++i)
-      corrected[i] = f[i] + c * Lf[i] / rho;
+      out[i] = fv[i] + c_rho * lf[i];
   }
 
   template <int dim>
@@ -461,12 +467,27 @@ namespace elastosph
 
     // Explicit rows, then the damped rows with their own small solve.
     const std::size_t n_values = u.size();
+    // Local pointers and constants in the vector loops (see correct_force).
+    const double  dt_local = dt, dt_rho = dt / rho;
+    double *const vn = v_new.data(), *const vnow = v_now.data();
+    const double *const vh = v_half.data(), *const fv = f.data();
+    if (stab_force.empty())
+      {
 // clang-format off
 #pragma omp parallel for simd schedule(static)
-    // clang-format on
-    for (std::size_t i = 0; i < n_values; ++i)
-      v_new[i] = v_half[i] + dt / rho * f[i] +
-                 (stab_force.empty() ? 0.0 : dt / rho * stab_force[i]);
+        // clang-format on
+        for (std::size_t i = 0; i < n_values; ++i)
+          vn[i] = vh[i] + dt_rho * fv[i];
+      }
+    else
+      {
+        const double *const sf = stab_force.data();
+// clang-format off
+#pragma omp parallel for simd schedule(static)
+        // clang-format on
+        for (std::size_t i = 0; i < n_values; ++i)
+          vn[i] = vh[i] + dt_rho * fv[i] + dt_rho * sf[i];
+      }
     const auto &rows = damped_rows;
     for (unsigned int r = 0; r < rows.size(); ++r)
       {
@@ -512,13 +533,14 @@ namespace elastosph
     // rho), so receivers and energies keep its order.
     if (fourth_order && step_number >= 2)
       {
-        const double c = dt / (12 * rho);
+        const double        c  = dt_local / (12 * rho);
+        const double *const f0 = f_plain.data(), *const f1 = f_prev.data(),
+                            *const f2 = f_prev2.data();
 // clang-format off
 #pragma omp parallel for simd schedule(static)
         // clang-format on
         for (std::size_t i = 0; i < n_values; ++i)
-          v_now[i] = 0.5 * (v_new[i] + v_half[i]) -
-                     c * (3 * f_plain[i] - 4 * f_prev[i] + f_prev2[i]);
+          vnow[i] = 0.5 * (vn[i] + vh[i]) - c * (3 * f0[i] - 4 * f1[i] + f2[i]);
       }
     else
       {
@@ -526,7 +548,7 @@ namespace elastosph
 #pragma omp parallel for simd schedule(static)
         // clang-format on
         for (std::size_t i = 0; i < n_values; ++i)
-          v_now[i] = 0.5 * (v_new[i] + v_half[i]);
+          vnow[i] = 0.5 * (vn[i] + vh[i]);
       }
     if (fourth_order)
       {
@@ -596,11 +618,16 @@ namespace elastosph
     if (scene.sph.filter_coefficient > 0 &&
         scene.sph.filter_field == FilterField::velocity)
       apply_filter(v_half);
+    {
+      // After the swap v_half holds v^{n+1/2}.
+      double *const       uv     = u.data();
+      const double *const vh_new = v_half.data();
 // clang-format off
 #pragma omp parallel for simd schedule(static)
-    // clang-format on
-    for (std::size_t i = 0; i < n_values; ++i)
-      u[i] += dt * v_half[i];
+      // clang-format on
+      for (std::size_t i = 0; i < n_values; ++i)
+        uv[i] += dt_local * vh_new[i];
+    }
     if (scene.sph.filter_coefficient > 0 &&
         scene.sph.filter_field == FilterField::displacement)
       apply_filter(u);

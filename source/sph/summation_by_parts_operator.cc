@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -84,8 +85,12 @@ namespace elastosph
         st *= cells[d] + 1;
       }
     inverse_norm.resize(n);
+    norm.resize(n);
     for (unsigned int a = 0; a < n; ++a)
-      inverse_norm[a] = 1.0 / disc.volume()[a];
+      {
+        inverse_norm[a] = 1.0 / disc.volume()[a];
+        norm[a]         = 1.0 / inverse_norm[a];
+      }
     scratch.assign(std::size_t(n) * dim * dim, 0.0);
     component_major.assign(std::size_t(n) * dim, 0.0);
     // Along axis j component i feels the modulus C_ijij: lambda + 2 mu
@@ -140,6 +145,43 @@ namespace elastosph
       {
         widen(D.derivative);
         widen(D.derivative_transposed);
+      }
+    const auto make_tiles = [this](const BandRows &B) {
+      LineTiles          T;
+      const unsigned int R = LineTiles::rows_per_tile;
+      T.n_rows             = B.row_first.size();
+      for (unsigned int r0 = 0; r0 < T.n_rows; r0 += R)
+        {
+          const unsigned int r1 = std::min(T.n_rows, r0 + R);
+          unsigned int       lo = B.first(r0), hi = 0;
+          for (unsigned int r = r0; r < r1; ++r)
+            {
+              lo = std::min(lo, B.first(r));
+              hi = std::max(hi, B.first(r) + B.width(r));
+            }
+          T.first.push_back(lo);
+          T.width.push_back(hi - lo);
+          T.start.push_back(T.coefficients.size());
+          max_band_width = std::max(max_band_width, hi - lo);
+          for (unsigned int r = r0; r < r1; ++r)
+            {
+              std::vector<double> row(hi - lo, 0.0);
+              for (unsigned int k = 0; k < B.width(r); ++k)
+                row[B.first(r) - lo + k] = B.values(r)[k];
+              T.coefficients.insert(T.coefficients.end(),
+                                    row.begin(),
+                                    row.end());
+            }
+        }
+      return T;
+    };
+    tiles.resize(4 * dim);
+    for (unsigned int j = 1; j < dim; ++j)
+      {
+        tiles[4 * j]     = make_tiles(derivative[j].derivative);
+        tiles[4 * j + 1] = make_tiles(derivative[j].derivative_transposed);
+        tiles[4 * j + 2] = make_tiles(axis_stiffness[2 * j]);
+        tiles[4 * j + 3] = make_tiles(axis_stiffness[2 * j + 1]);
       }
     x_line = {{split(derivative[0].derivative),
                split(derivative[0].derivative_transposed),
@@ -205,128 +247,326 @@ namespace elastosph
 
   namespace
   {
-    // out = B in along one line (contiguous in and out). Each output is
-    // summed over its columns in increasing order, as a row-by-row dot
-    // product would: the end blocks column by column across their rows,
-    // the interior one translated stencil per output (vectorised over x).
-    template <typename Line>
-    void
-    apply_along_x(const Line &L, const double *const in, double *const out)
+    // Eight doubles, one AVX-512 register with -march=native (two or four
+    // narrower ones without it).
+    constexpr unsigned int V = 8;
+    typedef double Pack __attribute__((vector_size(V * sizeof(double))));
+
+    inline Pack
+    load(const double *const p)
     {
-      // Eight outputs at a time in one register: acc[j] += c * in[...+ j].
-      constexpr unsigned int V = 8;
-      for (const auto *E : {&L.left, &L.right})
-        for (unsigned int r0 = 0; r0 < E->n_rows; r0 += V)
-          {
-            double        acc[V] = {};
-            const double *a      = E->columns.data() + r0;
-            for (unsigned int c = 0; c < E->n_cols; ++c, a += E->padded)
-              {
-                const double v = in[E->col0 + c];
-#pragma omp simd
-                for (unsigned int j = 0; j < V; ++j)
-                  acc[j] += a[j] * v;
-              }
-            for (unsigned int j = 0; j < V && r0 + j < E->n_rows; ++j)
-              out[E->row0 + r0 + j] = acc[j];
-          }
-      const auto         &S = L.interior;
-      const double *const q = in + S.offset;
-      unsigned int        x = S.lo;
-      for (; x + V <= S.hi; x += V)
+      Pack v;
+      std::memcpy(&v, p, sizeof(v));
+      return v;
+    }
+
+    inline void
+    store(double *const p, const Pack &v)
+    {
+      std::memcpy(p, &v, sizeof(v));
+    }
+
+    inline Pack
+    splat(const double c)
+    {
+      return Pack{c, c, c, c, c, c, c, c};
+    }
+
+    // Why chunks: the sum of one group of eight outputs over its sources is
+    // a chain of dependent FMAs (4 cycles each on Zen 5), so one group at a
+    // time runs at a quarter of an FMA per cycle. G groups summed side by
+    // side are G independent chains, and each output is still summed in the
+    // same order.
+    constexpr unsigned int max_chunk = 6;
+
+    // Balanced chunk sizes (at most `most`) for n groups: calls
+    // chunk(first, G) with G in [1, most].
+    template <typename Chunk>
+    void
+    for_chunks(const unsigned int n,
+               const Chunk       &chunk,
+               const unsigned int most = max_chunk)
+    {
+      for (unsigned int g0 = 0; g0 < n;)
         {
-          double acc[V] = {};
-          for (unsigned int k = 0; k < S.width; ++k)
-            {
-              const double  c  = S.values[k];
-              const double *qk = q + x + k;
-#pragma omp simd
-              for (unsigned int j = 0; j < V; ++j)
-                acc[j] += c * qk[j];
-            }
-#pragma omp simd
-          for (unsigned int j = 0; j < V; ++j)
-            out[x + j] = acc[j];
-        }
-      for (; x < S.hi; ++x)
-        {
-          double sum = 0;
-          for (unsigned int k = 0; k < S.width; ++k)
-            sum += S.values[k] * q[x + k];
-          out[x] = sum;
+          const unsigned int left   = n - g0;
+          const unsigned int chunks = (left + most - 1) / most;
+          const unsigned int G      = (left + chunks - 1) / chunks;
+          chunk(g0, G);
+          g0 += G;
         }
     }
 
-    // out[x] = (accumulate ? out[x] : 0) + sum_k c[k] src[k][x], x < nx:
-    // one row of a band matrix across lines (w source lines), summed in
-    // the order of k with the partial sums in one register per 8 outputs.
-    // The last, partial group is an overlapping full group computed first
-    // (from the untouched out) and written last.
+    // One group of up to eight rows of a closure block times one input
+    // line: out[t] = sum_c column[c * padded + t] in[c], t < rows.
+    struct BlockRows
+    {
+      const double *column;
+      const double *in;
+      double       *out;
+      unsigned int  rows;
+    };
+
+    // G groups of block rows side by side (independent chains, each row
+    // summed over the columns in increasing order).
+    template <unsigned int G>
+    void
+    block_chunk(const BlockRows *const b,
+                const unsigned int     n_cols,
+                const unsigned int     padded)
+    {
+      Pack acc[G];
+#pragma GCC unroll 8
+      for (unsigned int g = 0; g < G; ++g)
+        acc[g] = Pack{};
+      for (unsigned int c = 0; c < n_cols; ++c)
+#pragma GCC unroll 8
+        for (unsigned int g = 0; g < G; ++g)
+          acc[g] += load(b[g].column + c * padded) * splat(b[g].in[c]);
+#pragma GCC unroll 8
+      for (unsigned int g = 0; g < G; ++g)
+        if (b[g].rows == V)
+          store(b[g].out, acc[g]);
+        else
+          for (unsigned int t = 0; t < b[g].rows; ++t)
+            b[g].out[t] = acc[g][t];
+    }
+
+    // R output lines (a tile of a band along y or z) from the L source
+    // lines of the tile, G groups of eight outputs per line: each source
+    // group loaded once feeds all R rows. Each output is summed over its
+    // source lines in increasing order (zero coefficients outside its band:
+    // adding 0 * s changes nothing), as a row-by-row product would.
+    template <bool accumulate, unsigned int R, unsigned int G>
+    void
+    tile_chunk(const double *const        C,
+               const unsigned int         L,
+               const double *const *const src,
+               const unsigned int *const  x,
+               double *const *const       out)
+    {
+      Pack acc[R][G];
+#pragma GCC unroll 4
+      for (unsigned int r = 0; r < R; ++r)
+#pragma GCC unroll 8
+        for (unsigned int g = 0; g < G; ++g)
+          acc[r][g] = accumulate ? load(out[r] + x[g]) : Pack{};
+      for (unsigned int l = 0; l < L; ++l)
+        {
+          Pack s[G];
+#pragma GCC unroll 8
+          for (unsigned int g = 0; g < G; ++g)
+            s[g] = load(src[l] + x[g]);
+#pragma GCC unroll 4
+          for (unsigned int r = 0; r < R; ++r)
+            {
+              const Pack c = splat(C[r * L + l]);
+#pragma GCC unroll 8
+              for (unsigned int g = 0; g < G; ++g)
+                acc[r][g] += c * s[g];
+            }
+        }
+#pragma GCC unroll 4
+      for (unsigned int r = 0; r < R; ++r)
+#pragma GCC unroll 8
+        for (unsigned int g = 0; g < G; ++g)
+          store(out[r] + x[g], acc[r][g]);
+    }
+
+    template <bool accumulate, unsigned int R>
+    void
+    tile_chunk_of(const unsigned int         G,
+                  const double *const        C,
+                  const unsigned int         L,
+                  const double *const *const src,
+                  const unsigned int *const  x,
+                  double *const *const       out)
+    {
+      switch (G)
+        {
+#define ELASTOSPH_CHUNK(n)                           \
+  case n:                                            \
+    tile_chunk<accumulate, R, n>(C, L, src, x, out); \
+    break;
+          ELASTOSPH_CHUNK(1)
+          ELASTOSPH_CHUNK(2)
+          ELASTOSPH_CHUNK(3)
+          ELASTOSPH_CHUNK(4)
+          ELASTOSPH_CHUNK(5)
+          ELASTOSPH_CHUNK(6)
+#undef ELASTOSPH_CHUNK
+        }
+    }
+
+    // out[r][x] = (accumulate ? out[r][x] : 0) + sum_l C[r L + l] src[l][x]
+    // for the R = rows rows of one tile, x < nx. Chunks of at most four
+    // groups for three or four rows keep the R x G sums, the G source groups
+    // and a coefficient in the 32 vector registers.
     template <bool accumulate>
     void
-    combine_lines(const double *const        c,
-                  const double *const *const src,
-                  const unsigned int         w,
-                  const unsigned int         nx,
-                  double *const              out)
+    combine_tile(const double *const        C,
+                 const unsigned int         R,
+                 const unsigned int         L,
+                 const double *const *const src,
+                 const unsigned int         nx,
+                 double *const *const       out)
     {
-      constexpr unsigned int V = 8;
-      const auto group = [&](const unsigned int x, double *const result) {
-        double acc[V];
-#pragma omp simd
-        for (unsigned int j = 0; j < V; ++j)
-          acc[j] = accumulate ? out[x + j] : 0.0;
-        for (unsigned int k = 0; k < w; ++k)
-          {
-            const double        ck = c[k];
-            const double *const sk = src[k] + x;
-#pragma omp simd
-            for (unsigned int j = 0; j < V; ++j)
-              acc[j] += ck * sk[j];
-          }
-#pragma omp simd
-        for (unsigned int j = 0; j < V; ++j)
-          result[j] = acc[j];
-      };
       if (nx < V) // not on a lattice this operator accepts; kept correct
         {
-          for (unsigned int x = 0; x < nx; ++x)
-            {
-              double sum = accumulate ? out[x] : 0.0;
-              for (unsigned int k = 0; k < w; ++k)
-                sum += c[k] * src[k][x];
-              out[x] = sum;
-            }
+          for (unsigned int r = 0; r < R; ++r)
+            for (unsigned int x = 0; x < nx; ++x)
+              {
+                double sum = accumulate ? out[r][x] : 0.0;
+                for (unsigned int l = 0; l < L; ++l)
+                  sum += C[r * L + l] * src[l][x];
+                out[r][x] = sum;
+              }
           return;
         }
-      const unsigned int full = nx / V * V;
-      double             tail[V];
-      if (full < nx)
-        group(nx - V, tail);
-      for (unsigned int x = 0; x < full; x += V)
-        group(x, out + x);
-      for (unsigned int x = full; x < nx; ++x)
-        out[x] = tail[x - (nx - V)];
+      const unsigned int full = nx / V, groups = full + (nx % V != 0);
+      for_chunks(
+        groups,
+        [&](const unsigned int g0, const unsigned int G) {
+          unsigned int x[max_chunk];
+          for (unsigned int g = 0; g < G; ++g)
+            x[g] = g0 + g < full ? (g0 + g) * V : nx - V;
+          switch (R)
+            {
+              case 1:
+                tile_chunk_of<accumulate, 1>(G, C, L, src, x, out);
+                break;
+              case 2:
+                tile_chunk_of<accumulate, 2>(G, C, L, src, x, out);
+                break;
+              case 3:
+                tile_chunk_of<accumulate, 3>(G, C, L, src, x, out);
+                break;
+              case 4:
+                tile_chunk_of<accumulate, 4>(G, C, L, src, x, out);
+                break;
+            }
+        },
+        R >= 3 ? 4 : max_chunk);
     }
+    // out_m = B in_m along one line for m inputs at once (contiguous in and
+    // out): the closure rows at both ends as dense blocks, all their row
+    // groups of all inputs side by side; the interior as one translated
+    // stencil per input. src: scratch for the stencil's source pointers
+    // (at least its width).
+    template <typename Line>
+    void
+    apply_along_x(const Line                &L,
+                  const double *const *const in,
+                  double *const *const       out,
+                  const unsigned int         m,
+                  const double             **src)
+    {
+      // The two ends share a chunk when their blocks have the same shape
+      // (always, unless the line's two faces have different closures).
+      constexpr unsigned int max_groups =
+        2 * 3 * (Line::EndBlock::max_rows / V);
+      BlockRows    rows[max_groups];
+      unsigned int n_rows_total = 0;
+      const auto  *E0           = &L.left;
+      const auto   add_block    = [&](const auto &E) {
+        for (unsigned int i = 0; i < m; ++i)
+          for (unsigned int r0 = 0; r0 < E.n_rows; r0 += V)
+            rows[n_rows_total++] = {E.columns.data() + r0,
+                                    in[i] + E.col0,
+                                    out[i] + E.row0 + r0,
+                                    std::min(V, E.n_rows - r0)};
+      };
+      const auto run = [&](const unsigned int first,
+                           const unsigned int last,
+                           const auto        &E) {
+        for_chunks(last - first, [&](const unsigned int g0, const unsigned G) {
+          const BlockRows *b = rows + first + g0;
+          switch (G)
+            {
+#define ELASTOSPH_CHUNK(n)                 \
+  case n:                                  \
+    block_chunk<n>(b, E.n_cols, E.padded); \
+    break;
+              ELASTOSPH_CHUNK(1)
+              ELASTOSPH_CHUNK(2)
+              ELASTOSPH_CHUNK(3)
+              ELASTOSPH_CHUNK(4)
+              ELASTOSPH_CHUNK(5)
+              ELASTOSPH_CHUNK(6)
+#undef ELASTOSPH_CHUNK
+            }
+        });
+      };
+      add_block(L.left);
+      if (L.right.n_cols == E0->n_cols && L.right.padded == E0->padded)
+        {
+          add_block(L.right);
+          run(0, n_rows_total, *E0);
+        }
+      else
+        {
+          run(0, n_rows_total, L.left);
+          const unsigned int first = n_rows_total;
+          add_block(L.right);
+          run(first, n_rows_total, L.right);
+        }
+      const auto &S = L.interior;
+      for (unsigned int i = 0; i < m; ++i)
+        {
+          for (unsigned int k = 0; k < S.width; ++k)
+            src[k] = in[i] + S.offset + S.lo + k;
+          double *const line = out[i] + S.lo;
+          combine_tile<false>(S.values, 1, S.width, src, S.hi - S.lo, &line);
+        }
+    }
+
   } // namespace
 
-  // The passes run over lattice lines along x (contiguous particles), on
-  // component-major copies of the fields (U[i n + a], P[(i dim + j) n + a])
-  // so that every inner loop is contiguous. Along an axis j > 0 the stencil
-  // depends only on the line's own index i_j: each output line sums its
-  // band's source lines in registers; along x the interior is one
-  // translated stencil and the end rows are a dense block, both applied
-  // eight outputs per register.
+  // The passes run over tiles of up to 4 (x 4) lattice lines along x
+  // (contiguous particles), on component-major copies of the fields (U[i n
+  // + a], P[(i dim + j) n + a]) so that every inner loop is contiguous.
+  // Along x the interior is one translated stencil and the end rows are a
+  // dense block, applied eight outputs per register; along y and z the
+  // tile's lines of one row of lines are summed from their band's source
+  // lines together (LineTiles).
+  template <int dim>
+  template <typename Body>
+  void
+  SummationByPartsOperator<dim>::for_tiles(const Body &body) const
+  {
+    // Tile t_j along axis j > 0: rows [4 t_j, 4 t_j + rows); in 2D one
+    // "row" along z.
+    const unsigned int T1 = tiles[4].n_tiles();
+    const unsigned int T2 = dim == 3 ? tiles[8].n_tiles() : 1;
+#pragma omp for schedule(static)
+    for (unsigned int t = 0; t < T1 * T2; ++t)
+      {
+        const unsigned int                t1 = t % T1, t2 = t / T1;
+        const std::array<unsigned int, 3> origin{
+          {0,
+           t1 * LineTiles::rows_per_tile,
+           dim == 3 ? t2 * LineTiles::rows_per_tile : 0}};
+        const std::array<unsigned int, 3> rows{
+          {1, tiles[4].rows(t1), dim == 3 ? tiles[8].rows(t2) : 1}};
+        body(origin, rows);
+      }
+  }
+
   template <int dim>
   void
   SummationByPartsOperator<dim>::vmult(std::vector<double>       &dst,
                                        const std::vector<double> &src) const
   {
-    const unsigned int nx      = cells[0] + 1;
-    const unsigned int n_lines = n / nx;
-    const double       lam = lambda, m = mu;
-    double *const      P = scratch.data();
-    double *const      U = component_major.data();
+    const unsigned int     nx  = cells[0] + 1;
+    const double           lam = lambda, m = mu;
+    double *const          P     = scratch.data();
+    double *const          U     = component_major.data();
+    const std::size_t      st[3] = {stride[0],
+                               dim > 1 ? stride[1] : 0,
+                               dim > 2 ? stride[dim - 1] : 0};
+    constexpr unsigned int R     = LineTiles::rows_per_tile;
+    constexpr unsigned int dd    = dim * dim;
+    constexpr unsigned int most  = dim == 3 ? R * R : R;
 
 #pragma omp parallel
     {
@@ -335,52 +575,86 @@ namespace elastosph
         for (unsigned int i = 0; i < dim; ++i)
           U[std::size_t(i) * n + a] = src[std::size_t(a) * dim + i];
 
-      // Pass 1: P_ij = H sigma_ij(grad u) on every line.
-      std::vector<double>         g(dim * dim * nx); // g[(i*dim+j)*nx+x]
-      std::vector<const double *> src(max_band_width);
-#pragma omp for schedule(static)
-      for (unsigned int line = 0; line < n_lines; ++line)
-        {
-          const unsigned int base = line * nx;
-          for (unsigned int i = 0; i < dim; ++i)
-            apply_along_x(x_line[0],
-                          U + std::size_t(i) * n + base,
-                          g.data() + (i * dim + 0) * nx);
-          for (unsigned int j = 1; j < dim; ++j)
+      // Pass 1: P_ij = H sigma_ij(grad u) on every line of a tile; g holds
+      // the tile's gradients, g[((ly + ry lz) dd + i dim + j) nx + x].
+      std::vector<double>         g(most * dd * nx), trace(nx);
+      std::vector<const double *> lines(max_band_width);
+      for_tiles([&](const std::array<unsigned int, 3> &o,
+                    const std::array<unsigned int, 3> &rows) {
+        const unsigned int ry = rows[1], rz = rows[2];
+        const auto base = [&](const unsigned int ly, const unsigned int lz) {
+          return (o[1] + ly) * st[1] + (o[2] + lz) * st[2];
+        };
+        const auto grad = [&](const unsigned int ly,
+                              const unsigned int lz,
+                              const unsigned int ij) {
+          return g.data() + ((ly + ry * lz) * dd + ij) * nx;
+        };
+        for (unsigned int lz = 0; lz < rz; ++lz)
+          for (unsigned int ly = 0; ly < ry; ++ly)
             {
-              const BandRows    &D  = derivative[j].derivative;
-              const unsigned int ij = (base / stride[j]) % (cells[j] + 1);
-              const unsigned int f = D.first(ij), w = D.width(ij);
-              const double      *v = D.values(ij);
+              const double *in[dim];
+              double       *out[dim];
               for (unsigned int i = 0; i < dim; ++i)
                 {
-                  for (unsigned int k = 0; k < w; ++k)
-                    src[k] = U + std::size_t(i) * n + base +
-                             (f + k) * stride[j] - ij * stride[j];
-                  combine_lines<false>(v,
-                                       src.data(),
-                                       w,
-                                       nx,
-                                       g.data() + (i * dim + j) * nx);
+                  in[i]  = U + std::size_t(i) * n + base(ly, lz);
+                  out[i] = grad(ly, lz, i * dim);
                 }
+              apply_along_x(x_line[0], in, out, dim, lines.data());
             }
-            // Hooke's law times the norm.
-#pragma omp simd
-          for (unsigned int x = 0; x < nx; ++x)
-            {
-              const unsigned int a  = base + x;
-              const double       H  = 1.0 / inverse_norm[a];
-              double             tr = 0;
+        // Along y (each row of lines at fixed z), then along z (fixed y).
+        for (unsigned int j = 1; j < dim; ++j)
+          {
+            const LineTiles   &T = tiles[4 * j];
+            const unsigned int t = o[j] / R, L = T.width[t];
+            const double      *C      = T.coefficients.data() + T.start[t];
+            const unsigned int n_rows = rows[j], across = j == 1 ? rz : ry;
+            for (unsigned int l2 = 0; l2 < across; ++l2)
               for (unsigned int i = 0; i < dim; ++i)
-                tr += g[(i * dim + i) * nx + x];
+                {
+                  double *out[R];
+                  for (unsigned int r = 0; r < n_rows; ++r)
+                    out[r] = j == 1 ? grad(r, l2, i * dim + j)
+                                    : grad(l2, r, i * dim + j);
+                  // The source lines: rows first + l along axis j.
+                  const std::size_t fixed =
+                    std::size_t(i) * n +
+                    (j == 1 ? (o[2] + l2) * st[2] : (o[1] + l2) * st[1]);
+                  for (unsigned int l = 0; l < L; ++l)
+                    lines[l] = U + fixed + (T.first[t] + l) * st[j];
+                  combine_tile<false>(C, n_rows, L, lines.data(), nx, out);
+                }
+          }
+        // Hooke's law times the norm, one component at a time (contiguous
+        // vector loops).
+        for (unsigned int lz = 0; lz < rz; ++lz)
+          for (unsigned int ly = 0; ly < ry; ++ly)
+            {
+              const double *const gl = grad(ly, lz, 0);
+              const std::size_t   b  = base(ly, lz);
+              const double *const H  = norm.data() + b;
+              double *const       tr = trace.data();
+#pragma omp simd
+              for (unsigned int x = 0; x < nx; ++x)
+                {
+                  double sum = 0;
+                  for (unsigned int i = 0; i < dim; ++i)
+                    sum += gl[(i * dim + i) * nx + x];
+                  tr[x] = sum;
+                }
               for (unsigned int i = 0; i < dim; ++i)
                 for (unsigned int j = 0; j < dim; ++j)
-                  P[std::size_t(i * dim + j) * n + a] =
-                    H * (m * (g[(i * dim + j) * nx + x] +
-                              g[(j * dim + i) * nx + x]) +
-                         (i == j ? lam * tr : 0.0));
+                  {
+                    const double *const gij = gl + (i * dim + j) * nx;
+                    const double *const gji = gl + (j * dim + i) * nx;
+                    double *const out = P + std::size_t(i * dim + j) * n + b;
+                    const double  l   = i == j ? lam : 0.0;
+#pragma omp simd
+                    for (unsigned int x = 0; x < nx; ++x)
+                      out[x] = H[x] * (m * (gij[x] + gji[x]) + l * tr[x]);
+                  }
             }
-        }
+      });
     }
 
     // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j)_b - sum_j (K_j u)_b.
@@ -393,60 +667,99 @@ namespace elastosph
                                                   const double        *P,
                                                   const double        *U) const
   {
-    const unsigned int nx      = cells[0] + 1;
-    const unsigned int n_lines = n / nx;
+    const unsigned int     nx    = cells[0] + 1;
+    const std::size_t      st[3] = {stride[0],
+                               dim > 1 ? stride[1] : 0,
+                               dim > 2 ? stride[dim - 1] : 0};
+    constexpr unsigned int R     = LineTiles::rows_per_tile;
+    constexpr unsigned int most  = dim == 3 ? R * R : R;
 #pragma omp parallel
     {
-      // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm).
-      std::vector<double>         f(dim * nx), c(dim * nx); // f[i * nx + x]
-      std::vector<const double *> src(max_band_width);
-#pragma omp for schedule(static)
-      for (unsigned int line = 0; line < n_lines; ++line)
-        {
-          const unsigned int base = line * nx;
-          for (unsigned int i = 0; i < dim; ++i)
+      // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm),
+      // f[((ly + ry lz) dim + i) nx + x].
+      std::vector<double>         f(most * dim * nx), c(most * dim * nx);
+      std::vector<const double *> lines(max_band_width);
+      for_tiles([&](const std::array<unsigned int, 3> &o,
+                    const std::array<unsigned int, 3> &rows) {
+        const unsigned int ry = rows[1], rz = rows[2];
+        const auto base = [&](const unsigned int ly, const unsigned int lz) {
+          return (o[1] + ly) * st[1] + (o[2] + lz) * st[2];
+        };
+        const auto at = [&](std::vector<double> &v,
+                            const unsigned int   ly,
+                            const unsigned int   lz,
+                            const unsigned int   i) {
+          return v.data() + ((ly + ry * lz) * dim + i) * nx;
+        };
+        for (unsigned int lz = 0; lz < rz; ++lz)
+          for (unsigned int ly = 0; ly < ry; ++ly)
             {
-              apply_along_x(x_line[1],
-                            P + std::size_t(i * dim + 0) * n + base,
-                            f.data() + i * nx);
-              const unsigned int k0 = i == 0 ? 0 : 1;
-              apply_along_x(x_line[2 + k0],
-                            U + std::size_t(i) * n + base,
-                            c.data() + i * nx);
-            }
-          for (unsigned int j = 1; j < dim; ++j)
-            {
-              const unsigned int ij = (base / stride[j]) % (cells[j] + 1);
-              const BandRows    &B  = derivative[j].derivative_transposed;
-              const unsigned int r = B.first(ij), w = B.width(ij);
-              const double      *v = B.values(ij);
+              // D_0^T on P_.0; K_0 on u_0 (longitudinal) and on the others.
+              const double *in_p[dim], *in_u[dim];
+              double       *out_f[dim], *out_c[dim];
               for (unsigned int i = 0; i < dim; ++i)
                 {
-                  for (unsigned int k = 0; k < w; ++k)
-                    src[k] = P + std::size_t(i * dim + j) * n + base +
-                             (r + k) * stride[j] - ij * stride[j];
-                  combine_lines<true>(v, src.data(), w, nx, f.data() + i * nx);
+                  in_p[i]  = P + std::size_t(i * dim + 0) * n + base(ly, lz);
+                  out_f[i] = at(f, ly, lz, i);
+                  in_u[i]  = U + std::size_t(i) * n + base(ly, lz);
+                  out_c[i] = at(c, ly, lz, i);
                 }
-              for (unsigned int i = 0; i < dim; ++i)
-                {
-                  const BandRows &K = axis_stiffness[2 * j + (i == j ? 0 : 1)];
-                  const unsigned int rk = K.first(ij), wk = K.width(ij);
-                  for (unsigned int k = 0; k < wk; ++k)
-                    src[k] = U + std::size_t(i) * n + base +
-                             (rk + k) * stride[j] - ij * stride[j];
-                  combine_lines<true>(K.values(ij),
-                                      src.data(),
-                                      wk,
-                                      nx,
-                                      c.data() + i * nx);
-                }
+              apply_along_x(x_line[1], in_p, out_f, dim, lines.data());
+              apply_along_x(x_line[2], in_u, out_c, 1, lines.data());
+              apply_along_x(x_line[3],
+                            in_u + 1,
+                            out_c + 1,
+                            dim - 1,
+                            lines.data());
             }
-          double *d = dst.data() + std::size_t(base) * dim;
-          for (unsigned int x = 0; x < nx; ++x)
-            for (unsigned int i = 0; i < dim; ++i)
-              d[x * dim + i] =
-                -inverse_norm[base + x] * f[i * nx + x] - c[i * nx + x];
-        }
+        for (unsigned int j = 1; j < dim; ++j)
+          {
+            const unsigned int t = o[j] / R, n_rows = rows[j];
+            const unsigned int across = j == 1 ? rz : ry;
+            for (unsigned int l2 = 0; l2 < across; ++l2)
+              {
+                const std::size_t fixed =
+                  j == 1 ? (o[2] + l2) * st[2] : (o[1] + l2) * st[1];
+                // D_j^T on P_.j into f, K_j on u into c.
+                for (unsigned int i = 0; i < dim; ++i)
+                  for (const bool stiffness : {false, true})
+                    {
+                      const LineTiles &T =
+                        tiles[4 * j + (stiffness ? (i == j ? 2 : 3) : 1)];
+                      const unsigned int L = T.width[t];
+                      const double      *base_field =
+                        stiffness ? U + std::size_t(i) * n
+                                       : P + std::size_t(i * dim + j) * n;
+                      double *out[R];
+                      for (unsigned int r = 0; r < n_rows; ++r)
+                        out[r] = j == 1 ? at(stiffness ? c : f, r, l2, i)
+                                        : at(stiffness ? c : f, l2, r, i);
+                      for (unsigned int l = 0; l < L; ++l)
+                        lines[l] =
+                          base_field + fixed + (T.first[t] + l) * st[j];
+                      combine_tile<true>(T.coefficients.data() + T.start[t],
+                                         n_rows,
+                                         L,
+                                         lines.data(),
+                                         nx,
+                                         out);
+                    }
+              }
+          }
+        for (unsigned int lz = 0; lz < rz; ++lz)
+          for (unsigned int ly = 0; ly < ry; ++ly)
+            {
+              const std::size_t   b   = base(ly, lz);
+              const double *const fl  = at(f, ly, lz, 0);
+              const double *const cl  = at(c, ly, lz, 0);
+              const double *const inv = inverse_norm.data() + b;
+              double *const       d   = dst.data() + b * dim;
+#pragma omp simd
+              for (unsigned int x = 0; x < nx; ++x)
+                for (unsigned int i = 0; i < dim; ++i)
+                  d[x * dim + i] = -inv[x] * fl[i * nx + x] - cl[i * nx + x];
+            }
+      });
     }
   }
 
@@ -454,7 +767,8 @@ namespace elastosph
   std::size_t
   SummationByPartsOperator<dim>::memory_consumption() const
   {
-    return (inverse_norm.size() + scratch.size() + component_major.size()) *
+    return (inverse_norm.size() + norm.size() + scratch.size() +
+            component_major.size()) *
              sizeof(double) +
            (starts.size() + cols.size()) * sizeof(unsigned int);
   }

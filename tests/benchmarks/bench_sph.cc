@@ -253,6 +253,24 @@ namespace
       1e-6 * c.solver.spatial_operator().memory_consumption();
   }
 
+  // The default scheme's operator alone: one L u per iteration (free cube),
+  // to split sph_step_default into the operator and the update.
+  void
+  sph_apply_default(benchmark::State &state)
+  {
+    SteppingCube        c(state.range(0), "summation by parts");
+    const auto         &op = c.solver.spatial_operator();
+    std::vector<double> u(3 * c.n), Lu(3 * c.n);
+    for (unsigned int i = 0; i < u.size(); ++i)
+      u[i] = std::sin(0.1 * i);
+    for (auto _ : state)
+      {
+        op.vmult(Lu, u);
+        benchmark::DoNotOptimize(Lu.data());
+      }
+    state.counters["particles"] = c.n;
+  }
+
   // The alternative representation: the paper's operator applied without
   // storing it, recomputing K (and Gamma) from the cached neighbour lists
   // every application. Compared with assembled_apply.
@@ -638,6 +656,12 @@ BENCHMARK(sph_step_summation_by_parts)
   ->Unit(benchmark::kMillisecond)
   ->UseRealTime();
 BENCHMARK(sph_step_default)
+  ->Arg(46)
+  ->Arg(99)
+  ->Unit(benchmark::kMillisecond)
+  ->UseRealTime();
+BENCHMARK(sph_apply_default)
+  ->Arg(24)
   ->Arg(46)
   ->Arg(99)
   ->Unit(benchmark::kMillisecond)

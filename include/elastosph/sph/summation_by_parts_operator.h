@@ -5,6 +5,7 @@
 #include <elastosph/sph/sbp_derivative.h>
 #include <elastosph/sph/sph_operator.h>
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -93,11 +94,12 @@ namespace elastosph
     memory_consumption() const override;
 
   private:
-    unsigned int                      n;
-    std::array<unsigned int, dim>     cells, stride;
-    std::vector<SBPDerivative>        derivative; ///< one per axis
-    double                            lambda, mu;
-    std::vector<double>               inverse_norm;
+    unsigned int                  n;
+    std::array<unsigned int, dim> cells, stride;
+    std::vector<SBPDerivative>    derivative; ///< one per axis
+    double                        lambda, mu;
+    /// H^{-1} and H (the particle volumes) per particle.
+    std::vector<double>               inverse_norm, norm;
     mutable std::vector<unsigned int> starts, cols;
     /**
      * Per axis j the band matrices K_j = C_ijij G_j along the axis' lines
@@ -126,7 +128,34 @@ namespace elastosph
     };
     /// Along x: D_0, D_0^T, axis_stiffness[0], [1].
     std::array<XLine, 4> x_line;
-    /// The widest row of any band matrix above (source lines per output).
+    /**
+     * A band matrix along y or z in tiles of up to four consecutive rows,
+     * each a dense rows x width block (row-major, zeros where a row does not
+     * reach), applied to a tile's output lines at once: every source line
+     * loaded feeds up to four outputs instead of one.
+     */
+    struct LineTiles
+    {
+      static constexpr unsigned int rows_per_tile = 4;
+      unsigned int                  n_rows        = 0;
+      std::vector<unsigned int>     first, width, start; ///< per tile
+      std::vector<double>           coefficients;
+      unsigned int
+      n_tiles() const
+      {
+        return first.size();
+      }
+      unsigned int
+      rows(const unsigned int t) const
+      {
+        return std::min(rows_per_tile, n_rows - t * rows_per_tile);
+      }
+    };
+    /// Per axis j > 0: [4 j] D_j, [4 j + 1] D_j^T, [4 j + 2] and [4 j + 3]
+    /// axis_stiffness[2 j] and [2 j + 1] (entries for j = 0 unused).
+    std::vector<LineTiles> tiles;
+    /// The widest row of any band matrix or tile above (source lines per
+    /// output).
     unsigned int max_band_width = 0;
     /// dst = -H^{-1} sum_j D_j^T P_.j - sum_j K_j u, P and U component-major
     /// (P[(i dim + j) n + a], U[i n + a]).
@@ -136,6 +165,14 @@ namespace elastosph
                      const double        *U) const;
     void
     build_pattern() const;
+    /**
+     * Inside a parallel region: body(origin, rows) for every tile of lines
+     * (rows[j] lines from origin[j] along y and z, LineTiles), the tiles
+     * shared among the threads.
+     */
+    template <typename Body>
+    void
+    for_tiles(const Body &body) const;
     /// Scratch, component-major: H sigma_ij, and the copy of u.
     mutable std::vector<double> scratch, component_major;
   };
