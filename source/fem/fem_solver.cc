@@ -40,6 +40,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <limits>
+#include <memory>
 #include <ostream>
 #include <sstream>
 
@@ -682,11 +683,11 @@ namespace elastosph
             // rule with the indicator at the points (doc/fem.md).
             const QGauss<1>          gauss(degree + 2);
             const QIterated<dim - 1> fallback(QGauss<1>(degree + 1), 16);
-            FEFaceValues<dim>        fe_face(mapping,
-                                      fe,
-                                      fallback,
-                                      update_values | update_quadrature_points |
-                                        update_JxW_values);
+            // Built only for a face that is not such a rectangle: for Q4 in
+            // 3D its tables hold every shape function at 6400 points on
+            // each face (about 100 MB to allocate and clear, 1-2 s of the
+            // set-up on this machine), which box meshes never use.
+            std::unique_ptr<FEFaceValues<dim>> fe_face;
             for (const auto &cell : dof_handler.active_cell_iterators())
               if (cell->is_locally_owned())
                 for (const unsigned int f : cell->face_indices())
@@ -762,11 +763,18 @@ namespace elastosph
                       }
                     else
                       {
-                        fe_face.reinit(cell, f);
+                        if (!fe_face)
+                          fe_face = std::make_unique<FEFaceValues<dim>>(
+                            mapping,
+                            fe,
+                            fallback,
+                            update_values | update_quadrature_points |
+                              update_JxW_values);
+                        fe_face->reinit(cell, f);
                         for (const unsigned int q :
-                             fe_face.quadrature_point_indices())
+                             fe_face->quadrature_point_indices())
                           {
-                            const auto x      = fe_face.quadrature_point(q);
+                            const auto x      = fe_face->quadrature_point(q);
                             bool       inside = true;
                             for (unsigned int d = 0; d < dim; ++d)
                               inside =
@@ -776,8 +784,8 @@ namespace elastosph
                             for (unsigned int i = 0; i < n; ++i)
                               if (fe.system_to_component_index(i).first ==
                                   vertical)
-                                local[i] -= A * fe_face.shape_value(i, q) *
-                                            fe_face.JxW(q);
+                                local[i] -= A * fe_face->shape_value(i, q) *
+                                            fe_face->JxW(q);
                           }
                       }
                     cell->get_dof_indices(indices);
