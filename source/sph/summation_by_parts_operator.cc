@@ -448,6 +448,7 @@ namespace elastosph
         },
         R >= 3 ? 4 : max_chunk);
     }
+
     // out_m = B in_m along one line for m inputs at once (contiguous in and
     // out): the closure rows at both ends as dense blocks, all their row
     // groups of all inputs side by side; the interior as one translated
@@ -467,7 +468,6 @@ namespace elastosph
         2 * 3 * (Line::EndBlock::max_rows / V);
       BlockRows    rows[max_groups];
       unsigned int n_rows_total = 0;
-      const auto  *E0           = &L.left;
       const auto   add_block    = [&](const auto &E) {
         for (unsigned int i = 0; i < m; ++i)
           for (unsigned int r0 = 0; r0 < E.n_rows; r0 += V)
@@ -498,10 +498,10 @@ namespace elastosph
         });
       };
       add_block(L.left);
-      if (L.right.n_cols == E0->n_cols && L.right.padded == E0->padded)
+      if (L.right.n_cols == L.left.n_cols && L.right.padded == L.left.padded)
         {
           add_block(L.right);
-          run(0, n_rows_total, *E0);
+          run(0, n_rows_total, L.left);
         }
       else
         {
@@ -519,7 +519,6 @@ namespace elastosph
           combine_tile<false>(S.values, 1, S.width, src, S.hi - S.lo, &line);
         }
     }
-
   } // namespace
 
   // The passes run over tiles of up to 4 (x 4) lattice lines along x
