@@ -7,6 +7,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace elastosph
 {
@@ -278,6 +279,8 @@ namespace elastosph
     // side are G independent chains, and each output is still summed in the
     // same order.
     constexpr unsigned int max_chunk = 6;
+    // Output lines per tile along y and z (LineTiles::rows_per_tile).
+    constexpr unsigned int tile_rows = 4;
 
     // Balanced chunk sizes (at most `most`) for n groups: calls
     // chunk(first, G) with G in [1, most].
@@ -294,6 +297,21 @@ namespace elastosph
           const unsigned int G      = (left + chunks - 1) / chunks;
           chunk(g0, G);
           g0 += G;
+        }
+    }
+
+    // f(std::integral_constant<unsigned int, v>()) for v in [1, N]: the
+    // kernels below take their run-time sizes as template arguments.
+    template <unsigned int N, typename F>
+    void
+    with_constant(const unsigned int v, const F &f)
+    {
+      if constexpr (N > 0)
+        {
+          if (v == N)
+            f(std::integral_constant<unsigned int, N>());
+          else
+            with_constant<N - 1>(v, f);
         }
     }
 
@@ -373,31 +391,6 @@ namespace elastosph
           store(out[r] + x[g], acc[r][g]);
     }
 
-    template <bool accumulate, unsigned int R>
-    void
-    tile_chunk_of(const unsigned int         G,
-                  const double *const        C,
-                  const unsigned int         L,
-                  const double *const *const src,
-                  const unsigned int *const  x,
-                  double *const *const       out)
-    {
-      switch (G)
-        {
-#define ELASTOSPH_CHUNK(n)                           \
-  case n:                                            \
-    tile_chunk<accumulate, R, n>(C, L, src, x, out); \
-    break;
-          ELASTOSPH_CHUNK(1)
-          ELASTOSPH_CHUNK(2)
-          ELASTOSPH_CHUNK(3)
-          ELASTOSPH_CHUNK(4)
-          ELASTOSPH_CHUNK(5)
-          ELASTOSPH_CHUNK(6)
-#undef ELASTOSPH_CHUNK
-        }
-    }
-
     // out[r][x] = (accumulate ? out[r][x] : 0) + sum_l C[r L + l] src[l][x]
     // for the R = rows rows of one tile, x < nx. Chunks of at most four
     // groups for three or four rows keep the R x G sums, the G source groups
@@ -430,21 +423,16 @@ namespace elastosph
           unsigned int x[max_chunk];
           for (unsigned int g = 0; g < G; ++g)
             x[g] = g0 + g < full ? (g0 + g) * V : nx - V;
-          switch (R)
-            {
-              case 1:
-                tile_chunk_of<accumulate, 1>(G, C, L, src, x, out);
-                break;
-              case 2:
-                tile_chunk_of<accumulate, 2>(G, C, L, src, x, out);
-                break;
-              case 3:
-                tile_chunk_of<accumulate, 3>(G, C, L, src, x, out);
-                break;
-              case 4:
-                tile_chunk_of<accumulate, 4>(G, C, L, src, x, out);
-                break;
-            }
+          with_constant<tile_rows>(R, [&](auto r) {
+            with_constant<max_chunk>(G, [&](auto g) {
+              tile_chunk<accumulate, decltype(r)::value, decltype(g)::value>(
+                C,
+                L,
+                src,
+                x,
+                out);
+            });
+          });
         },
         R >= 3 ? 4 : max_chunk);
     }
@@ -481,20 +469,9 @@ namespace elastosph
                            const auto        &E) {
         for_chunks(last - first, [&](const unsigned int g0, const unsigned G) {
           const BlockRows *b = rows + first + g0;
-          switch (G)
-            {
-#define ELASTOSPH_CHUNK(n)                 \
-  case n:                                  \
-    block_chunk<n>(b, E.n_cols, E.padded); \
-    break;
-              ELASTOSPH_CHUNK(1)
-              ELASTOSPH_CHUNK(2)
-              ELASTOSPH_CHUNK(3)
-              ELASTOSPH_CHUNK(4)
-              ELASTOSPH_CHUNK(5)
-              ELASTOSPH_CHUNK(6)
-#undef ELASTOSPH_CHUNK
-            }
+          with_constant<max_chunk>(G, [&](auto g) {
+            block_chunk<decltype(g)::value>(b, E.n_cols, E.padded);
+          });
         });
       };
       add_block(L.left);
@@ -519,6 +496,20 @@ namespace elastosph
           combine_tile<false>(S.values, 1, S.width, src, S.hi - S.lo, &line);
         }
     }
+
+    // A tile of lattice lines along x: rows[j] lines from origin[j] along y
+    // (j = 1) and z (j = 2); base(ly, lz) is the first particle of its line
+    // (ly, lz).
+    struct Tile
+    {
+      std::array<unsigned int, 3> origin, rows;
+      std::size_t                 stride_y, stride_z;
+      std::size_t
+      base(const unsigned int ly, const unsigned int lz) const
+      {
+        return (origin[1] + ly) * stride_y + (origin[2] + lz) * stride_z;
+      }
+    };
   } // namespace
 
   // The passes run over tiles of up to 4 (x 4) lattice lines along x
@@ -540,14 +531,15 @@ namespace elastosph
 #pragma omp for schedule(static)
     for (unsigned int t = 0; t < T1 * T2; ++t)
       {
-        const unsigned int                t1 = t % T1, t2 = t / T1;
-        const std::array<unsigned int, 3> origin{
-          {0,
-           t1 * LineTiles::rows_per_tile,
-           dim == 3 ? t2 * LineTiles::rows_per_tile : 0}};
-        const std::array<unsigned int, 3> rows{
-          {1, tiles[4].rows(t1), dim == 3 ? tiles[8].rows(t2) : 1}};
-        body(origin, rows);
+        const unsigned int t1 = t % T1, t2 = t / T1;
+        const Tile         tile{
+          {{0,
+                    t1 * LineTiles::rows_per_tile,
+            dim == 3 ? t2 * LineTiles::rows_per_tile : 0}},
+          {{1, tiles[4].rows(t1), dim == 3 ? tiles[8].rows(t2) : 1}},
+          stride[1],
+          dim == 3 ? stride[dim - 1] : 0};
+        body(tile);
       }
   }
 
@@ -564,8 +556,9 @@ namespace elastosph
                                dim > 1 ? stride[1] : 0,
                                dim > 2 ? stride[dim - 1] : 0};
     constexpr unsigned int R     = LineTiles::rows_per_tile;
-    constexpr unsigned int dd    = dim * dim;
-    constexpr unsigned int most  = dim == 3 ? R * R : R;
+    static_assert(R == tile_rows, "combine_tile handles up to tile_rows rows");
+    constexpr unsigned int dd   = dim * dim;
+    constexpr unsigned int most = dim == 3 ? R * R : R;
 
 #pragma omp parallel
     {
@@ -578,13 +571,10 @@ namespace elastosph
       // the tile's gradients, g[((ly + ry lz) dd + i dim + j) nx + x].
       std::vector<double>         g(most * dd * nx), trace(nx);
       std::vector<const double *> lines(max_band_width);
-      for_tiles([&](const std::array<unsigned int, 3> &o,
-                    const std::array<unsigned int, 3> &rows) {
+      for_tiles([&](const Tile &tile) {
+        const auto        &o = tile.origin, &rows = tile.rows;
         const unsigned int ry = rows[1], rz = rows[2];
-        const auto base = [&](const unsigned int ly, const unsigned int lz) {
-          return (o[1] + ly) * st[1] + (o[2] + lz) * st[2];
-        };
-        const auto grad = [&](const unsigned int ly,
+        const auto         grad = [&](const unsigned int ly,
                               const unsigned int lz,
                               const unsigned int ij) {
           return g.data() + ((ly + ry * lz) * dd + ij) * nx;
@@ -596,7 +586,7 @@ namespace elastosph
               double       *out[dim];
               for (unsigned int i = 0; i < dim; ++i)
                 {
-                  in[i]  = U + std::size_t(i) * n + base(ly, lz);
+                  in[i]  = U + std::size_t(i) * n + tile.base(ly, lz);
                   out[i] = grad(ly, lz, i * dim);
                 }
               apply_along_x(x_line[0], in, out, dim, lines.data());
@@ -630,7 +620,7 @@ namespace elastosph
           for (unsigned int ly = 0; ly < ry; ++ly)
             {
               const double *const gl = grad(ly, lz, 0);
-              const std::size_t   b  = base(ly, lz);
+              const std::size_t   b  = tile.base(ly, lz);
               const double *const H  = norm.data() + b;
               double *const       tr = trace.data();
 #pragma omp simd
@@ -678,13 +668,10 @@ namespace elastosph
       // f[((ly + ry lz) dim + i) nx + x].
       std::vector<double>         f(most * dim * nx), c(most * dim * nx);
       std::vector<const double *> lines(max_band_width);
-      for_tiles([&](const std::array<unsigned int, 3> &o,
-                    const std::array<unsigned int, 3> &rows) {
+      for_tiles([&](const Tile &tile) {
+        const auto        &o = tile.origin, &rows = tile.rows;
         const unsigned int ry = rows[1], rz = rows[2];
-        const auto base = [&](const unsigned int ly, const unsigned int lz) {
-          return (o[1] + ly) * st[1] + (o[2] + lz) * st[2];
-        };
-        const auto at = [&](std::vector<double> &v,
+        const auto         at = [&](std::vector<double> &v,
                             const unsigned int   ly,
                             const unsigned int   lz,
                             const unsigned int   i) {
@@ -698,9 +685,10 @@ namespace elastosph
               double       *out_f[dim], *out_c[dim];
               for (unsigned int i = 0; i < dim; ++i)
                 {
-                  in_p[i]  = P + std::size_t(i * dim + 0) * n + base(ly, lz);
+                  in_p[i] =
+                    P + std::size_t(i * dim + 0) * n + tile.base(ly, lz);
                   out_f[i] = at(f, ly, lz, i);
-                  in_u[i]  = U + std::size_t(i) * n + base(ly, lz);
+                  in_u[i]  = U + std::size_t(i) * n + tile.base(ly, lz);
                   out_c[i] = at(c, ly, lz, i);
                 }
               apply_along_x(x_line[1], in_p, out_f, dim, lines.data());
@@ -748,7 +736,7 @@ namespace elastosph
         for (unsigned int lz = 0; lz < rz; ++lz)
           for (unsigned int ly = 0; ly < ry; ++ly)
             {
-              const std::size_t   b   = base(ly, lz);
+              const std::size_t   b   = tile.base(ly, lz);
               const double *const fl  = at(f, ly, lz, 0);
               const double *const cl  = at(c, ly, lz, 0);
               const double *const inv = inverse_norm.data() + b;

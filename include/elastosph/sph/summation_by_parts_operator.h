@@ -166,9 +166,9 @@ namespace elastosph
     void
     build_pattern() const;
     /**
-     * Inside a parallel region: body(origin, rows) for every tile of lines
-     * (rows[j] lines from origin[j] along y and z, LineTiles), the tiles
-     * shared among the threads.
+     * Inside a parallel region: body(tile) for every tile of lines (up to
+     * LineTiles::rows_per_tile lines along y and along z), the tiles shared
+     * among the threads.
      */
     template <typename Body>
     void
