@@ -404,7 +404,7 @@ namespace elastosph
                  const unsigned int         nx,
                  double *const *const       out)
     {
-      if (nx < V) // not on a lattice this operator accepts; kept correct
+      if (nx < V) // a short interior along x on a small box
         {
           for (unsigned int r = 0; r < R; ++r)
             for (unsigned int x = 0; x < nx; ++x)
