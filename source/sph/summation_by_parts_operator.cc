@@ -498,16 +498,17 @@ namespace elastosph
     }
 
     // A tile of lattice lines along x: rows[j] lines from origin[j] along y
-    // (j = 1) and z (j = 2); base(ly, lz) is the first particle of its line
-    // (ly, lz).
+    // (j = 1) and z (j = 2); stride[j] is the particle stride along axis j
+    // (0 for an axis the lattice does not have), base(ly, lz) the first
+    // particle of the tile's line (ly, lz).
     struct Tile
     {
       std::array<unsigned int, 3> origin, rows;
-      std::size_t                 stride_y, stride_z;
+      std::array<std::size_t, 3>  stride;
       std::size_t
       base(const unsigned int ly, const unsigned int lz) const
       {
-        return (origin[1] + ly) * stride_y + (origin[2] + lz) * stride_z;
+        return (origin[1] + ly) * stride[1] + (origin[2] + lz) * stride[2];
       }
     };
   } // namespace
@@ -537,8 +538,7 @@ namespace elastosph
                     t1 * LineTiles::rows_per_tile,
             dim == 3 ? t2 * LineTiles::rows_per_tile : 0}},
           {{1, tiles[4].rows(t1), dim == 3 ? tiles[8].rows(t2) : 1}},
-          stride[1],
-          dim == 3 ? stride[dim - 1] : 0};
+          {{stride[0], stride[1], dim == 3 ? stride[dim - 1] : 0}}};
         body(tile);
       }
   }
@@ -550,12 +550,9 @@ namespace elastosph
   {
     const unsigned int     nx  = cells[0] + 1;
     const double           lam = lambda, m = mu;
-    double *const          P     = scratch.data();
-    double *const          U     = component_major.data();
-    const std::size_t      st[3] = {stride[0],
-                               dim > 1 ? stride[1] : 0,
-                               dim > 2 ? stride[dim - 1] : 0};
-    constexpr unsigned int R     = LineTiles::rows_per_tile;
+    double *const          P = scratch.data();
+    double *const          U = component_major.data();
+    constexpr unsigned int R = LineTiles::rows_per_tile;
     static_assert(R == tile_rows, "combine_tile handles up to tile_rows rows");
     constexpr unsigned int dd   = dim * dim;
     constexpr unsigned int most = dim == 3 ? R * R : R;
@@ -607,10 +604,11 @@ namespace elastosph
                                     : grad(l2, r, i * dim + j);
                   // The source lines: rows first + l along axis j.
                   const std::size_t fixed =
-                    std::size_t(i) * n +
-                    (j == 1 ? (o[2] + l2) * st[2] : (o[1] + l2) * st[1]);
+                    std::size_t(i) * n + (j == 1
+                                            ? (o[2] + l2) * tile.stride[2]
+                                            : (o[1] + l2) * tile.stride[1]);
                   for (unsigned int l = 0; l < L; ++l)
-                    lines[l] = U + fixed + (T.first[t] + l) * st[j];
+                    lines[l] = U + fixed + (T.first[t] + l) * tile.stride[j];
                   combine_tile<false>(C, n_rows, L, lines.data(), nx, out);
                 }
           }
@@ -656,12 +654,9 @@ namespace elastosph
                                                   const double        *P,
                                                   const double        *U) const
   {
-    const unsigned int     nx    = cells[0] + 1;
-    const std::size_t      st[3] = {stride[0],
-                               dim > 1 ? stride[1] : 0,
-                               dim > 2 ? stride[dim - 1] : 0};
-    constexpr unsigned int R     = LineTiles::rows_per_tile;
-    constexpr unsigned int most  = dim == 3 ? R * R : R;
+    const unsigned int     nx   = cells[0] + 1;
+    constexpr unsigned int R    = LineTiles::rows_per_tile;
+    constexpr unsigned int most = dim == 3 ? R * R : R;
 #pragma omp parallel
     {
       // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm),
@@ -705,8 +700,8 @@ namespace elastosph
             const unsigned int across = j == 1 ? rz : ry;
             for (unsigned int l2 = 0; l2 < across; ++l2)
               {
-                const std::size_t fixed =
-                  j == 1 ? (o[2] + l2) * st[2] : (o[1] + l2) * st[1];
+                const std::size_t fixed = j == 1 ? (o[2] + l2) * tile.stride[2]
+                                                 : (o[1] + l2) * tile.stride[1];
                 // D_j^T on P_.j into f, K_j on u into c.
                 for (unsigned int i = 0; i < dim; ++i)
                   for (const bool stiffness : {false, true})
@@ -722,8 +717,8 @@ namespace elastosph
                         out[r] = j == 1 ? at(stiffness ? c : f, r, l2, i)
                                         : at(stiffness ? c : f, l2, r, i);
                       for (unsigned int l = 0; l < L; ++l)
-                        lines[l] =
-                          base_field + fixed + (T.first[t] + l) * st[j];
+                        lines[l] = base_field + fixed +
+                                   (T.first[t] + l) * tile.stride[j];
                       combine_tile<true>(T.coefficients.data() + T.start[t],
                                          n_rows,
                                          L,
