@@ -66,6 +66,59 @@ namespace elastosph
     return cells;
   }
 
+  namespace
+  {
+    // W^{-1} D^T W D + G along one line (W the norm weights, G the narrow
+    // correction): the whole same-axis second difference of one component.
+    // In the interior the two 13-point stencils cancel beyond the compact
+    // 7-point one (doc/theory.md section 4), so applying the sum costs 7
+    // instead of 13 coefficients per output; the entries that cancel (to
+    // round-off) are trimmed from the ends of each row.
+    BandRows
+    axis_second_difference(const SBPDerivative &D)
+    {
+      const BandRows     &A = D.derivative, &At = D.derivative_transposed;
+      const BandRows     &G = D.narrow_correction;
+      const unsigned int  N = D.n_points();
+      BandRows            B;
+      std::vector<double> row(N, 0.0);
+      for (unsigned int r = 0; r < N; ++r)
+        {
+          unsigned int lo = N, hi = 0;
+          const auto   add = [&](const unsigned int c, const double v) {
+            row[c] += v;
+            lo = std::min(lo, c);
+            hi = std::max(hi, c + 1);
+          };
+          for (unsigned int q = 0; q < At.width(r); ++q)
+            {
+              const unsigned int k = At.first(r) + q;
+              const double f = At.values(r)[q] * D.weight(k) / D.weight(r);
+              for (unsigned int p = 0; p < A.width(k); ++p)
+                add(A.first(k) + p, f * A.values(k)[p]);
+            }
+          for (unsigned int q = 0; q < G.width(r); ++q)
+            add(G.first(r) + q, G.values(r)[q]);
+          double largest = 0;
+          for (unsigned int c = lo; c < hi; ++c)
+            largest = std::max(largest, std::abs(row[c]));
+          const double cancelled = 1e-13 * largest;
+          while (hi > lo + 1 && std::abs(row[hi - 1]) <= cancelled)
+            row[--hi] = 0.0;
+          while (lo + 1 < hi && std::abs(row[lo]) <= cancelled)
+            row[lo++] = 0.0;
+          B.row_first.push_back(lo);
+          for (unsigned int c = lo; c < hi; ++c)
+            {
+              B.entries.push_back(row[c]);
+              row[c] = 0.0;
+            }
+          B.row_start.push_back(B.entries.size());
+        }
+      return B;
+    }
+  } // namespace
+
   template <int dim>
   SummationByPartsOperator<dim>::SummationByPartsOperator(
     const SPHDiscretization<dim> &disc,
@@ -97,13 +150,16 @@ namespace elastosph
     // Along axis j component i feels the modulus C_ijij: lambda + 2 mu
     // for i = j (longitudinal), mu otherwise.
     for (unsigned int j = 0; j < dim; ++j)
-      for (const double modulus : {lambda + 2 * mu, mu})
-        {
-          BandRows K = derivative[j].narrow_correction;
-          for (auto &v : K.entries)
-            v *= modulus;
-          axis_stiffness.push_back(std::move(K));
-        }
+      {
+        const BandRows B = axis_second_difference(derivative[j]);
+        for (const double modulus : {lambda + 2 * mu, mu})
+          {
+            BandRows K = B;
+            for (auto &v : K.entries)
+              v *= modulus;
+            axis_stiffness.push_back(std::move(K));
+          }
+      }
     const auto split = [](const BandRows &B) {
       XLine L;
       L.interior       = interior_stencil(B);
@@ -566,7 +622,7 @@ namespace elastosph
 
       // Pass 1: P_ij = H sigma_ij(grad u) on every line of a tile; g holds
       // the tile's gradients, g[((ly + ry lz) dd + i dim + j) nx + x].
-      std::vector<double>         g(most * dd * nx), trace(nx);
+      std::vector<double>         g(most * dd * nx);
       std::vector<const double *> lines(max_band_width);
       for_tiles([&](const Tile &tile) {
         const auto        &o = tile.origin, &rows = tile.rows;
@@ -612,33 +668,48 @@ namespace elastosph
                   combine_tile<false>(C, n_rows, L, lines.data(), nx, out);
                 }
           }
-        // Hooke's law times the norm, one component at a time (contiguous
-        // vector loops).
+        // H times Hooke's law without the terms that the same-axis second
+        // differences of the second pass apply (C_ijij D_j^T H D_j u_i; the
+        // compact stencils of axis_stiffness): P_ij = H mu D_i u_j for
+        // i != j, P_ii = H lambda sum_{k != i} D_k u_k. Row i of the second
+        // pass sums D_j^T P_ij, so P need not be symmetric.
         for (unsigned int lz = 0; lz < rz; ++lz)
           for (unsigned int ly = 0; ly < ry; ++ly)
             {
               const double *const gl = grad(ly, lz, 0);
               const std::size_t   b  = tile.base(ly, lz);
               const double *const H  = norm.data() + b;
-              double *const       tr = trace.data();
-#pragma omp simd
-              for (unsigned int x = 0; x < nx; ++x)
-                {
-                  double sum = 0;
-                  for (unsigned int i = 0; i < dim; ++i)
-                    sum += gl[(i * dim + i) * nx + x];
-                  tr[x] = sum;
-                }
               for (unsigned int i = 0; i < dim; ++i)
                 for (unsigned int j = 0; j < dim; ++j)
                   {
-                    const double *const gij = gl + (i * dim + j) * nx;
-                    const double *const gji = gl + (j * dim + i) * nx;
                     double *const out = P + std::size_t(i * dim + j) * n + b;
-                    const double  l   = i == j ? lam : 0.0;
+                    if (i != j)
+                      {
+                        const double *const gji = gl + (j * dim + i) * nx;
 #pragma omp simd
-                    for (unsigned int x = 0; x < nx; ++x)
-                      out[x] = H[x] * (m * (gij[x] + gji[x]) + l * tr[x]);
+                        for (unsigned int x = 0; x < nx; ++x)
+                          out[x] = H[x] * (m * gji[x]);
+                      }
+                    else
+                      {
+                        // The other two (one) diagonal gradients.
+                        const double *const g1 =
+                          gl + (((i + 1) % dim) * (dim + 1)) * nx;
+                        const double *const g2 =
+                          gl + (((i + dim - 1) % dim) * (dim + 1)) * nx;
+                        if (dim == 3)
+                          {
+#pragma omp simd
+                            for (unsigned int x = 0; x < nx; ++x)
+                              out[x] = H[x] * (lam * (g1[x] + g2[x]));
+                          }
+                        else
+                          {
+#pragma omp simd
+                            for (unsigned int x = 0; x < nx; ++x)
+                              out[x] = H[x] * (lam * g1[x]);
+                          }
+                      }
                   }
             }
       });

@@ -214,9 +214,10 @@ namespace
   // One time step of the default scheme (Scheme = summation by parts):
   // matrix-free, two passes along lattice lines per application. Counted per
   // interior particle: pass 1 gathers the 9 gradient entries (4-point
-  // stencils, 36 FMAs) and applies Hooke's law (~30 flops), writing the 9
-  // entries of H sigma; pass 2 applies D^T (36 FMAs) and the 9-point
-  // narrow correction per axis and component (81 FMAs). Bytes: u read in
+  // stencils, 36 FMAs) and applies Hooke's law without the same-axis terms
+  // (~20 flops), writing the 9 entries of P; pass 2 applies D^T (36 FMAs)
+  // and the same-axis compact 5-point second difference per axis and
+  // component (45 FMAs). Bytes: u read in
   // both passes (48), H sigma written and read (144), the inverse norm read
   // twice (16) and Lu written (24), plus the update's 13 x 24 B.
   // The (2,4) operator with leapfrog (session 4's default), which the
@@ -234,7 +235,7 @@ namespace
                                  seconds,
                                  n,
                                  48 + 144 + 16 + 24 + 13 * 24,
-                                 2 * 36 + 30 + 2 * 36 + 2 * 81 + 18,
+                                 2 * 36 + 20 + 2 * 36 + 2 * 45 + 18,
                                  bench::all_threads());
     state.counters["particles"] = n;
     state.counters["operator_MB"] =

@@ -20,8 +20,8 @@ namespace elastosph
    * The project's default scheme (Scheme = summation by parts,
    * doc/theory.md section 4): the elastic energy
    *   E(u) = 1/2 sum_a H_a eps_a : C : eps_a,   (grad u)_a = sum_j (D_j u)_a,
-   * with D_j the (2,4) summation-by-parts derivative (SBPDerivative) along
-   * the lattice lines of axis j and H = H_x H_y (H_z) its norm, so that
+   * with D_j the (2,4) or (3,6) summation-by-parts derivative (SBPDerivative)
+   * along the lattice lines of axis j and H = H_x H_y (H_z) its norm, so that
    *   rho u_tt = L u = -H^{-1} D^T H C D u - sum_ij C_ijij G_j u_i
    *              + nodal tractions.
    * Because H D_j = Q_j with Q_j + Q_j^T the face quadrature of the norm,
@@ -37,7 +37,8 @@ namespace elastosph
    *
    * Needs the box lattice (Geometry/Shape = box, Particle jitter = 0, at
    * least 8 (order 4) or 14 (order 6) spacings per side). Matrix-free: two
-   * passes along lattice lines (the correction in the second); no neighbour
+   * passes along lattice lines (the same-axis terms C_ijij (D_j^T H D_j +
+   * H G_j) u_i as one compact band per axis in the second); no neighbour
    * lists.
    */
   template <int dim>
@@ -102,9 +103,12 @@ namespace elastosph
     std::vector<double>               inverse_norm, norm;
     mutable std::vector<unsigned int> starts, cols;
     /**
-     * Per axis j the band matrices K_j = C_ijij G_j along the axis' lines
-     * (G_j the narrow-stencil correction): [2 j] for the component i = j,
-     * [2 j + 1] for the others.
+     * Per axis j the band matrices K_j = C_ijij (W_j^{-1} D_j^T W_j D_j +
+     * G_j) along the axis' lines (W_j the norm weights of the line, G_j the
+     * narrow-stencil correction): the same-axis part of the operator, whose
+     * interior rows are the compact 7-point (order 6) second difference;
+     * the first pass leaves these terms out of P. [2 j] for the component
+     * i = j, [2 j + 1] for the others.
      */
     std::vector<BandRows> axis_stiffness;
     /**
@@ -158,7 +162,8 @@ namespace elastosph
     /// output).
     unsigned int max_band_width = 0;
     /// dst = -H^{-1} sum_j D_j^T P_.j - sum_j K_j u, P and U component-major
-    /// (P[(i dim + j) n + a], U[i n + a]).
+    /// (P[(i dim + j) n + a], U[i n + a]); P = H sigma without the
+    /// same-axis terms that K applies.
     void
     apply_transposed(std::vector<double> &dst,
                      const double        *P,
