@@ -550,11 +550,6 @@ namespace elastosph
         for (std::size_t i = 0; i < n_values; ++i)
           vnow[i] = 0.5 * (vn[i] + vh[i]);
       }
-    if (fourth_order)
-      {
-        f_prev2.swap(f_prev);
-        f_prev = f_plain;
-      }
 
     // Power of the loads, dashpots and layer at level n, integrated every step
     // (rectangle rule); only the rows that carry them are visited.
@@ -649,6 +644,14 @@ namespace elastosph
               u[i]      = g1;
               v_half[i] = vp;
             }
+      }
+    // f^n becomes f^{n-1} by a swap, not a copy: the vector it came from (L
+    // u, or the force with the loads) is rewritten whole by the next
+    // compute_forces.
+    if (fourth_order)
+      {
+        f_prev2.swap(f_prev);
+        f_prev.swap(load->active() ? force : Lu);
       }
     time += dt;
     ++step_number;
