@@ -9,9 +9,11 @@
 #include <boost/property_tree/json_parser.hpp>
 #include <boost/property_tree/ptree.hpp>
 #include <fcntl.h>
+#include <omp.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -24,6 +26,7 @@
 #include <map>
 #include <ostream>
 #include <sstream>
+#include <thread>
 
 extern char **environ;
 
@@ -110,6 +113,36 @@ namespace elastosph
     return text;
   }
 
+  namespace
+  {
+    // The MPI launcher on the PATH (mpirun, else mpiexec), empty if none.
+    std::string
+    mpi_launcher()
+    {
+      const char *path = std::getenv("PATH");
+      for (const auto &dir : split_list(path ? path : "", ':'))
+        for (const char *name : {"mpirun", "mpiexec"})
+          {
+            const auto file = std::filesystem::path(dir) / name;
+            if (access(file.c_str(), X_OK) == 0)
+              return file.string();
+          }
+      return "";
+    }
+  } // namespace
+
+  unsigned int
+  BenchmarkParameters::sph_threads()
+  {
+    return std::max(1, omp_get_max_threads());
+  }
+
+  unsigned int
+  BenchmarkParameters::fem_ranks() const
+  {
+    return fem_ranks_entry == 0 ? sph_threads() : fem_ranks_entry;
+  }
+
   void
   BenchmarkParameters::declare_parameters(dealii::ParameterHandler &prm)
   {
@@ -181,6 +214,15 @@ namespace elastosph
                       Patterns::Double(0.0),
                       "Particle spacing of the ablations of the paper's "
                       "scheme.");
+    prm.declare_entry(
+      "FEM ranks",
+      "0",
+      Patterns::Integer(0),
+      "MPI ranks of every FEM run (started with mpirun; the FEM solver "
+      "runs one thread per rank, the SPH solver OpenMP threads). 0: as "
+      "many ranks as the SPH runs have threads (OMP_NUM_THREADS, else the "
+      "cores), so that the two methods are timed on the same cores; 1: "
+      "one rank, without mpirun.");
     std::string names;
     for (const auto &a : benchmark_ablations())
       names += (names.empty() ? "" : ", ") + a.first;
@@ -281,7 +323,14 @@ namespace elastosph
         fem_runs.emplace_back(p, s.second);
       }
     ablation_spacing = prm.get_double("Ablation spacing");
-    ablations        = split_list(prm.get("Ablations"), ',');
+    fem_ranks_entry  = prm.get_integer("FEM ranks");
+    if (fem_ranks() > 1 && !fem_runs.empty() && mpi_launcher().empty())
+      fail_for("FEM ranks")(
+        std::to_string(fem_ranks()) +
+        " ranks need mpirun (or mpiexec) on the PATH, and neither was "
+        "found; set FEM ranks = 1 to run the FEM configurations on one "
+        "rank.");
+    ablations = split_list(prm.get("Ablations"), ',');
     for (const auto &a : ablations)
       if (std::none_of(benchmark_ablations().begin(),
                        benchmark_ablations().end(),
@@ -412,11 +461,15 @@ namespace elastosph
     };
 
     // Run @p program on @p scene_file in a child process with its output
-    // in @p log; returns the exit status and the child's peak memory.
+    // in @p log, on @p ranks MPI ranks (started with mpirun when more than
+    // one); returns the exit status and the child's peak memory (with
+    // ranks: the largest rank's, which wait4 reports for the launcher and
+    // the processes it waited for).
     std::pair<int, double>
     run_child(const std::string &program,
               const std::string &scene_file,
-              const std::string &log)
+              const std::string &log,
+              const unsigned int ranks = 1)
     {
       posix_spawn_file_actions_t actions;
       posix_spawn_file_actions_init(&actions);
@@ -427,20 +480,49 @@ namespace elastosph
                                        0644);
       posix_spawn_file_actions_adddup2(&actions, 1, 2);
       std::vector<std::string> args = {program, scene_file};
-      std::vector<char *>      argv;
+      // The driver's own environment, without what its MPI initialisation
+      // (a singleton) put there: a launcher that inherits it takes itself
+      // for a nested one.
+      std::vector<std::string> env;
+      for (char **e = environ; *e != nullptr; ++e)
+        {
+          const std::string v(*e);
+          if (ranks <= 1 ||
+              (v.rfind("OMPI_", 0) != 0 && v.rfind("PMIX_", 0) != 0 &&
+               v.rfind("PRTE_", 0) != 0))
+            env.push_back(v);
+        }
+      if (ranks > 1)
+        {
+          const std::string launcher = mpi_launcher();
+          args.insert(args.begin(), {launcher, "-np", std::to_string(ranks)});
+          if (ranks > std::thread::hardware_concurrency())
+            args.insert(args.begin() + 3, "--oversubscribe");
+          // Open MPI refuses root unless told (CI and containers run as
+          // root).
+          if (geteuid() == 0)
+            {
+              env.push_back("OMPI_ALLOW_RUN_AS_ROOT=1");
+              env.push_back("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1");
+            }
+        }
+      std::vector<char *> argv, envp;
       for (auto &a : args)
         argv.push_back(a.data());
       argv.push_back(nullptr);
+      for (auto &e : env)
+        envp.push_back(e.data());
+      envp.push_back(nullptr);
       pid_t     pid = 0;
       const int err = posix_spawn(&pid,
-                                  program.c_str(),
+                                  args.front().c_str(),
                                   &actions,
                                   nullptr,
                                   argv.data(),
-                                  environ);
+                                  envp.data());
       posix_spawn_file_actions_destroy(&actions);
       if (err != 0)
-        throw std::runtime_error("could not start '" + program + "'");
+        throw std::runtime_error("could not start '" + args.front() + "'");
       int           status = 0;
       struct rusage usage
       {};
@@ -578,6 +660,9 @@ namespace elastosph
             md << " " << surface_value(r, t) << " |";
           md << " " << r.status << " |\n";
         }
+      md << "\nCores: the SPH runs use " << BenchmarkParameters::sph_threads()
+         << " OpenMP thread(s), the FEM runs " << sweep.fem_ranks()
+         << " MPI rank(s) of one thread (Benchmark / FEM ranks).\n";
       if (n_receivers == 0)
         return;
       // Per receiver: the error and the observed order log(e_coarse /
@@ -691,7 +776,9 @@ namespace elastosph
 
     out << "Benchmark " << sweep.name << ": " << configs.size()
         << " configurations of " << sweep.scene_file
-        << (sweep.quick ? " (quick)" : "") << "\n";
+        << (sweep.quick ? " (quick)" : "") << "; SPH on "
+        << BenchmarkParameters::sph_threads() << " OpenMP thread(s), FEM on "
+        << sweep.fem_ranks() << " MPI rank(s)\n";
     std::vector<BenchmarkRow> rows;
     for (unsigned int i = 0; i < configs.size(); ++i)
       {
@@ -709,7 +796,10 @@ namespace elastosph
             << configs[i].id() << " ... " << std::flush;
         const auto start = std::chrono::steady_clock::now();
         const auto [rc, peak] =
-          run_child(program, dir + "/scene.prm", dir + "/log.txt");
+          run_child(program,
+                    dir + "/scene.prm",
+                    dir + "/log.txt",
+                    configs[i].method == "fem" ? sweep.fem_ranks() : 1);
         row.wall_s = std::chrono::duration<double>(
                        std::chrono::steady_clock::now() - start)
                        .count();

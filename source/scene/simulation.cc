@@ -22,6 +22,7 @@
 #include <fstream>
 #include <iomanip>
 #include <ostream>
+#include <sstream>
 
 namespace elastosph
 {
@@ -234,7 +235,12 @@ namespace elastosph
   void
   Simulation<dim>::run(std::ostream &out)
   {
-    validate(out, false);
+    // The scene report once, from the first rank (FEM runs on all).
+    std::ostringstream other_rank;
+    validate(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0
+               ? out
+               : other_rank,
+             false);
     // Each method's receiver series (SPH: as written and raw).
     std::vector<std::pair<std::string, ReceiverSeries<dim>>> results;
     std::vector<std::pair<std::string, SurfaceSamples<dim>>> surfaces;

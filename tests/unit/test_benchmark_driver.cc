@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -161,6 +162,21 @@ TEST(BenchmarkDriver, QuickSweepWritesTheTable)
       vz0 = line.substr(9, line.find(',', 9) - 9);
   ASSERT_FALSE(vz0.empty());
   EXPECT_NEAR(std::stod(rows[0].at("err_centre")), std::stod(vz0), 1e-5);
+  // FEM ran on as many MPI ranks as SPH has threads (FEM ranks = 0), and
+  // the markdown says so.
+  const unsigned int ranks = BenchmarkParameters::sph_threads();
+  std::ifstream      summary(dir / "runs" / "fem_q1_1" / "summary.json");
+  const std::string  json((std::istreambuf_iterator<char>(summary)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"n_ranks\": " + std::to_string(ranks)),
+            std::string::npos)
+    << json.substr(0, 300);
+  std::ifstream     md_file(dir / "quick.md");
+  const std::string md((std::istreambuf_iterator<char>(md_file)),
+                       std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("the FEM runs " + std::to_string(ranks) + " MPI rank(s)"),
+            std::string::npos)
+    << md;
 }
 
 TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)

@@ -57,6 +57,16 @@ namespace elastosph
     std::vector<std::pair<unsigned int, std::vector<double>>> fem_runs;
     double                                                    ablation_spacing;
     std::vector<std::string>                                  ablations;
+    /// MPI ranks of every FEM run as given (0: as many as the SPH runs'
+    /// OpenMP threads), and the count the runs use (fem_ranks()).
+    unsigned int fem_ranks_entry = 0;
+    /// The OpenMP threads of the SPH runs (the children inherit the
+    /// environment: OMP_NUM_THREADS, else the cores).
+    static unsigned int
+    sph_threads();
+    /// MPI ranks of the FEM runs: the entry, or sph_threads() for 0.
+    unsigned int
+    fem_ranks() const;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);
