@@ -24,8 +24,8 @@ if [ "$what" = micro ] || [ "$what" = all ]; then
   done
 fi
 if [ "$what" = sweeps ] || [ "$what" = all ]; then
-  for sweep in lamb_3d lamb_3d_point lamb_3d_layer; do
-    echo "== sweep prm/benchmarks/$sweep.prm"
-    build/elastosph --benchmark "prm/benchmarks/$sweep.prm"
+  for sweep in prm/benchmarks/*.prm; do
+    echo "== sweep $sweep"
+    build/elastosph --benchmark "$sweep"
   done
 fi
