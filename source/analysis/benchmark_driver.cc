@@ -471,18 +471,11 @@ namespace elastosph
               const std::string &log,
               const unsigned int ranks = 1)
     {
-      posix_spawn_file_actions_t actions;
-      posix_spawn_file_actions_init(&actions);
-      posix_spawn_file_actions_addopen(&actions,
-                                       1,
-                                       log.c_str(),
-                                       O_WRONLY | O_CREAT | O_TRUNC,
-                                       0644);
-      posix_spawn_file_actions_adddup2(&actions, 1, 2);
       std::vector<std::string> args = {program, scene_file};
       // The driver's own environment, without what its MPI initialisation
       // (a singleton) put there: a launcher that inherits it takes itself
-      // for a nested one.
+      // for a nested one (Open MPI's mpirun then exits with status 1 at
+      // once, without a message).
       std::vector<std::string> env;
       for (char **e = environ; *e != nullptr; ++e)
         {
@@ -506,6 +499,23 @@ namespace elastosph
               env.push_back("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1");
             }
         }
+      // The log starts with the command, so that a run that fails before
+      // writing anything still says what was run.
+      {
+        std::ofstream head(log);
+        head << "Command:";
+        for (const auto &a : args)
+          head << ' ' << a;
+        head << "\n";
+      }
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      posix_spawn_file_actions_addopen(&actions,
+                                       1,
+                                       log.c_str(),
+                                       O_WRONLY | O_CREAT | O_APPEND,
+                                       0644);
+      posix_spawn_file_actions_adddup2(&actions, 1, 2);
       std::vector<char *> argv, envp;
       for (auto &a : args)
         argv.push_back(a.data());
