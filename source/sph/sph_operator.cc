@@ -141,8 +141,14 @@ namespace elastosph
     const auto apply = [&op, density](std::vector<double>       &dst,
                                       const std::vector<double> &src) {
       op.vmult(dst, src);
-      for (auto &x : dst)
-        x *= -1.0 / density;
+      double *const     d     = dst.data();
+      const double      scale = -1.0 / density;
+      const std::size_t m     = dst.size();
+// clang-format off
+#pragma omp parallel for simd schedule(static)
+      // clang-format on
+      for (std::size_t i = 0; i < m; ++i)
+        d[i] *= scale;
     };
     const unsigned int n = op.n_particles() * dim;
     if (!op.volume_symmetric())

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -56,13 +57,37 @@ namespace elastosph
                                const double                  tolerance,
                                const unsigned int            max_iterations)
   {
-    const std::size_t n   = w.size();
-    const auto        dot = [&w, n](const std::vector<double> &a,
-                             const std::vector<double> &b) {
+    const std::size_t n = w.size();
+    // The vector work runs on all threads, with reductions that do not
+    // depend on their number: partial sums over fixed blocks, added in
+    // block order (the time step, and with it every result of a run, stays
+    // the same for any OMP_NUM_THREADS).
+    constexpr std::size_t block    = 8192;
+    const std::size_t     n_blocks = (n + block - 1) / block;
+    std::vector<double>   partial(n_blocks);
+    const auto            blocked_sum = [&](const auto &term) {
+// clang-format off
+#pragma omp parallel for schedule(static)
+      // clang-format on
+      for (std::size_t k = 0; k < n_blocks; ++k)
+        {
+          double            s  = 0;
+          const std::size_t i1 = std::min(n, (k + 1) * block);
+          for (std::size_t i = k * block; i < i1; ++i)
+            s += term(i);
+          partial[k] = s;
+        }
       double s = 0;
-      for (std::size_t i = 0; i < n; ++i)
-        s += w[i] * a[i] * b[i];
+      for (const double p : partial)
+        s += p;
       return s;
+    };
+    const double *const wv  = w.data();
+    const auto          dot = [&](const std::vector<double> &a,
+                         const std::vector<double> &b) {
+      const double *const av = a.data(), *const bv = b.data();
+      return blocked_sum(
+        [=](const std::size_t i) { return wv[i] * av[i] * bv[i]; });
     };
     std::vector<double> q      = random_start(n), q_old(n, 0.0), z(n);
     const double        q_norm = std::sqrt(dot(q, q));
@@ -93,9 +118,16 @@ namespace elastosph
       {
         apply(z, q);
         const double a = dot(z, q);
-        for (std::size_t i = 0; i < n; ++i)
-          z[i] -= a * q[i] + beta_old * q_old[i];
-        const double b = std::sqrt(std::max(dot(z, z), 0.0));
+        // z -= a q + beta q_old and |z|^2 in one pass.
+        double *const       zv = z.data();
+        const double *const qv = q.data(), *const pv = q_old.data();
+        const double bo = beta_old;
+        const double b =
+          std::sqrt(std::max(blocked_sum([=](const std::size_t i) {
+                               zv[i] -= a * qv[i] + bo * pv[i];
+                               return wv[i] * zv[i] * zv[i];
+                             }),
+                             0.0));
         alpha.push_back(a);
         beta.push_back(b);
         // An invariant subspace: T_m's eigenvalues are exact.
@@ -110,8 +142,13 @@ namespace elastosph
               return result;
           }
         std::swap(q_old, q);
+        double *const       qn = q.data();
+        const double *const zn = z.data();
+// clang-format off
+#pragma omp parallel for simd schedule(static)
+        // clang-format on
         for (std::size_t i = 0; i < n; ++i)
-          q[i] = z[i] / b;
+          qn[i] = zn[i] / b;
         beta_old = b;
       }
     ritz_pair();
