@@ -18,7 +18,9 @@
 
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <random>
+#include <sstream>
 #include <tuple>
 #ifdef _OPENMP
 #  include <omp.h>
@@ -477,3 +479,59 @@ TEST(SummationByParts, BadInputIsRefused)
                      "set Boundary id = -1\n set Center = 0, 0\nend\n",
                "Particle jitter");
 }
+
+#ifdef _OPENMP
+TEST(SummationByParts, ResultsDoNotDependOnTheThreadCount)
+{
+  // Every sum of the default scheme runs in a fixed order: each output of
+  // the operator is summed by one thread, the updates are element-wise and
+  // the Lanczos estimate of the time step reduces over fixed blocks. So the
+  // Lamb scene (spacing 0.25, dashpots, the square load, fourth-order time)
+  // gives the same doubles with 1 and 2 threads. (At spacing 0.25 the
+  // Lanczos vectors have 9 blocks: an OpenMP reduction over them, whose
+  // order depends on the threads, changes the bound in its last bits and
+  // fails this test, checked by hand; dt = End time / steps itself only
+  // moves when the step count does.)
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_threads_" + std::to_string(::getpid()));
+  const Scene scene = elastosph_test::paper_scene(
+    "subsection SPH\n set Scheme = summation by parts\n"
+    " set Particle spacing = 0.25\n set Smoothing length = 0.25\nend\n"
+    "subsection Surface load\n set Time function = c6 bump\nend\n"
+    "subsection Time\n set End time = 1.5\nend\n"
+    "subsection Receivers\n set Points = 0, 0, 0; 2, 1, 0; 1.5, 0, -1\n"
+    "end\nsubsection Output\n set Directory = " +
+    dir.string() + "\n set Plot = false\nend\n");
+  const Domain<3>                domain(scene);
+  const int                      threads = omp_get_max_threads();
+  std::vector<double>            dt, bound;
+  std::vector<ReceiverSeries<3>> traces;
+  for (const int t : {1, 2})
+    {
+      omp_set_num_threads(t);
+      SPHSolver<3>       solver(scene, domain);
+      std::ostringstream log;
+      solver.run(log);
+      dt.push_back(solver.time_step());
+      bound.push_back(solver.time_step_bound());
+      traces.push_back(solver.traces(false));
+    }
+  omp_set_num_threads(threads);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(bound[0], bound[1]);
+  EXPECT_EQ(dt[0], dt[1]);
+  ASSERT_EQ(traces[0].n_times(), traces[1].n_times());
+  ASSERT_GT(traces[0].n_times(), 10u);
+  double largest = 0;
+  for (unsigned int r = 0; r < 3; ++r)
+    for (unsigned int k = 0; k < traces[0].n_times(); ++k)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          EXPECT_EQ(traces[0].velocity(r, k)[d], traces[1].velocity(r, k)[d])
+            << "receiver " << r << ", sample " << k;
+          largest = std::max(largest, std::abs(traces[0].velocity(r, k)[d]));
+        }
+  // The traces are not trivially equal.
+  EXPECT_GT(largest, 0.01);
+}
+#endif
