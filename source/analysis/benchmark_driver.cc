@@ -116,6 +116,9 @@ namespace elastosph
   namespace
   {
     // The MPI launcher on the PATH (mpirun, else mpiexec), empty if none.
+    // Its directory without symbolic links: Open MPI derives its
+    // installation prefix from the path it was started as and refuses "/"
+    // (from /bin/mpirun, with /bin a link to /usr/bin).
     std::string
     mpi_launcher()
     {
@@ -125,7 +128,11 @@ namespace elastosph
           {
             const auto file = std::filesystem::path(dir) / name;
             if (access(file.c_str(), X_OK) == 0)
-              return file.string();
+              {
+                std::error_code ec;
+                const auto      real = std::filesystem::canonical(dir, ec);
+                return ec ? file.string() : (real / name).string();
+              }
           }
       return "";
     }
@@ -140,7 +147,11 @@ namespace elastosph
   unsigned int
   BenchmarkParameters::fem_ranks() const
   {
-    return fem_ranks_entry == 0 ? sph_threads() : fem_ranks_entry;
+    // 0 without a launcher: one rank (the tables and the sweep's header say
+    // so) rather than no sweep.
+    if (fem_ranks_entry == 0)
+      return mpi_launcher().empty() ? 1 : sph_threads();
+    return fem_ranks_entry;
   }
 
   void
@@ -221,8 +232,9 @@ namespace elastosph
       "MPI ranks of every FEM run (started with mpirun; the FEM solver "
       "runs one thread per rank, the SPH solver OpenMP threads). 0: as "
       "many ranks as the SPH runs have threads (OMP_NUM_THREADS, else the "
-      "cores), so that the two methods are timed on the same cores; 1: "
-      "one rank, without mpirun.");
+      "cores), so that the two methods are timed on the same cores (one "
+      "rank, with a note, when there is no mpirun or mpiexec on the PATH); "
+      "1: one rank, without mpirun.");
     std::string names;
     for (const auto &a : benchmark_ablations())
       names += (names.empty() ? "" : ", ") + a.first;
@@ -789,6 +801,13 @@ namespace elastosph
         << (sweep.quick ? " (quick)" : "") << "; SPH on "
         << BenchmarkParameters::sph_threads() << " OpenMP thread(s), FEM on "
         << sweep.fem_ranks() << " MPI rank(s)\n";
+    if (sweep.fem_ranks_entry == 0 && mpi_launcher().empty() &&
+        BenchmarkParameters::sph_threads() > 1 && !sweep.fem_runs.empty())
+      out << "  Note: no mpirun (or mpiexec) on the PATH, so FEM runs on one "
+             "core against SPH's "
+          << BenchmarkParameters::sph_threads()
+          << " threads: compare their times with that in mind (install "
+             "openmpi-bin, or set OMP_NUM_THREADS=1).\n";
     std::vector<BenchmarkRow> rows;
     for (unsigned int i = 0; i < configs.size(); ++i)
       {

@@ -64,7 +64,8 @@ namespace elastosph
     /// environment: OMP_NUM_THREADS, else the cores).
     static unsigned int
     sph_threads();
-    /// MPI ranks of the FEM runs: the entry, or sph_threads() for 0.
+    /// MPI ranks of the FEM runs: the entry, or for 0 sph_threads() (one
+    /// rank when there is no mpirun or mpiexec on the PATH).
     unsigned int
     fem_ranks() const;
 
