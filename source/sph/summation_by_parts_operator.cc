@@ -566,6 +566,18 @@ namespace elastosph
       {
         return (origin[1] + ly) * stride[1] + (origin[2] + lz) * stride[2];
       }
+      // For the bands along axis j (1 or 2): the tile's rows of lines across
+      // it (along the other of y, z), and the particle offset of row l2.
+      unsigned int
+      across(const unsigned int j) const
+      {
+        return rows[3 - j];
+      }
+      std::size_t
+      across_offset(const unsigned int j, const unsigned int l2) const
+      {
+        return (origin[3 - j] + l2) * stride[3 - j];
+      }
     };
   } // namespace
 
@@ -650,8 +662,8 @@ namespace elastosph
             const LineTiles   &T = tiles[4 * j];
             const unsigned int t = o[j] / R, L = T.width[t];
             const double      *C      = T.coefficients.data() + T.start[t];
-            const unsigned int n_rows = rows[j], across = j == 1 ? rz : ry;
-            for (unsigned int l2 = 0; l2 < across; ++l2)
+            const unsigned int n_rows = rows[j];
+            for (unsigned int l2 = 0; l2 < tile.across(j); ++l2)
               for (unsigned int i = 0; i < dim; ++i)
                 {
                   double *out[R];
@@ -660,9 +672,7 @@ namespace elastosph
                                     : grad(l2, r, i * dim + j);
                   // The source lines: rows first + l along axis j.
                   const std::size_t fixed =
-                    std::size_t(i) * n + (j == 1
-                                            ? (o[2] + l2) * tile.stride[2]
-                                            : (o[1] + l2) * tile.stride[1]);
+                    std::size_t(i) * n + tile.across_offset(j, l2);
                   for (unsigned int l = 0; l < L; ++l)
                     lines[l] = U + fixed + (T.first[t] + l) * tile.stride[j];
                   combine_tile<false>(C, n_rows, L, lines.data(), nx, out);
@@ -768,11 +778,9 @@ namespace elastosph
         for (unsigned int j = 1; j < dim; ++j)
           {
             const unsigned int t = o[j] / R, n_rows = rows[j];
-            const unsigned int across = j == 1 ? rz : ry;
-            for (unsigned int l2 = 0; l2 < across; ++l2)
+            for (unsigned int l2 = 0; l2 < tile.across(j); ++l2)
               {
-                const std::size_t fixed = j == 1 ? (o[2] + l2) * tile.stride[2]
-                                                 : (o[1] + l2) * tile.stride[1];
+                const std::size_t fixed = tile.across_offset(j, l2);
                 // D_j^T on P_.j into f, K_j on u into c.
                 for (unsigned int i = 0; i < dim; ++i)
                   for (const bool stiffness : {false, true})
