@@ -150,7 +150,7 @@ namespace elastosph
     // 0 without a launcher: one rank (the tables and the sweep's header say
     // so) rather than no sweep.
     if (fem_ranks_entry == 0)
-      return mpi_launcher().empty() ? 1 : sph_threads();
+      return launcher.empty() ? 1 : sph_threads();
     return fem_ranks_entry;
   }
 
@@ -336,7 +336,8 @@ namespace elastosph
       }
     ablation_spacing = prm.get_double("Ablation spacing");
     fem_ranks_entry  = prm.get_integer("FEM ranks");
-    if (fem_ranks() > 1 && !fem_runs.empty() && mpi_launcher().empty())
+    launcher         = mpi_launcher();
+    if (fem_ranks() > 1 && !fem_runs.empty() && launcher.empty())
       fail_for("FEM ranks")(
         std::to_string(fem_ranks()) +
         " ranks need mpirun (or mpiexec) on the PATH, and neither was "
@@ -473,15 +474,16 @@ namespace elastosph
     };
 
     // Run @p program on @p scene_file in a child process with its output
-    // in @p log, on @p ranks MPI ranks (started with mpirun when more than
-    // one); returns the exit status and the child's peak memory (with
+    // in @p log, on @p ranks MPI ranks (started with @p launcher when more
+    // than one); returns the exit status and the child's peak memory (with
     // ranks: the largest rank's, which wait4 reports for the launcher and
     // the processes it waited for).
     std::pair<int, double>
     run_child(const std::string &program,
               const std::string &scene_file,
               const std::string &log,
-              const unsigned int ranks = 1)
+              const unsigned int ranks,
+              const std::string &launcher)
     {
       std::vector<std::string> args = {program, scene_file};
       // The driver's own environment, without what its MPI initialisation
@@ -499,7 +501,6 @@ namespace elastosph
         }
       if (ranks > 1)
         {
-          const std::string launcher = mpi_launcher();
           args.insert(args.begin(), {launcher, "-np", std::to_string(ranks)});
           if (ranks > std::thread::hardware_concurrency())
             args.insert(args.begin() + 3, "--oversubscribe");
@@ -801,7 +802,7 @@ namespace elastosph
         << (sweep.quick ? " (quick)" : "") << "; SPH on "
         << BenchmarkParameters::sph_threads() << " OpenMP thread(s), FEM on "
         << sweep.fem_ranks() << " MPI rank(s)\n";
-    if (sweep.fem_ranks_entry == 0 && mpi_launcher().empty() &&
+    if (sweep.fem_ranks_entry == 0 && sweep.launcher.empty() &&
         BenchmarkParameters::sph_threads() > 1 && !sweep.fem_runs.empty())
       out << "  Note: no mpirun (or mpiexec) on the PATH, so FEM runs on one "
              "core against SPH's "
@@ -828,7 +829,8 @@ namespace elastosph
           run_child(program,
                     dir + "/scene.prm",
                     dir + "/log.txt",
-                    configs[i].method == "fem" ? sweep.fem_ranks() : 1);
+                    configs[i].method == "fem" ? sweep.fem_ranks() : 1,
+                    sweep.launcher);
         row.wall_s = std::chrono::duration<double>(
                        std::chrono::steady_clock::now() - start)
                        .count();

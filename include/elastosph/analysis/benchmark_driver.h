@@ -60,12 +60,15 @@ namespace elastosph
     /// MPI ranks of every FEM run as given (0: as many as the SPH runs'
     /// OpenMP threads), and the count the runs use (fem_ranks()).
     unsigned int fem_ranks_entry = 0;
+    /// mpirun (else mpiexec) as found on the PATH when the sweep was read;
+    /// empty if neither is there.
+    std::string launcher;
     /// The OpenMP threads of the SPH runs (the children inherit the
     /// environment: OMP_NUM_THREADS, else the cores).
     static unsigned int
     sph_threads();
     /// MPI ranks of the FEM runs: the entry, or for 0 sph_threads() (one
-    /// rank when there is no mpirun or mpiexec on the PATH).
+    /// rank without a launcher).
     unsigned int
     fem_ranks() const;
 
