@@ -457,7 +457,9 @@ namespace elastosph
     const unsigned int n   = disc->n_particles();
     const double       rho = scene.material.density;
     compute_forces(time);
-    const std::vector<double> &f_plain = load->active() ? force : Lu;
+    // f^n: L u, or the force with the loads (compute_forces).
+    std::vector<double>       &f_level = load->active() ? force : Lu;
+    const std::vector<double> &f_plain = f_level;
     if (scene.sph.stabilization > 0)
       compute_stabilization();
     if (fourth_order)
@@ -651,7 +653,7 @@ namespace elastosph
     if (fourth_order)
       {
         f_prev2.swap(f_prev);
-        f_prev.swap(load->active() ? force : Lu);
+        f_prev.swap(f_level);
       }
     time += dt;
     ++step_number;
