@@ -1,4 +1,5 @@
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/huge_pages.h>
 #include <elastosph/base/text.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/geometry/particle_generator.h>
@@ -226,20 +227,14 @@ namespace elastosph
         stencils.push_back(std::move(st));
       }
 
-    u.assign(n * dim, 0.0);
-    v_half = u;
-    v_now  = u;
-    v_new  = u;
-    force  = u;
-    Lu     = u;
+    for (auto *state : {&u, &v_half, &v_now, &v_new, &force, &Lu})
+      assign_on_huge_pages(*state, n * dim);
     if (fourth_order)
-      {
-        corrected = u;
-        Lf        = u;
-        f_prev = f_prev2 = u;
-        if (load->active())
-          load_before = load_after = u;
-      }
+      for (auto *state : {&corrected, &Lf, &f_prev, &f_prev2})
+        assign_on_huge_pages(*state, n * dim);
+    if (fourth_order && load->active())
+      for (auto *state : {&load_before, &load_after})
+        assign_on_huge_pages(*state, n * dim);
     setup_seconds = std::chrono::duration<double>(
                       std::chrono::steady_clock::now() - setup_start)
                       .count();

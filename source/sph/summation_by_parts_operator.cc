@@ -1,4 +1,5 @@
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/huge_pages.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/summation_by_parts_operator.h>
 
@@ -138,15 +139,15 @@ namespace elastosph
         stride[d] = st;
         st *= cells[d] + 1;
       }
-    inverse_norm.resize(n);
-    norm.resize(n);
+    assign_on_huge_pages(inverse_norm, n);
+    assign_on_huge_pages(norm, n);
     for (unsigned int a = 0; a < n; ++a)
       {
         inverse_norm[a] = 1.0 / disc.volume()[a];
         norm[a]         = 1.0 / inverse_norm[a];
       }
-    scratch.assign(std::size_t(n) * dim * dim, 0.0);
-    component_major.assign(std::size_t(n) * dim, 0.0);
+    assign_on_huge_pages(scratch, std::size_t(n) * dim * dim);
+    assign_on_huge_pages(component_major, std::size_t(n) * dim);
     // Along axis j component i feels the modulus C_ijij: lambda + 2 mu
     // for i = j (longitudinal), mu otherwise.
     for (unsigned int j = 0; j < dim; ++j)

@@ -1,3 +1,4 @@
+#include <elastosph/base/huge_pages.h>
 #include <elastosph/time/stable_time_step.h>
 
 #include <Eigen/Eigenvalues>
@@ -15,7 +16,8 @@ namespace elastosph
     {
       std::mt19937                           rng(20261213);
       std::uniform_real_distribution<double> u(-1.0, 1.0);
-      std::vector<double>                    x(n);
+      std::vector<double>                    x;
+      assign_on_huge_pages(x, n);
       for (auto &v : x)
         v = u(rng);
       return x;
@@ -89,8 +91,10 @@ namespace elastosph
       return blocked_sum(
         [=](const std::size_t i) { return wv[i] * av[i] * bv[i]; });
     };
-    std::vector<double> q      = random_start(n), q_old(n, 0.0), z(n);
-    const double        q_norm = std::sqrt(dot(q, q));
+    std::vector<double> q = random_start(n), q_old, z;
+    assign_on_huge_pages(q_old, n);
+    assign_on_huge_pages(z, n);
+    const double q_norm = std::sqrt(dot(q, q));
     for (auto &v : q)
       v /= q_norm;
 
