@@ -230,7 +230,7 @@ namespace elastosph
     for (auto *state : {&u, &v_half, &v_now, &v_new, &force, &Lu})
       assign_on_huge_pages(*state, n * dim);
     if (fourth_order)
-      for (auto *state : {&corrected, &Lf, &f_prev, &f_prev2})
+      for (auto *state : {&Lf, &f_prev, &f_prev2})
         assign_on_huge_pages(*state, n * dim);
     if (fourth_order && load->active())
       for (auto *state : {&load_before, &load_after})
@@ -286,11 +286,12 @@ namespace elastosph
     // rho u_tt = f = L u + F gives rho u_tttt = L f / rho + F_tt, and
     // u^{n+1} - 2 u^n + u^{n-1} = dt^2 u_tt + dt^4 / 12 u_tttt + O(dt^6):
     // the leapfrog update with f + dt^2 / 12 (L f / rho + F_tt) is fourth
-    // order. F_tt by the central second difference of the loads (its error
-    // enters at dt^4 only); on fixed particles f is the prescribed rho g_tt
-    // in L f (their own rows are overwritten by g anyway).
-    const double       rho = scene.material.density;
-    const unsigned int n   = disc->n_particles();
+    // order. Here Lf = L f + rho F_tt; advance() adds it to f in the velocity
+    // update itself (one pass over the vectors less than a corrected copy).
+    // F_tt by the central second difference of the loads (its error enters
+    // at dt^4 only); on fixed particles f is the prescribed rho g_tt in L f
+    // (their own rows are overwritten by g anyway), kept in `corrected`.
+    const double rho = scene.material.density;
     if (!fixed.empty())
       {
         corrected = f;
@@ -308,7 +309,6 @@ namespace elastosph
       }
     else
       op->vmult(Lf, f);
-    const double c = dt * dt / 12;
     if (load->active())
       {
         // add_to touches the loaded rows only: clear just those.
@@ -326,17 +326,6 @@ namespace elastosph
                        (dt * dt);
             }
       }
-    // The vector loops below work on local pointers and constants: a store
-    // through a double* may alias the member dt, which otherwise is
-    // reloaded (and divided) per element and keeps the loop scalar.
-    const double        c_rho = c / rho;
-    const double *const fv = f.data(), *const lf = Lf.data();
-    double *const out = corrected.data();
-// clang-format off
-#pragma omp parallel for simd schedule(static)
-    // clang-format on
-    for (std::size_t i = 0; i < std::size_t(n) * dim; ++i)
-      out[i] = fv[i] + c_rho * lf[i];
   }
 
   template <int dim>
@@ -459,31 +448,86 @@ namespace elastosph
       compute_stabilization();
     if (fourth_order)
       correct_force(f_plain);
-    // The force the update uses (the power below keeps the plain one).
-    const std::vector<double> &f = fourth_order ? corrected : f_plain;
 
-    // Explicit rows, then the damped rows with their own small solve.
+    // One pass computes v^{n+1/2} and v^n for every row from the force the
+    // update uses, f_a + c Lf_a (fourth order, c = dt^2 / (12 rho); f_a is
+    // f^n with the fixed rows' rho g_tt) or f^n (leapfrog), plus the
+    // stabilization; the damped and layer rows are then redone, v^n with
+    // them. The vector loops work on local pointers and constants: a store
+    // through a double* may alias the member dt, which otherwise is
+    // reloaded (and divided) per element and keeps the loop scalar.
     const std::size_t n_values = u.size();
-    // Local pointers and constants in the vector loops (see correct_force).
-    const double  dt_local = dt, dt_rho = dt / rho;
+    const double      dt_local = dt, dt_rho = dt / rho;
+    const double      c_rho = dt * dt / 12 / rho, c = dt_local / (12 * rho);
+    const std::vector<double> &f_a =
+      fourth_order && !fixed.empty() ? corrected : f_plain;
     double *const vn = v_new.data(), *const vnow = v_now.data();
-    const double *const vh = v_half.data(), *const fv = f.data();
-    if (stab_force.empty())
+    const double *const vh = v_half.data(), *const fa = f_a.data();
+    const double *const lf = fourth_order ? Lf.data() : nullptr;
+    const double *const sf = stab_force.empty() ? nullptr : stab_force.data();
+    // v^n: the mean of the half steps is u_t + dt^2/6 u_ttt + O(dt^4);
+    // the fourth-order integrator removes the dt^2 term with u_ttt from
+    // the one-sided second difference (3 f^n - 4 f^{n-1} + f^{n-2}) / (2 dt
+    // rho), so receivers and energies keep its order.
+    const bool          history  = fourth_order && step_number >= 2;
+    const double *const f0       = f_plain.data();
+    const double *const f1       = history ? f_prev.data() : nullptr;
+    const double *const f2       = history ? f_prev2.data() : nullptr;
+    const auto          force_at = [=](const std::size_t i) {
+      return lf ? fa[i] + c_rho * lf[i] : fa[i];
+    };
+    const auto level_n = [=](const std::size_t i) {
+      return history
+               ? 0.5 * (vn[i] + vh[i]) - c * (3 * f0[i] - 4 * f1[i] + f2[i])
+               : 0.5 * (vn[i] + vh[i]);
+    };
+    // The four common cases as straight vector loops (the flags out of the
+    // loop body); the stabilization (consistent scheme only) in the general
+    // one.
+    if (sf == nullptr && lf != nullptr && history)
       {
 // clang-format off
 #pragma omp parallel for simd schedule(static)
         // clang-format on
         for (std::size_t i = 0; i < n_values; ++i)
-          vn[i] = vh[i] + dt_rho * fv[i];
+          {
+            vn[i] = vh[i] + dt_rho * (fa[i] + c_rho * lf[i]);
+            vnow[i] =
+              0.5 * (vn[i] + vh[i]) - c * (3 * f0[i] - 4 * f1[i] + f2[i]);
+          }
+      }
+    else if (sf == nullptr && lf != nullptr)
+      {
+// clang-format off
+#pragma omp parallel for simd schedule(static)
+        // clang-format on
+        for (std::size_t i = 0; i < n_values; ++i)
+          {
+            vn[i]   = vh[i] + dt_rho * (fa[i] + c_rho * lf[i]);
+            vnow[i] = 0.5 * (vn[i] + vh[i]);
+          }
+      }
+    else if (sf == nullptr)
+      {
+// clang-format off
+#pragma omp parallel for simd schedule(static)
+        // clang-format on
+        for (std::size_t i = 0; i < n_values; ++i)
+          {
+            vn[i]   = vh[i] + dt_rho * fa[i];
+            vnow[i] = 0.5 * (vn[i] + vh[i]);
+          }
       }
     else
       {
-        const double *const sf = stab_force.data();
 // clang-format off
-#pragma omp parallel for simd schedule(static)
+#pragma omp parallel for schedule(static)
         // clang-format on
         for (std::size_t i = 0; i < n_values; ++i)
-          vn[i] = vh[i] + dt_rho * fv[i] + dt_rho * sf[i];
+          {
+            vn[i]   = vh[i] + dt_rho * force_at(i) + dt_rho * sf[i];
+            vnow[i] = level_n(i);
+          }
       }
     const auto &rows = damped_rows;
     for (unsigned int r = 0; r < rows.size(); ++r)
@@ -493,8 +537,8 @@ namespace elastosph
         for (unsigned int d = 0; d < dim; ++d)
           vm[d] = v_half[a * dim + d];
         for (unsigned int d = 0; d < dim; ++d)
-          rhs[d] = rho / dt * vm[d] + f[a * dim + d] +
-                   (stab_force.empty() ? 0.0 : stab_force[a * dim + d]);
+          rhs[d] = rho / dt * vm[d] + force_at(a * dim + d) +
+                   (sf ? sf[a * dim + d] : 0.0);
         rhs -= 0.5 * (rows[r].D * vm);
         if (!damped_spring.empty())
           {
@@ -505,7 +549,10 @@ namespace elastosph
           }
         const auto vp = damped_inverse[r] * rhs;
         for (unsigned int d = 0; d < dim; ++d)
-          v_new[a * dim + d] = vp[d];
+          {
+            vn[a * dim + d]   = vp[d];
+            vnow[a * dim + d] = level_n(a * dim + d);
+          }
       }
     // Layer rows: rho (v+ - v-) / dt = f - rho d (v+ + v-) / 2. With the
     // explicit value e = v- + dt f / rho already in v_new, v+ = (e - g v-) /
@@ -521,31 +568,11 @@ namespace elastosph
             const std::size_t i0 = std::size_t(layer_particles[k]) * dim;
             const double      g  = layer_g[k];
             for (unsigned int d = 0; d < dim; ++d)
-              v_new[i0 + d] = (v_new[i0 + d] - g * v_half[i0 + d]) / (1.0 + g);
+              {
+                vn[i0 + d]   = (vn[i0 + d] - g * vh[i0 + d]) / (1.0 + g);
+                vnow[i0 + d] = level_n(i0 + d);
+              }
           }
-      }
-    // v^n: the mean of the half steps is u_t + dt^2/6 u_ttt + O(dt^4);
-    // the fourth-order integrator removes the dt^2 term with u_ttt from
-    // the one-sided second difference (3 f^n - 4 f^{n-1} + f^{n-2}) / (2 dt
-    // rho), so receivers and energies keep its order.
-    if (fourth_order && step_number >= 2)
-      {
-        const double        c  = dt_local / (12 * rho);
-        const double *const f0 = f_plain.data(), *const f1 = f_prev.data(),
-                            *const f2 = f_prev2.data();
-// clang-format off
-#pragma omp parallel for simd schedule(static)
-        // clang-format on
-        for (std::size_t i = 0; i < n_values; ++i)
-          vnow[i] = 0.5 * (vn[i] + vh[i]) - c * (3 * f0[i] - 4 * f1[i] + f2[i]);
-      }
-    else
-      {
-// clang-format off
-#pragma omp parallel for simd schedule(static)
-        // clang-format on
-        for (std::size_t i = 0; i < n_values; ++i)
-          vnow[i] = 0.5 * (vn[i] + vh[i]);
       }
 
     // Power of the loads, dashpots and layer at level n, integrated every step

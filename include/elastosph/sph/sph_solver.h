@@ -171,8 +171,8 @@ namespace elastosph
   private:
     void
     compute_forces(double t);
-    /// corrected = f + dt^2 / 12 (L f / rho + F_tt) (fourth-order
-    /// integrator).
+    /// Lf = L f + rho F_tt, so that the fourth-order integrator's force is
+    /// f + dt^2 / (12 rho) Lf (added in advance()'s update).
     void
     correct_force(const std::vector<double> &f);
     void
@@ -217,8 +217,8 @@ namespace elastosph
     double         reference_energy = 0;
 
     std::vector<double> u, v_half, v_now, v_new, force, Lu;
-    // Fourth-order integrator: the corrected force, L f and the loads at
-    // t -+ dt for d^2F/dt^2.
+    // Fourth-order integrator: f with the fixed rows' rho g_tt (only with
+    // fixed particles), L f and the loads at t -+ dt for d^2F/dt^2.
     bool                fourth_order = false;
     std::vector<double> corrected, Lf, load_before, load_after;
     // f at the two previous levels, for v^n to fourth order.
