@@ -6,9 +6,12 @@
 #include <elastosph/scene/simulation.h>
 
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 
 namespace
@@ -28,14 +31,37 @@ namespace
     "  --print-benchmark-parameters\n"
     "                       the same for a sweep file's Benchmark section\n"
     "  --help               this text\n";
+
+  // Started by an MPI launcher (Open MPI, MPICH's hydra, PMIx)?
+  bool
+  launched_by_mpi()
+  {
+    for (const char *variable :
+         {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+      if (std::getenv(variable) != nullptr)
+        return true;
+    return false;
+  }
 } // namespace
 
 int
 main(int argc, char **argv)
 {
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const bool                               root =
-    dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  // MPI only where a run needs it: under a launcher, or for a scene with
+  // the FEM solver (started below, once the scene is read). Without a
+  // launcher Open MPI's singleton start-up forks its daemon, about 0.4 s,
+  // as long as a small SPH run; the printing options, the benchmark driver
+  // (its runs are child processes) and SPH-only scenes do without it.
+  std::optional<dealii::Utilities::MPI::MPI_InitFinalize> mpi;
+  const auto                                              start_mpi = [&]() {
+    if (!mpi)
+      mpi.emplace(argc, argv, 1);
+  };
+  if (launched_by_mpi())
+    start_mpi();
+  else
+    dealii::MultithreadInfo::set_thread_limit(1);
+  const bool root = elastosph::first_rank();
 
   std::string scene_file;
   bool        validate = false;
@@ -134,11 +160,14 @@ main(int argc, char **argv)
               ok = 0;
             }
         }
-      ok = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, ok, 0);
+      if (mpi)
+        ok = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, ok, 0);
       if (!ok)
         return 1;
       if (!root)
         scene = elastosph::read_scene(scene_file);
+      if (scene.run_fem)
+        start_mpi();
       if (validate)
         {
           elastosph::validate_scene(scene, root ? std::cout : std::clog);

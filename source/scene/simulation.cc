@@ -237,10 +237,7 @@ namespace elastosph
   {
     // The scene report once, from the first rank (FEM runs on all).
     std::ostringstream other_rank;
-    validate(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0
-               ? out
-               : other_rank,
-             false);
+    validate(first_rank() ? out : other_rank, false);
     // Each method's receiver series (SPH: as written and raw).
     std::vector<std::pair<std::string, ReceiverSeries<dim>>> results;
     std::vector<std::pair<std::string, SurfaceSamples<dim>>> surfaces;
@@ -255,8 +252,7 @@ namespace elastosph
         return s;
       };
     // SPH runs on one process (it is not distributed yet); FEM on all.
-    const bool root =
-      dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    const bool root = first_rank();
     if (scene.run_sph && root)
       {
         SPHSolver<dim> sph(scene, *domain);
@@ -394,6 +390,13 @@ namespace elastosph
       Simulation<2>(scene).validate(out);
     else
       Simulation<3>(scene).validate(out);
+  }
+
+  bool
+  first_rank()
+  {
+    return !dealii::Utilities::MPI::job_supports_mpi() ||
+           dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   }
 
   void

@@ -19,17 +19,22 @@ namespace elastosph_test
     std::string output; ///< stdout and stderr together
   };
 
-  /// Run elastosph with @p args, feeding @p input on standard input.
+  /// Run elastosph with @p args, feeding @p input on standard input; a
+  /// non-empty @p environment replaces the whole environment (env -i).
   inline ProgramResult
-  run_program(const std::string &args, const std::string &input = "")
+  run_program(const std::string &args,
+              const std::string &input       = "",
+              const std::string &environment = "")
   {
     const auto dir = std::filesystem::temp_directory_path() /
                      ("elastosph_cli_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     const auto in_file = dir / "stdin.prm";
     std::ofstream(in_file) << input;
-    const std::string command = std::string(ELASTOSPH_BINARY) + " " + args +
-                                " < " + in_file.string() + " 2>&1";
+    const std::string command =
+      (environment.empty() ? std::string() : "env -i " + environment + " ") +
+      std::string(ELASTOSPH_BINARY) + " " + args + " < " + in_file.string() +
+      " 2>&1";
     FILE                  *pipe = popen(command.c_str(), "r");
     std::array<char, 4096> buffer;
     std::string            output;

@@ -174,6 +174,33 @@ TEST(CommandLine, StabilityProtection)
     << r.output;
 }
 
+TEST(CommandLine, SPHRunNeedsNoMPIRuntime)
+{
+  // An SPH-only scene, --help and --print-parameters do not start MPI: with
+  // an environment where Open MPI's singleton start-up fails (no ssh/rsh on
+  // the PATH for its daemon) they still run; before, every run aborted in
+  // MPI_Init there.
+  const auto out_dir = std::filesystem::temp_directory_path() /
+                       ("elastosph_cli_nompi_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out_dir);
+  const std::string no_mpi = "HOME=" + out_dir.string() + " PATH=/nonexistent";
+  const auto        r      = elastosph_test::run_program(
+    "-",
+    scene_with("subsection Time\n set End time = 1\nend\nsubsection Output\n"
+                           " set Directory = " +
+               out_dir.string() + "\nend\n"),
+    no_mpi);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(out_dir / "sph" / "receivers.csv"))
+    << r.output;
+  EXPECT_NE(r.output.find("Errors (relative L2"), std::string::npos)
+    << r.output;
+  EXPECT_EQ(
+    elastosph_test::run_program("--print-parameters", "", no_mpi).status,
+    0);
+  std::filesystem::remove_all(out_dir);
+}
+
 TEST(CommandLine, UnknownOptionAndMissingFile)
 {
   EXPECT_EQ(run("--frobnicate").status, 2);

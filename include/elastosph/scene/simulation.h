@@ -44,6 +44,12 @@ namespace elastosph
   validate_scene(const Scene &scene, std::ostream &out);
   void
   run_scene(const Scene &scene, std::ostream &out);
+
+  /// Whether this process is the first MPI rank; true when MPI was never
+  /// started (SPH-only runs do without it; deal.II's this_mpi_process would
+  /// call into an uninitialised MPI there).
+  bool
+  first_rank();
 } // namespace elastosph
 
 #endif
