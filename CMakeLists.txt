@@ -45,6 +45,9 @@ function(elastosph_app name source)
   add_executable(${name} ${source})
   target_compile_options(${name} PRIVATE ${ELASTOSPH_FLAGS})
   target_link_libraries(${name} elastosph_lib)
+  target_compile_definitions(${name} PRIVATE
+    ELASTOSPH_VERSION="${PROJECT_VERSION}"
+    ELASTOSPH_NATIVE_BUILD=$<BOOL:${ELASTOSPH_NATIVE}>)
   deal_ii_setup_target(${name})
 endfunction()
 

@@ -30,6 +30,7 @@ namespace
     "                       documentation in .prm form\n"
     "  --print-benchmark-parameters\n"
     "                       the same for a sweep file's Benchmark section\n"
+    "  --version            program, deal.II and build options\n"
     "  --help               this text\n";
 
   // Started by an MPI launcher (Open MPI, MPICH's hydra, PMIx)?
@@ -74,6 +75,15 @@ main(int argc, char **argv)
         {
           if (root)
             std::cout << usage;
+          return 0;
+        }
+      else if (arg == "--version")
+        {
+          if (root)
+            std::cout << "ElastoSPH " << ELASTOSPH_VERSION << " (deal.II "
+                      << DEAL_II_PACKAGE_VERSION << ", "
+                      << (ELASTOSPH_NATIVE_BUILD ? "-march=native" : "portable")
+                      << " build)\n";
           return 0;
         }
       else if (arg == "--print-parameters")

@@ -204,6 +204,11 @@ TEST(CommandLine, SPHRunNeedsNoMPIRuntime)
 TEST(CommandLine, UnknownOptionAndMissingFile)
 {
   EXPECT_EQ(run("--frobnicate").status, 2);
+  const auto version = run("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_EQ(version.output.rfind("ElastoSPH ", 0), 0u) << version.output;
+  EXPECT_NE(version.output.find("deal.II 9."), std::string::npos)
+    << version.output;
   const auto r = run("/nonexistent/scene.prm");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("/nonexistent/scene.prm"), std::string::npos);
