@@ -1425,13 +1425,21 @@ namespace elastosph
                                             work - work_start - work_end,
                                             absorbed - absorbed_start -
                                               absorbed_end,
-                                            mean_kinetic};
+                                            mean_kinetic,
+                                            work_end};
             std::vector<double>       global(local.size());
             Utilities::MPI::sum(local, comm, global);
             const double energy = global[4] + global[1];
             if (n == 0)
               initial_energy = energy;
-            max_work = std::max(max_work, std::fabs(global[2]));
+            // The energy of level n holds the mean of v^{n -+ 1/2}, i.e.
+            // the load's half step after t_n: with a load that starts
+            // smoothly (F(0) = 0) the work up to t_n is zero at step 1 while
+            // that energy is not, and a check there stopped healthy runs.
+            // The scale also takes the work with that half step.
+            max_work = std::max({max_work,
+                                 std::fabs(global[2]),
+                                 std::fabs(global[2] + global[5])});
             if (energy_row)
               energies.add({n, t, global[0], global[1], global[2], global[3]});
             if (!std::isfinite(energy) ||

@@ -450,19 +450,17 @@ namespace elastosph
       correct_force(f_plain);
 
     // One pass computes v^{n+1/2} and v^n for every row from the force the
-    // update uses, f_a + c Lf_a (fourth order, c = dt^2 / (12 rho); f_a is
-    // f^n with the fixed rows' rho g_tt) or f^n (leapfrog), plus the
-    // stabilization; the damped and layer rows are then redone, v^n with
-    // them. The vector loops work on local pointers and constants: a store
-    // through a double* may alias the member dt, which otherwise is
-    // reloaded (and divided) per element and keeps the loop scalar.
+    // update uses, f^n + c Lf (fourth order, c = dt^2 / (12 rho)) or f^n
+    // (leapfrog), plus the stabilization; the damped and layer rows are then
+    // redone, v^n with them. The vector loops work on local pointers and
+    // constants: a store through a double* may alias the member dt, which
+    // otherwise is reloaded (and divided) per element and keeps the loop
+    // scalar.
     const std::size_t n_values = u.size();
     const double      dt_local = dt, dt_rho = dt / rho;
     const double      c_rho = dt * dt / 12 / rho, c = dt_local / (12 * rho);
-    const std::vector<double> &f_a =
-      fourth_order && !fixed.empty() ? corrected : f_plain;
     double *const vn = v_new.data(), *const vnow = v_now.data();
-    const double *const vh = v_half.data(), *const fa = f_a.data();
+    const double *const vh = v_half.data(), *const fa = f_plain.data();
     const double *const lf = fourth_order ? Lf.data() : nullptr;
     const double *const sf = stab_force.empty() ? nullptr : stab_force.data();
     // v^n: the mean of the half steps is u_t + dt^2/6 u_ttt + O(dt^4);
@@ -757,7 +755,14 @@ namespace elastosph
   SPHSolver<dim>::check_stability(const EnergyRow &e) const
   {
     const double total = e.kinetic + e.strain;
-    const double scale = std::max({reference_energy, e.load_work, 1e-300});
+    // The row's work is the rectangle rule up to t_n, which lags the
+    // energy by a step: under a load that starts smoothly (c6 bump, F ~
+    // t^7) it is zero at step 1 and a small fraction of the energy for
+    // tens of steps, so a check at every step stopped healthy runs there.
+    // The scale takes the work with step n's power added (the member,
+    // updated after the row), which is at least the energy's order.
+    const double scale =
+      std::max({reference_energy, e.load_work, load_work, 1e-300});
     if (std::isfinite(total) && total < 1e3 * scale)
       return;
     // Where: the particle with the largest velocity.
@@ -783,7 +788,9 @@ namespace elastosph
         << (std::isfinite(total)
               ? " (more than 1000 times the initial energy and the work of "
                 "the loads, " +
-                  format_number(std::max(reference_energy, e.load_work)) + ")"
+                  format_number(
+                    std::max({reference_energy, e.load_work, load_work})) +
+                  ")"
               : std::string(" (not a number)"))
         << ". It grows fastest at particle " << worst << " at (";
     for (unsigned int d = 0; d < dim; ++d)

@@ -174,6 +174,31 @@ TEST(CommandLine, StabilityProtection)
     << r.output;
 }
 
+TEST(CommandLine, SmoothLoadIsNotTakenForABlowUp)
+{
+  // Energy checked at every step under the c6 bump (F ~ t^7), both
+  // solvers: the work of the load up to t_n lags the energy of level n
+  // (SPH: a rectangle rule; FEM: its energy holds half of the next step)
+  // and is zero at step 1, where the stability checks used to stop this
+  // healthy run.
+  const auto out_dir = std::filesystem::temp_directory_path() /
+                       ("elastosph_cli_smooth_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out_dir);
+  const auto r =
+    run("-",
+        scene_with("set Methods = sph, fem\n"
+                   "subsection Surface load\n set Time function = c6 bump\n"
+                   "end\nsubsection Time\n set End time = 2\nend\n"
+                   "subsection Output\n set Energy interval = 1\n"
+                   " set Directory = " +
+                   out_dir.string() + "\nend\n"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("unstable"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(out_dir / "sph" / "energy.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out_dir / "fem" / "energy.csv"));
+  std::filesystem::remove_all(out_dir);
+}
+
 TEST(CommandLine, SPHRunNeedsNoMPIRuntime)
 {
   // An SPH-only scene, --help and --print-parameters do not start MPI: with
