@@ -229,6 +229,8 @@ namespace elastosph
 
     for (auto *state : {&u, &v_half, &v_now, &v_new, &force, &Lu})
       assign_on_huge_pages(*state, n * dim);
+    fixed_next.assign(fixed.size() * dim, 0.0);
+    fixed_velocity.assign(fixed.size() * dim, 0.0);
     if (fourth_order)
       for (auto *state : {&Lf, &f_prev, &f_prev2})
         assign_on_huge_pages(*state, n * dim);
@@ -573,6 +575,22 @@ namespace elastosph
           }
       }
 
+    // Fixed rows follow g: v^{n+1/2} = (g(t_{n+1}) - g(t_n)) / dt, set with
+    // u^{n+1} = g(t_{n+1}) at the end of the step, and v^n the mean of it and
+    // the prescribed v^{n-1/2} in v_half (the update above computed them
+    // from the elastic force of the row, without its reaction).
+    for (std::size_t k = 0; k < fixed.size(); ++k)
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          const auto       &x     = disc->particles().position[fixed[k]];
+          const double      g1    = fixed_displacement(x, d, time + dt);
+          const std::size_t i     = std::size_t(fixed[k]) * dim + d;
+          fixed_next[k * dim + d] = g1;
+          fixed_velocity[k * dim + d] =
+            (g1 - fixed_displacement(x, d, time)) / dt;
+          vnow[i] = 0.5 * (vh[i] + fixed_velocity[k * dim + d]);
+        }
+
     // Power of the loads, dashpots and layer at level n, integrated every step
     // (rectangle rule); only the rows that carry them are visited.
     const auto &V  = disc->volume();
@@ -649,24 +667,19 @@ namespace elastosph
         scene.sph.filter_field == FilterField::displacement)
       apply_filter(u);
 
-    if (!fixed.empty())
-      {
-        for (const unsigned int a : fixed)
-          for (unsigned int d = 0; d < dim; ++d)
-            {
-              const auto  &x  = disc->particles().position[a];
-              const double g0 = fixed_displacement(x, d, time);
-              const double g1 = fixed_displacement(x, d, time + dt);
-              // Work of the reaction that imposes the motion: after the
-              // swap v_new holds v^{n-1/2}.
-              const std::size_t i  = a * dim + d;
-              const double      vm = v_new[i], vp = (g1 - g0) / dt;
-              const double      reaction = rho * (vp - vm) / dt - f_plain[i];
-              load_work += dt * disc->volume()[a] * reaction * 0.5 * (vp + vm);
-              u[i]      = g1;
-              v_half[i] = vp;
-            }
-      }
+    for (std::size_t k = 0; k < fixed.size(); ++k)
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          // Work of the reaction that imposes the motion: after the swap
+          // v_new holds v^{n-1/2}.
+          const unsigned int a  = fixed[k];
+          const std::size_t  i  = std::size_t(a) * dim + d;
+          const double       vm = v_new[i], vp = fixed_velocity[k * dim + d];
+          const double       reaction = rho * (vp - vm) / dt - f_plain[i];
+          load_work += dt * disc->volume()[a] * reaction * 0.5 * (vp + vm);
+          u[i]      = fixed_next[k * dim + d];
+          v_half[i] = vp;
+        }
     // f^n becomes f^{n-1} by a swap, not a copy: the vector it came from (L
     // u, or the force with the loads) is rewritten whole by the next
     // compute_forces.

@@ -52,7 +52,7 @@ TEST(SPHOutputs, DirichletAndSnapshots)
   std::ostringstream log;
   solver.run(log);
   // The bottom particles (id 2, y = 0) hold u = (0, 0.01 t x) at the end
-  // (the run ends one step past End time, see SPHSolver::run).
+  // (the run ends one step past End time, see SPHSolver::run)
   const auto  &x       = solver.discretization().particles().position;
   const double t       = solver.current_time();
   unsigned int n_fixed = 0;
@@ -64,6 +64,10 @@ TEST(SPHOutputs, DirichletAndSnapshots)
         EXPECT_NEAR(solver.displacement()[2 * a + 1],
                     0.01 * t * x[a][0],
                     1e-12);
+        // and report v = g_t = (0, 0.01 x) (until session 13 their v^n came
+        // from the row's elastic force: off by up to 0.07, 3x the value).
+        EXPECT_NEAR(solver.velocity()[2 * a], 0.0, 1e-12);
+        EXPECT_NEAR(solver.velocity()[2 * a + 1], 0.01 * x[a][0], 1e-12);
       }
   EXPECT_EQ(n_fixed, 17u);
   // Snapshots at t = 0, 0.5, 1: three VTU files listed in the .pvd, each

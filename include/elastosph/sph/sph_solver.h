@@ -201,6 +201,9 @@ namespace elastosph
     std::vector<unsigned int> layer_particles;
     std::vector<double>       layer_g;
     std::vector<unsigned int> fixed;
+    /// g(t_{n+1}) and (g(t_{n+1}) - g(t_n)) / dt of each fixed particle and
+    /// component, for the step under way.
+    std::vector<double> fixed_next, fixed_velocity;
     /// g(x, t) component d on the fixed particles.
     std::function<double(const dealii::Point<dim> &, unsigned int, double)>
                                  fixed_displacement;
