@@ -70,7 +70,21 @@ namespace elastosph
     // In the layer the dashpot rows also get the spring S_a = d/2 D_a:
     // sigma = -rho C (v + d/2 u) is the outgoing condition of the damped
     // medium to first order in d (the bare dashpot only for d = 0).
-    damped_rows                          = Dashpots<dim>(scene, *disc).rows();
+    damped_rows = Dashpots<dim>(scene, *disc).rows();
+    // A particle on a fixed face is Dirichlet whatever else it touches: no
+    // dashpot (it would only add a dissipation that does not act).
+    if (!fixed.empty())
+      {
+        std::vector<bool> is_fixed(n, false);
+        for (const unsigned int a : fixed)
+          is_fixed[a] = true;
+        damped_rows.erase(std::remove_if(damped_rows.begin(),
+                                         damped_rows.end(),
+                                         [&](const auto &row) {
+                                           return is_fixed[row.a];
+                                         }),
+                          damped_rows.end());
+      }
     double                  spring_bound = 0;
     const DampingLayer<dim> layer(scene, domain);
     if (layer.active())
