@@ -486,10 +486,11 @@ namespace elastosph
               const std::string &launcher)
     {
       std::vector<std::string> args = {program, scene_file};
-      // The driver's own environment, without what its MPI initialisation
-      // (a singleton) put there: a launcher that inherits it takes itself
-      // for a nested one (Open MPI's mpirun then exits with status 1 at
-      // once, without a message).
+      // The driver's own environment, without MPI's variables, which it has
+      // when it runs under a launcher itself (the driver starts MPI only
+      // then): a launcher that inherits them takes itself for a nested one
+      // (Open MPI's mpirun then exits with status 1 at once, without a
+      // message).
       std::vector<std::string> env;
       for (char **e = environ; *e != nullptr; ++e)
         {

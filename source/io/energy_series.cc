@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 namespace elastosph
@@ -21,5 +22,36 @@ namespace elastosph
           << row.total() << '\n';
     if (!out)
       throw std::runtime_error("error while writing '" + path + "'");
+  }
+
+  EnergySeries
+  EnergySeries::read_csv(const std::string &path)
+  {
+    std::ifstream in(path);
+    if (!in)
+      throw std::runtime_error("cannot read '" + path + "'");
+    std::string line;
+    std::getline(in, line); // header
+    EnergySeries series;
+    while (std::getline(in, line))
+      {
+        if (line.empty())
+          continue;
+        std::vector<double> values;
+        std::stringstream   row(line);
+        for (std::string cell; std::getline(row, cell, ',');)
+          values.push_back(std::stod(cell));
+        if (values.size() != 7)
+          throw std::runtime_error("'" + path + "': a row has " +
+                                   std::to_string(values.size()) +
+                                   " columns, expected 7");
+        series.add({static_cast<unsigned long>(values[0]),
+                    values[1],
+                    values[2],
+                    values[3],
+                    values[4],
+                    values[5]});
+      }
+    return series;
   }
 } // namespace elastosph

@@ -158,24 +158,17 @@ namespace
     solver.run(log);
     RunResult result;
     result.traces = solver.traces(false);
-    // sph/energy.csv: step,t,kinetic,strain,load_work,absorbed,total.
-    std::ifstream in(output_dir() + "/sph/energy.csv");
-    std::string   line;
-    std::getline(in, line);
+    const EnergySeries energy =
+      EnergySeries::read_csv(output_dir() + "/sph/energy.csv");
     double e0 = -1;
-    while (std::getline(in, line))
+    for (const auto &row : energy.rows())
       {
-        std::vector<double> f;
-        std::istringstream  s(line);
-        for (std::string item; std::getline(s, item, ',');)
-          f.push_back(std::stod(item));
-        const double balance = f[6] - f[4] + f[5];
         if (e0 < 0)
-          e0 = balance;
+          e0 = row.balance();
         result.balance_drift =
-          std::max(result.balance_drift, std::abs(balance - e0) / e0);
-        result.absorbed  = f[5] / e0;
-        result.remaining = f[6] / e0;
+          std::max(result.balance_drift, std::abs(row.balance() - e0) / e0);
+        result.absorbed  = row.absorbed / e0;
+        result.remaining = row.total() / e0;
       }
     std::filesystem::remove_all(output_dir());
     return result;

@@ -3,6 +3,7 @@
 // up stops with a message naming step, time and particle.
 #include <elastosph/base/exceptions.h>
 #include <elastosph/geometry/domain.h>
+#include <elastosph/io/energy_series.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/sph/sph_solver.h>
 
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 using namespace elastosph;
@@ -33,14 +35,21 @@ namespace
            "subsection Output\n set Directory = " +
            dir + "\n set Plot = false\nend\n" + extra;
   }
+  // A per-process directory under the system's temporary one, emptied.
+  std::string
+  fresh_directory(const std::string &prefix)
+  {
+    const auto dir = (std::filesystem::temp_directory_path() /
+                      (prefix + std::to_string(::getpid())))
+                       .string();
+    std::filesystem::remove_all(dir);
+    return dir;
+  }
 } // namespace
 
 TEST(SPHOutputs, DirichletAndSnapshots)
 {
-  const auto dir = (std::filesystem::temp_directory_path() /
-                    ("elastosph_out_" + std::to_string(::getpid())))
-                     .string();
-  std::filesystem::remove_all(dir);
+  const auto  dir   = fresh_directory("elastosph_out_");
   const Scene scene = read_scene_from_string(
     box_2d("subsection Boundary conditions\n set Fixed = 2\n"
            " set Fixed displacement = 0; 0.01*t*x\n"
@@ -103,10 +112,7 @@ TEST(SPHOutputs, EnergyBalanceWithAMovingDirichletFace)
   // Before session 13 the corner particles, Dirichlet and on a
   // transmitting face, counted a dashpot dissipation that does not act and
   // the fixed particles reported v^n from their elastic force: 16.6 %.
-  const auto dir = (std::filesystem::temp_directory_path() /
-                    ("elastosph_balance_" + std::to_string(::getpid())))
-                     .string();
-  std::filesystem::remove_all(dir);
+  const auto  dir   = fresh_directory("elastosph_balance_");
   const Scene scene = read_scene_from_string(
     box_2d("subsection Boundary conditions\n set Fixed = 2\n"
            " set Fixed displacement = 0; 0.01*sin(3*t)*x\n"
@@ -120,27 +126,14 @@ TEST(SPHOutputs, EnergyBalanceWithAMovingDirichletFace)
   SPHSolver<2>       solver(scene, domain);
   std::ostringstream log;
   solver.run(log);
-  std::ifstream in(dir + "/sph/energy.csv");
-  ASSERT_TRUE(in.good());
-  std::string line;
-  std::getline(in, line); // header: step,t,kinetic,strain,load_work,...
-  double       e_max = 0, balance0 = 0, drift = 0;
-  unsigned int rows = 0;
-  while (std::getline(in, line))
+  const auto rows = EnergySeries::read_csv(dir + "/sph/energy.csv").rows();
+  ASSERT_GT(rows.size(), 10u);
+  double e_max = 0, drift = 0;
+  for (const auto &row : rows)
     {
-      std::stringstream   ss(line);
-      std::string         cell;
-      std::vector<double> v;
-      while (std::getline(ss, cell, ','))
-        v.push_back(std::stod(cell));
-      ASSERT_GE(v.size(), 6u) << line;
-      const double e = v[2] + v[3], balance = e - v[4] + v[5];
-      if (rows++ == 0)
-        balance0 = balance;
-      e_max = std::max(e_max, e);
-      drift = std::max(drift, std::abs(balance - balance0));
+      e_max = std::max(e_max, row.total());
+      drift = std::max(drift, std::abs(row.balance() - rows[0].balance()));
     }
-  EXPECT_GT(rows, 10u);
   EXPECT_GT(e_max, 1e-4);
   std::cout << "[measured] energy balance drift " << drift / e_max
             << " of the largest energy " << e_max << "\n";
@@ -148,18 +141,42 @@ TEST(SPHOutputs, EnergyBalanceWithAMovingDirichletFace)
   std::filesystem::remove_all(dir);
 }
 
+TEST(SPHOutputs, EnergySeriesReadsWhatItWrites)
+{
+  const auto   dir = fresh_directory("elastosph_energy_csv_");
+  EnergySeries written;
+  written.add({0, 0.0, 1.0 / 3.0, 2.0 / 7.0, 0.0, 0.0});
+  written.add({10, 0.125, 0.1, 1e-17, -3.5e-9, 2.0 / 3.0});
+  std::filesystem::create_directories(dir);
+  written.write_csv(dir + "/energy.csv");
+  const EnergySeries read = EnergySeries::read_csv(dir + "/energy.csv");
+  ASSERT_EQ(read.rows().size(), 2u);
+  for (unsigned int k = 0; k < 2; ++k)
+    {
+      const auto &a = written.rows()[k], &b = read.rows()[k];
+      EXPECT_EQ(a.step, b.step);
+      EXPECT_EQ(a.time, b.time);
+      EXPECT_EQ(a.kinetic, b.kinetic);
+      EXPECT_EQ(a.strain, b.strain);
+      EXPECT_EQ(a.load_work, b.load_work);
+      EXPECT_EQ(a.absorbed, b.absorbed);
+    }
+  std::ofstream(dir + "/short.csv") << "header\n1,2,3\n";
+  EXPECT_THROW(EnergySeries::read_csv(dir + "/short.csv"), std::runtime_error);
+  EXPECT_THROW(EnergySeries::read_csv(dir + "/missing.csv"),
+               std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SPHOutputs, BlowUpStopsWithAMessageAndNoOutput)
 {
   // Forced time step 1.5 x the bound: the run must stop early, name the
   // step, time and particle and the cause, and write nothing.
-  const auto dir = (std::filesystem::temp_directory_path() /
-                    ("elastosph_blow_" + std::to_string(::getpid())))
-                     .string();
-  std::filesystem::remove_all(dir);
-  Scene scene = read_scene_from_string(
+  const auto dir   = fresh_directory("elastosph_blow_");
+  Scene      scene = read_scene_from_string(
     box_2d("subsection Boundary conditions\n set Fixed = 0, 1, 2, 3\n"
-           " set Fixed displacement = 0; 0\nend\n"
-           "subsection Time\n set End time = 200\nend\n",
+                " set Fixed displacement = 0; 0\nend\n"
+                "subsection Time\n set End time = 200\nend\n",
            dir),
     "blow.prm");
   {

@@ -68,6 +68,11 @@ namespace elastosph
     void
     write_csv(const std::string &path) const;
 
+    /// Read an `energy.csv` written by write_csv() (the total column is
+    /// kinetic + strain and not stored separately).
+    static EnergySeries
+    read_csv(const std::string &path);
+
   private:
     std::vector<Row> data;
   };
