@@ -3,6 +3,7 @@
 #include <elastosph/base/text.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/geometry/particle_generator.h>
+#include <elastosph/io/energy_series.h>
 #include <elastosph/io/particle_output.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/sph/sph_solver.h>
@@ -245,6 +246,24 @@ namespace elastosph
       assign_on_huge_pages(*state, n * dim);
     fixed_next.assign(fixed.size() * dim, 0.0);
     fixed_velocity.assign(fixed.size() * dim, 0.0);
+    {
+      std::vector<int> fixed_index(n, -1);
+      for (std::size_t k = 0; k < fixed.size(); ++k)
+        fixed_index[fixed[k]] = int(k);
+      std::vector<bool> carries(n, false);
+      for (const unsigned int a : loaded)
+        carries[a] = true;
+      for (const unsigned int a : fixed)
+        carries[a] = true;
+      for (unsigned int a = 0; a < n; ++a)
+        if (carries[a])
+          {
+            work_rows.push_back(a);
+            work_fixed.push_back(fixed_index[a]);
+          }
+      for (auto *state : {&work_force_prev, &work_p_prev, &work_Lu_prev})
+        state->assign(work_rows.size() * dim, 0.0);
+    }
     if (fourth_order)
       for (auto *state : {&Lf, &f_prev, &f_prev2})
         assign_on_huge_pages(*state, n * dim);
@@ -279,7 +298,7 @@ namespace elastosph
     v_now       = v0;
     time        = 0;
     step_number = 0;
-    load_work = absorbed = 0;
+    load_work = absorbed = work_ahead = 0;
   }
 
   template <int dim>
@@ -602,47 +621,107 @@ namespace elastosph
           fixed_next[k * dim + d] = g1;
           fixed_velocity[k * dim + d] =
             (g1 - fixed_displacement(x, d, time)) / dt;
-          vnow[i] = 0.5 * (vh[i] + fixed_velocity[k * dim + d]);
+          vn[i]   = fixed_velocity[k * dim + d];
+          vnow[i] = 0.5 * (vh[i] + vn[i]);
         }
 
-    // Power of the loads, dashpots and layer at level n, integrated every step
-    // (rectangle rule); only the rows that carry them are visited.
-    const auto &V  = disc->volume();
-    double      pw = 0, pd = 0;
-    // f - L u is the load, non-zero on the loaded rows only.
-    for (const unsigned int a : loaded)
-      for (unsigned int d = 0; d < dim; ++d)
-        pw +=
-          V[a] * (f_plain[a * dim + d] - Lu[a * dim + d]) * v_now[a * dim + d];
-    // The stabilization's dissipation counts as absorbed energy.
+    // The energy balance of the step (doc/theory.md, "The discrete energy
+    // balance"). Every row reads rho V (v^{n+1/2} - v^{n-1/2}) / dt = S u^n +
+    // G^n with S = V (L + c_rho L L) (V L alone for leapfrog) and G^n the
+    // rest: loads, reactions, dashpots, layer, stabilization. For a
+    // volume-symmetric L the invariant E^n = 1/2 v^{n-1/2} M v^{n+1/2} - 1/2
+    // u^n S u^n changes by dt/2 v^{n+1/2} . (G^n + G^{n+1}) per step, which
+    // is what the work and absorbed sums add up.
+    const auto  &V        = disc->volume();
+    const double c_energy = fourth_order ? c_rho : 0.0;
+    {
+      // Loads and reactions over [t_{n-1}, t_n], closed now that L u^n is
+      // known: G = (a part on the work rows) + c_rho V L P, and by the
+      // symmetry of V L the second part's work is c_rho V P . L v^{n-1/2},
+      // with L v^{n-1/2} = (L u^n - L u^{n-1}) / dt on the work rows only.
+      const std::vector<double> &input =
+        corrected.empty() ? f_plain : corrected;
+      const bool   load_tt = fourth_order && load->active();
+      const double inv_dt2 = 1.0 / (dt * dt);
+      double       w = 0, ahead = 0;
+      for (std::size_t k = 0; k < work_rows.size(); ++k)
+        {
+          const unsigned int a = work_rows[k];
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              const std::size_t i = std::size_t(a) * dim + d, j = k * dim + d;
+              const double      p = input[i] - Lu[i];
+              // rho F_tt, the part of Lf that is not L applied to its input.
+              const double ftt =
+                load_tt ? rho *
+                            (load_after[i] - 2 * (f_plain[i] - Lu[i]) +
+                             load_before[i]) *
+                            inv_dt2
+                        : 0.0;
+              const double g =
+                work_fixed[k] >= 0
+                  ? V[a] *
+                      (rho * (vn[i] - vh[i]) / dt -
+                       (Lu[i] + (fourth_order ? c_rho * (Lf[i] - ftt) : 0)))
+                  : V[a] * (p + c_energy * ftt);
+              ahead += vn[i] * g;
+              if (step_number > 0)
+                w += vh[i] * (work_force_prev[j] + g) +
+                     c_energy * V[a] * (work_p_prev[j] + p) *
+                       (Lu[i] - work_Lu_prev[j]) / dt;
+              work_force_prev[j] = g;
+              work_p_prev[j]     = p;
+              work_Lu_prev[j]    = Lu[i];
+            }
+        }
+      load_work += 0.5 * dt * w;
+      // The half step after t_n without its L P part: enough for the scale
+      // of the instability check.
+      work_ahead = load_work + 0.5 * dt * ahead;
+    }
+    // Dissipation Q^n (level n, with vbar = (v^{n-1/2} + v^{n+1/2}) / 2):
+    // its work splits into the half step before t_n, v^{n-1/2} . Q^n, and
+    // the one after, v^{n+1/2} . Q^n.
+    double     q_before = 0, q_after = 0;
+    const auto dissipate = [&](const std::size_t i, const double q) {
+      q_before += vh[i] * q;
+      q_after += vn[i] * q;
+    };
     if (!stab_force.empty())
-      for (unsigned int i = 0; i < n * dim; ++i)
-        pd -= V[i / dim] * stab_force[i] * v_now[i];
+      for (std::size_t i = 0; i < n_values; ++i)
+        dissipate(i, -V[i / dim] * stab_force[i]);
     for (const auto &row : rows)
       {
-        dealii::Tensor<1, dim> va;
+        dealii::Tensor<1, dim> vbar;
         for (unsigned int d = 0; d < dim; ++d)
-          va[d] = v_now[row.a * dim + d];
-        pd += V[row.a] * (va * (row.D * va));
+          vbar[d] = 0.5 * (vn[row.a * dim + d] + vh[row.a * dim + d]);
+        const auto q = V[row.a] * (row.D * vbar);
+        for (unsigned int d = 0; d < dim; ++d)
+          dissipate(row.a * dim + d, q[d]);
       }
-    // The layer's rho d |v|^2, with rho d = 2 rho g / dt.
+    // The layer's rho d vbar, with rho d = 2 rho g / dt.
     for (std::size_t k = 0; k < layer_particles.size(); ++k)
       {
-        const unsigned int a  = layer_particles[k];
-        double             v2 = 0;
+        const unsigned int a = layer_particles[k];
         for (unsigned int d = 0; d < dim; ++d)
-          v2 += v_now[a * dim + d] * v_now[a * dim + d];
-        pd += V[a] * 2.0 * rho * layer_g[k] / dt * v2;
+          {
+            const std::size_t i = std::size_t(a) * dim + d;
+            dissipate(i,
+                      V[a] * 2.0 * rho * layer_g[k] / dt * 0.5 *
+                        (vn[i] + vh[i]));
+          }
       }
     if (with_energy)
       {
-        double ke = 0, se = 0;
+        double ke = 0, se = 0, ke_level = 0, se_modified = 0;
         for (unsigned int a = 0; a < n; ++a)
           for (unsigned int d = 0; d < dim; ++d)
             {
               const std::size_t i = a * dim + d;
-              ke += 0.5 * rho * V[a] * v_now[i] * v_now[i];
+              ke += 0.5 * rho * V[a] * vh[i] * vn[i];
+              ke_level += 0.5 * rho * V[a] * v_now[i] * v_now[i];
               se -= 0.5 * V[a] * u[i] * Lu[i];
+              se_modified -= 0.5 * c_energy * V[a] * Lu[i] * Lu[i];
             }
         // The face springs' energy is strain energy (they act like L).
         for (std::size_t r = 0; r < damped_spring.size(); ++r)
@@ -653,12 +732,17 @@ namespace elastosph
               ua[d] = u[a * dim + d];
             se += 0.5 * V[a] * (ua * (damped_spring[r] * ua));
           }
-        last_energy = {step_number, time, ke, se, load_work, absorbed};
+        last_energy = {step_number,
+                       time,
+                       ke,
+                       se + se_modified,
+                       load_work,
+                       absorbed + 0.5 * dt * q_before,
+                       ke_level + se};
         if (step_number == 0)
-          reference_energy = std::abs(ke + se);
+          reference_energy = std::abs(ke_level + se);
       }
-    load_work += dt * pw;
-    absorbed += dt * pd;
+    absorbed += 0.5 * dt * (q_before + q_after);
 
     if (at_level_n)
       at_level_n();
@@ -684,15 +768,9 @@ namespace elastosph
     for (std::size_t k = 0; k < fixed.size(); ++k)
       for (unsigned int d = 0; d < dim; ++d)
         {
-          // Work of the reaction that imposes the motion: after the swap
-          // v_new holds v^{n-1/2}.
-          const unsigned int a  = fixed[k];
-          const std::size_t  i  = std::size_t(a) * dim + d;
-          const double       vm = v_new[i], vp = fixed_velocity[k * dim + d];
-          const double       reaction = rho * (vp - vm) / dt - f_plain[i];
-          load_work += dt * disc->volume()[a] * reaction * 0.5 * (vp + vm);
-          u[i]      = fixed_next[k * dim + d];
-          v_half[i] = vp;
+          const std::size_t i = std::size_t(fixed[k]) * dim + d;
+          u[i]                = fixed_next[k * dim + d];
+          v_half[i]           = fixed_velocity[k * dim + d];
         }
     // f^n becomes f^{n-1} by a swap, not a copy: the vector it came from (L
     // u, or the force with the loads) is rewritten whole by the next
@@ -781,15 +859,17 @@ namespace elastosph
   void
   SPHSolver<dim>::check_stability(const EnergyRow &e) const
   {
-    const double total = e.kinetic + e.strain;
-    // The row's work is the rectangle rule up to t_n, which lags the
-    // energy by a step: under a load that starts smoothly (c6 bump, F ~
-    // t^7) it is zero at step 1 and a small fraction of the energy for
-    // tens of steps, so a check at every step stopped healthy runs there.
-    // The scale takes the work with step n's power added (the member,
-    // updated after the row), which is at least the energy's order.
+    // The energy of level n itself: the invariant of the step is conserved
+    // even by a step beyond the bound (the growing modes make it
+    // indefinite), so it cannot show a blow-up. That energy holds the mean
+    // of v^{n -+ 1/2}, i.e. the half step after t_n, which the work up to
+    // t_n lacks: under a load that starts smoothly (c6 bump, F ~ t^7) the
+    // work is zero at step 1 while that energy is not, and a check there
+    // stopped healthy runs. The scale also takes the work with that half
+    // step.
+    const double total = e.level_energy;
     const double scale =
-      std::max({reference_energy, e.load_work, load_work, 1e-300});
+      std::max({reference_energy, e.load_work, work_ahead, 1e-300});
     if (std::isfinite(total) && total < 1e3 * scale)
       return;
     // Where: the particle with the largest velocity.
@@ -816,7 +896,7 @@ namespace elastosph
               ? " (more than 1000 times the initial energy and the work of "
                 "the loads, " +
                   format_number(
-                    std::max({reference_energy, e.load_work, load_work})) +
+                    std::max({reference_energy, e.load_work, work_ahead})) +
                   ")"
               : std::string(" (not a number)"))
         << ". It grows fastest at particle " << worst << " at (";
@@ -974,13 +1054,11 @@ namespace elastosph
       surface.write_csv(dir + "/surface.csv");
     if (!energy_rows.empty())
       {
-        std::ofstream out(dir + "/energy.csv");
-        out << "step,t,kinetic,strain,load_work,absorbed,total\n"
-            << std::setprecision(12);
+        EnergySeries series;
         for (const auto &e : energy_rows)
-          out << e.step << "," << e.time << "," << e.kinetic << "," << e.strain
-              << "," << e.load_work << "," << e.absorbed << ","
-              << e.kinetic + e.strain << "\n";
+          series.add(
+            {e.step, e.time, e.kinetic, e.strain, e.load_work, e.absorbed});
+        series.write_csv(dir + "/energy.csv");
       }
     if (!pvd.empty())
       write_pvd(dir + "/particles.pvd", pvd);

@@ -177,9 +177,9 @@ TEST(CommandLine, StabilityProtection)
 TEST(CommandLine, SmoothLoadIsNotTakenForABlowUp)
 {
   // Energy checked at every step under the c6 bump (F ~ t^7), both
-  // solvers: the work of the load up to t_n lags the energy of level n
-  // (SPH: a rectangle rule; FEM: its energy holds half of the next step)
-  // and is zero at step 1, where the stability checks used to stop this
+  // solvers: the energy at t_n that the checks use holds half of the next
+  // step, which the work of the load up to t_n lacks; that work is zero at
+  // step 1, where the stability checks used to stop this
   // healthy run.
   const auto out_dir = std::filesystem::temp_directory_path() /
                        ("elastosph_cli_smooth_" + std::to_string(::getpid()));

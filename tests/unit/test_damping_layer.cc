@@ -357,14 +357,14 @@ TEST(DampingLayer, FEMReflectionAtNormalAnd45Degrees)
 // A closed box [-3, 3]^2, every face transmitting, a layer of width 1, the
 // source in the middle: the layer's dissipation is counted as absorbed
 // energy, so the balance total - work + absorbed stays E(0): to round-off
-// with the FEM's leap-frog energies, to about 1 % (the O(dt^2) of the
-// energy measure) with the symmetric weak-form SPH scheme, with or without
-// the layer (the summation-by-parts scheme: also without it). The
-// consistent scheme's own balance error is large near
-// transmitting faces (measured drift 0.43 with the bare dashpots: -1/2 u.Lu
-// of its non-symmetric boundary rows is not a conserved energy) and small
-// when the layer takes the energy out before the faces (0.025). With SPH
-// the layer leaves far less energy in the box than the dashpots alone.
+// with the FEM's and the symmetric SPH schemes' (weak form, summation by
+// parts) discrete invariants, with or without the layer (measured 5e-15 for
+// SPH; before session 14 SPH wrote the energy at t_n itself: 1-2 %). The
+// consistent scheme's own balance error is large near transmitting faces
+// (measured drift 0.40 with the bare dashpots: -1/2 u.Lu of its
+// non-symmetric boundary rows is not a conserved energy) and small when the
+// layer takes the energy out before the faces (0.016). With SPH the layer
+// leaves far less energy in the box than the dashpots alone.
 TEST(DampingLayer, AbsorbedEnergyClosesTheBalance)
 {
   for (const std::string method :
@@ -391,16 +391,13 @@ TEST(DampingLayer, AbsorbedEnergyClosesTheBalance)
                 << " (with layer); absorbed " << bare.absorbed << " / "
                 << layer.absorbed << ", left in the box " << bare.remaining
                 << " / " << layer.remaining << " of E(0) at t = 4\n";
-      EXPECT_LT(layer.balance_drift,
-                method == "fem"   ? 1e-10
-                : method == "sph" ? 0.05
-                                  : 0.03);
-      if (method == "sph summation by parts")
+      EXPECT_LT(layer.balance_drift, method == "sph" ? 0.05 : 1e-10);
+      if (method != "sph")
         {
-          EXPECT_LT(bare.balance_drift, 0.03); // measured 0.019
+          EXPECT_LT(bare.balance_drift, 1e-10);
         }
       // The FEM's dashpots leave little (2e-4 of E(0)) either way; the
-      // symmetric SPH schemes' nodal dashpots about 0.04-0.17.
+      // symmetric SPH schemes' nodal dashpots 0.02-0.17.
       if (method != "fem")
         {
           EXPECT_LT(layer.remaining, bare.remaining / 3);

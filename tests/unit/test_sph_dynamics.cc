@@ -63,7 +63,7 @@ namespace
       {
         solver.advance(true);
         const auto  &e = solver.energy();
-        const double E = e.kinetic + e.strain;
+        const double E = e.level_energy;
         if (!std::isfinite(E) || E > 1e30)
           break;
         t.push_back(e.time);

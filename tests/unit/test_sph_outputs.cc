@@ -9,11 +9,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 using namespace elastosph;
@@ -103,43 +105,129 @@ TEST(SPHOutputs, DirichletAndSnapshots)
   std::filesystem::remove_all(dir);
 }
 
-TEST(SPHOutputs, EnergyBalanceWithAMovingDirichletFace)
+namespace
 {
-  // The bottom face shaken by g = (0, 0.01 sin(3t) x), the other faces
-  // transmitting, leapfrog: kinetic + strain - work + absorbed stays within
-  // 8 % of the largest energy over t in [0, 4] (measured 5.5 %; the
-  // remainder falls with the spacing: 2.5 % at half of it, order 6).
-  // Before session 13 the corner particles, Dirichlet and on a
-  // transmitting face, counted a dashpot dissipation that does not act and
-  // the fixed particles reported v^n from their elastic force: 16.6 %.
-  const auto  dir   = fresh_directory("elastosph_balance_");
-  const Scene scene = read_scene_from_string(
-    box_2d("subsection Boundary conditions\n set Fixed = 2\n"
-           " set Fixed displacement = 0; 0.01*sin(3*t)*x\n"
-           " set Transmitting = 0, 1, 3\nend\n"
-           "subsection Time\n set End time = 4\n"
-           " set Integrator = leapfrog\nend\n"
-           "subsection Output\n set Energy interval = 5\nend\n",
-           dir),
-    "balance.prm");
-  const Domain<2>    domain(scene);
-  SPHSolver<2>       solver(scene, domain);
-  std::ostringstream log;
-  solver.run(log);
-  const auto rows = EnergySeries::read_csv(dir + "/sph/energy.csv").rows();
+  // Scenes whose energy balance must close: with a volume-symmetric
+  // operator the rows of energy.csv are the step's discrete invariant, so
+  // kinetic + strain - work + absorbed keeps its initial value to round-off
+  // (doc/theory.md, "The discrete energy balance").
+  struct BalanceCase
+  {
+    const char *name;
+    int         dim;
+    const char *prm;
+  };
+
+  const BalanceCase balance_cases[] = {
+    // The bottom face shaken by g = (0, 0.01 sin(3t) x), the others
+    // transmitting: the reactions' work and the dashpots' dissipation.
+    {"shaken",
+     2,
+     "subsection Boundary conditions\n set Fixed = 2\n"
+     " set Fixed displacement = 0; 0.01*sin(3*t)*x\n"
+     " set Transmitting = 0, 1, 3\nend\n"},
+    // A smooth pulse on the top face, a damping layer in front of the
+    // transmitting faces: the load's work (with L applied to it by the
+    // fourth-order step), the layer's springs and dissipation.
+    {"loaded_layer",
+     2,
+     "subsection Boundary conditions\n set Transmitting = 0, 1, 2\n"
+     " set Damping layer width = 0.5\nend\n"
+     "subsection Surface load\n set Boundary id = 3\n set Center = 1, 1\n"
+     " set Half width = 0.25\n set Time function = c6 bump\n"
+     " set Pulse duration = 1\nend\n"},
+    // The 3D default (order 6, optimised closure) on a Lamb-like box.
+    {"lamb_3d",
+     3,
+     "subsection Boundary conditions\n set Transmitting = 0, 1, 2, 3, 4\n"
+     "end\n"
+     "subsection Surface load\n set Boundary id = 5\n set Center = 1, 1, 2\n"
+     " set Half width = 0.5\n set Time function = c6 bump\n"
+     " set Pulse duration = 1\nend\n"},
+  };
+
+  class EnergyBalance
+    : public ::testing::TestWithParam<std::tuple<BalanceCase, const char *>>
+  {};
+
+  template <int dim>
+  void
+  run_balance_case(const std::string &prm, const std::string &dir)
+  {
+    const Scene        scene = read_scene_from_string(prm, "balance.prm");
+    const Domain<dim>  domain(scene);
+    SPHSolver<dim>     solver(scene, domain);
+    std::ostringstream log;
+    solver.run(log);
+  }
+} // namespace
+
+TEST_P(EnergyBalance, ClosesToRoundOff)
+{
+  // Over t in [0, 3] the drift of kinetic + strain - work + absorbed stays
+  // below 1e-12 of the largest energy (measured 1e-15 to 5e-15). Before
+  // session 14 the rows held the energy at t_n itself, which the step does
+  // not conserve: the shaken box drifted by 5.5 % (leapfrog) and 13 %
+  // (fourth order) of its largest energy.
+  const auto &[c, integrator] = GetParam();
+  const auto  dir             = fresh_directory("elastosph_balance_");
+  std::string prm             = std::string(c.prm) +
+                    "subsection Time\n set End time = 3\n"
+                    " set Integrator = " +
+                    integrator +
+                    "\nend\n"
+                    "subsection Output\n set Energy interval = 1\nend\n";
+  if (c.dim == 2)
+    {
+      prm = box_2d(prm, dir);
+      run_balance_case<2>(prm, dir);
+    }
+  else
+    {
+      prm = "subsection Geometry\n set Lower corner = 0, 0, 0\n"
+            " set Upper corner = 2, 2, 2\nend\n"
+            "subsection SPH\n set Particle spacing = 0.125\nend\n"
+            "subsection Receivers\n set Points = 1, 1, 1\nend\n"
+            "subsection Output\n set Directory = " +
+            dir + "\n set Plot = false\nend\n" + prm;
+      run_balance_case<3>(prm, dir);
+    }
+  const EnergySeries series = EnergySeries::read_csv(dir + "/sph/energy.csv");
+  const auto        &rows   = series.rows();
   ASSERT_GT(rows.size(), 10u);
-  double e_max = 0, drift = 0;
+  double e_max = 0, drift = 0, work = 0, absorbed = 0;
   for (const auto &row : rows)
     {
-      e_max = std::max(e_max, row.total());
-      drift = std::max(drift, std::abs(row.balance() - rows[0].balance()));
+      e_max    = std::max(e_max, row.total());
+      drift    = std::max(drift, std::abs(row.balance() - rows[0].balance()));
+      work     = std::max(work, std::abs(row.load_work));
+      absorbed = std::max(absorbed, row.absorbed);
     }
-  EXPECT_GT(e_max, 1e-4);
-  std::cout << "[measured] energy balance drift " << drift / e_max
-            << " of the largest energy " << e_max << "\n";
-  EXPECT_LT(drift, 0.08 * e_max);
+  std::cout << "[measured] " << c.name << ", " << integrator
+            << ": energy balance drift " << drift / e_max
+            << " of the largest energy " << e_max << " (work " << work
+            << ", absorbed " << absorbed << ")\n";
+  // Each scene exchanges energy through its boundaries: the balance is not
+  // trivially zero.
+  EXPECT_GT(e_max, 1e-6);
+  EXPECT_GT(work, 0.5 * e_max);
+  EXPECT_GT(absorbed, 0.01 * e_max);
+  EXPECT_LT(drift, 1e-12 * e_max);
   std::filesystem::remove_all(dir);
 }
+
+INSTANTIATE_TEST_SUITE_P(SPHOutputs,
+                         EnergyBalance,
+                         ::testing::Combine(::testing::ValuesIn(balance_cases),
+                                            ::testing::Values("leapfrog",
+                                                              "fourth order")),
+                         [](const auto &info) {
+                           std::string name =
+                             std::string(std::get<0>(info.param).name) + "_" +
+                             std::get<1>(info.param);
+                           std::replace(name.begin(), name.end(), ' ', '_');
+                           return name;
+                         });
 
 TEST(SPHOutputs, EnergySeriesReadsWhatItWrites)
 {

@@ -9,10 +9,11 @@ namespace elastosph
   /**
    * The energy history of a run, written as `energy.csv` with the columns
    * `step,t,kinetic,strain,load_work,absorbed,total`:
-   * - kinetic: 1/2 v^T M v; a leap-frog solver (FEM) writes
-   *   1/2 v^{n+1/2} M v^{n-1/2}, equal to 1/2 |v^n|_M^2 up to O(dt^2), with
-   *   which the discrete balance below holds exactly,
-   * - strain: 1/2 u^T K u,
+   * - kinetic: 1/2 v^T M v; both solvers write 1/2 v^{n+1/2} M v^{n-1/2},
+   *   equal to 1/2 |v^n|_M^2 up to O(dt^2), with which the discrete balance
+   *   below holds exactly (doc/fem.md, doc/theory.md section 6),
+   * - strain: 1/2 u^T K u (SPH's fourth-order integrator: of its modified
+   *   operator),
    * - load_work: work done on the body by the loads since t = 0 (including
    *   the reactions of prescribed displacements, when a solver tracks them),
    * - absorbed: energy taken out by the transmitting (dashpot) boundaries

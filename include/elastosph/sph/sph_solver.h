@@ -23,15 +23,31 @@ namespace elastosph
   template <int dim>
   class Domain;
 
-  /// Energy terms at one time (method.md: the balance E = W - D).
+  /**
+   * Energy terms of level n (method.md: the balance E = W - D) as the
+   * discrete invariant of the step (doc/theory.md, "The discrete energy
+   * balance"): with a volume-symmetric operator kinetic + strain - load_work
+   * + absorbed keeps its initial value to round-off, with either integrator
+   * and with loads, dashpots, the damping layer and fixed particles.
+   */
   struct EnergyRow
   {
     unsigned int step;
     double       time;
-    double       kinetic;   ///< 1/2 sum rho V |v|^2
-    double       strain;    ///< -1/2 sum V u . (L u)
-    double       load_work; ///< work of loads and prescribed motion
-    double       absorbed;  ///< int sum V v . D v dt (dashpots, layer)
+    /// 1/2 sum rho V v^{n-1/2} . v^{n+1/2}
+    double kinetic;
+    /// -1/2 sum V u . L u (minus dt^2 / (24 rho) sum V |L u|^2 with the
+    /// fourth-order integrator), plus the damping layer's face springs
+    double strain;
+    /// work of the loads and of the reactions of prescribed motion
+    double load_work;
+    /// energy taken out by dashpots, the layer and the stabilization
+    double absorbed;
+    /// 1/2 sum rho V |v^n|^2 - 1/2 sum V u . L u (+ springs): the energy at
+    /// t_n itself, >= 0 for a symmetric L whatever the step, which the
+    /// invariant is not beyond the stability bound; the instability check
+    /// and growth rates use it
+    double level_energy;
   };
 
   /// A kernel interpolation to one receiver, with its actual support.
@@ -227,7 +243,17 @@ namespace elastosph
     // f at the two previous levels, for v^n to fourth order.
     std::vector<double> f_prev, f_prev2;
     double              load_work = 0, absorbed = 0;
-    EnergyRow           last_energy{};
+    /// load_work with the half step after t_n of the loads and reactions
+    /// (without the fourth-order step's L P part), for the check's scale.
+    double work_ahead = 0;
+    /// The rows that carry work (loaded and fixed particles, sorted), with
+    /// each one's index in `fixed` (-1: loaded only), and per row and
+    /// component at the previous level: its part of the external force, P =
+    /// L's input minus L u (the load; rho g_tt - L u on fixed rows) and L u.
+    std::vector<unsigned int> work_rows;
+    std::vector<int>          work_fixed;
+    std::vector<double>       work_force_prev, work_p_prev, work_Lu_prev;
+    EnergyRow                 last_energy{};
     // Receiver samples: per sample time, per receiver, u and v (raw and
     // sharpened), dim values each.
     std::vector<double>                         sample_times;
