@@ -399,6 +399,68 @@ TEST(SummationByParts, FreeBoxStaysBoundedOver100000Steps)
   EXPECT_LT(run.growth_rate, 1e-4);
 }
 
+TEST(SummationByParts, FreeBoxKeepsItsDiscreteEnergyOver100000Steps)
+{
+  // The same box and start, the energy the solver reports: with no load and
+  // no dashpot the step's invariant (kinetic + strain of energy.csv,
+  // doc/theory.md section 6) must stay at its initial value over 10^5 steps
+  // to round-off (measured 8.9e-15 of it), and the energy at t_n, which the
+  // step does not conserve, within a bounded factor of it: the random start
+  // has content at the top of the spectrum, where at 0.95 of the bound the
+  // modified stiffness is 1 - dt^2 omega^2 / 12 = 0.10 of the plain one, so
+  // the two differ by up to 10x there (measured 2.4-9.6 times E(0)).
+  const Scene free  = elastosph_test::free_box(2, 8, sbp, 0.5);
+  Scene       box   = small_box_scene(free, 9, false);
+  box.time.end_time = 1;
+  const Domain<2> domain(box);
+  {
+    const SPHSolver<2> probe(box, domain);
+    box.time.time_step = 0.95 * probe.time_step_bound();
+  }
+  box.time.force_time_step = true;
+  box.time.end_time        = 1e5 * box.time.time_step;
+  SPHSolver<2> solver(box, domain);
+#ifdef _OPENMP
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+#endif
+  std::mt19937                     rng(20260602);
+  std::normal_distribution<double> g;
+  std::vector<double> u0(solver.discretization().n_particles() * 2), v0;
+  for (auto &x : u0)
+    x = g(rng);
+  v0.assign(u0.size(), 0.0);
+  solver.set_state(u0, v0);
+  double e0 = 0, drift = 0, level_min = 1e300, level_max = 0;
+  for (unsigned int s = 0; s < 100000; ++s)
+    {
+      const bool check = s % 1000 == 0 || s == 99999;
+      solver.advance(check);
+      if (!check)
+        continue;
+      const auto  &e = solver.energy();
+      const double E = e.kinetic + e.strain;
+      if (s == 0)
+        e0 = E;
+      drift     = std::max(drift, std::abs(E - e0));
+      level_min = std::min(level_min, e.level_energy);
+      level_max = std::max(level_max, e.level_energy);
+      EXPECT_EQ(e.load_work, 0.0);
+      EXPECT_EQ(e.absorbed, 0.0);
+    }
+#ifdef _OPENMP
+  omp_set_num_threads(threads);
+#endif
+  std::cout << "[measured] free 15^2 box, 10^5 steps at 0.95 dt_max: "
+               "invariant drift "
+            << drift / e0 << " of E(0) " << e0 << ", energy at t_n "
+            << level_min / e0 << " to " << level_max / e0 << " of it\n";
+  EXPECT_GT(e0, 0.0);
+  EXPECT_LT(drift, 1e-10 * e0);
+  EXPECT_GT(level_min, 1.0 * e0);
+  EXPECT_LT(level_max, 15.0 * e0);
+}
+
 TEST(SummationByParts, SquareLoadHasExactMomentsToDegreeFive)
 {
   // The nodal loads V_a F_a of a square traction whose edges fall off the
