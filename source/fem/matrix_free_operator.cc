@@ -1,11 +1,25 @@
 // The matrix-free stiffness operator (the step-48 way): sum factorisation
-// with FEEvaluation of run-time degree, so the kernels come precompiled with
-// deal.II (degrees up to 6) and this file compiles quickly.
+// with FEEvaluation of run-time degree, vectorised over cells with the
+// widest SIMD type of the build (simd_width.h; the kernels for degrees up
+// to 6 are compiled in matrix_free_kernels_*d.cc).
+// clang-format off
+#include "simd_width.h"
+// clang-format on
+
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/matrix_free/fe_evaluation.h>
 #include <deal.II/matrix_free/matrix_free.h>
+// MatrixFree's members for the SIMD type, which the library only has for
+// width 1.
+#include <deal.II/matrix_free/dof_info.templates.h>
+#include <deal.II/matrix_free/mapping_info.templates.h>
+#include <deal.II/matrix_free/mapping_info_storage.templates.h>
+#include <deal.II/matrix_free/matrix_free.templates.h>
+#include <deal.II/matrix_free/shape_info.templates.h>
 
 #include "elastic_operator.h"
+
+#include <string>
 
 namespace elastosph::fem
 {
@@ -24,9 +38,10 @@ namespace elastosph::fem
         : lambda(lambda)
         , mu(mu)
       {
-        typename dealii::MatrixFree<dim, double>::AdditionalData data;
+        typename dealii::MatrixFree<dim, double, SIMDArray>::AdditionalData
+          data;
         data.tasks_parallel_scheme =
-          dealii::MatrixFree<dim, double>::AdditionalData::none;
+          dealii::MatrixFree<dim, double, SIMDArray>::AdditionalData::none;
         data.mapping_update_flags =
           dealii::update_gradients | dealii::update_JxW_values;
         const unsigned int degree = dofs.get_fe().degree;
@@ -56,7 +71,8 @@ namespace elastosph::fem
       std::string
       name() const override
       {
-        return "matrix-free";
+        return "matrix-free, " + std::to_string(SIMDArray::size()) +
+               " cells per SIMD batch";
       }
 
       std::size_t
@@ -67,12 +83,12 @@ namespace elastosph::fem
 
     private:
       void
-      local_apply(const dealii::MatrixFree<dim, double>       &data,
-                  VectorType                                  &dst,
-                  const VectorType                            &src,
-                  const std::pair<unsigned int, unsigned int> &range) const
+      local_apply(const dealii::MatrixFree<dim, double, SIMDArray> &data,
+                  VectorType                                       &dst,
+                  const VectorType                                 &src,
+                  const std::pair<unsigned int, unsigned int>      &range) const
       {
-        dealii::FEEvaluation<dim, -1, 0, dim, double> phi(data);
+        dealii::FEEvaluation<dim, -1, 0, dim, double, SIMDArray> phi(data);
         for (unsigned int cell = range.first; cell < range.second; ++cell)
           {
             phi.reinit(cell);
@@ -90,8 +106,8 @@ namespace elastosph::fem
           }
       }
 
-      const double                    lambda, mu;
-      dealii::MatrixFree<dim, double> matrix_free;
+      const double                               lambda, mu;
+      dealii::MatrixFree<dim, double, SIMDArray> matrix_free;
     };
   } // namespace
 
