@@ -36,6 +36,14 @@ add_library(elastosph_lib SHARED ${ELASTOSPH_LIB_SOURCES})
 set_target_properties(elastosph_lib PROPERTIES OUTPUT_NAME elastosph)
 target_include_directories(elastosph_lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(elastosph_lib PRIVATE ${ELASTOSPH_FLAGS})
+# The SIMD matrix-free FEM operator (source/fem/simd_width.h) instantiates
+# deal.II's kernels of every degree: hidden, so that the dynamic loader
+# neither exports nor looks up their symbols at every start of the program.
+set_source_files_properties(
+  ${CMAKE_SOURCE_DIR}/source/fem/matrix_free_operator.cc
+  ${CMAKE_SOURCE_DIR}/source/fem/matrix_free_kernels_2d.cc
+  ${CMAKE_SOURCE_DIR}/source/fem/matrix_free_kernels_3d.cc
+  PROPERTIES COMPILE_OPTIONS "-fvisibility=hidden;-fvisibility-inlines-hidden")
 target_compile_definitions(elastosph_lib PUBLIC
   ELASTOSPH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(elastosph_lib Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -1,7 +1,7 @@
 // The run-time-degree sum-factorisation kernels (degrees 1 to 6) of
 // FEEvaluation for the SIMD type of simd_width.h in 3D; the library has them
-// for width 1 only. The heaviest translation unit of the project (about a
-// minute and a half), one per dimension so that they build in parallel.
+// for width 1 only. The heaviest translation unit of the project (minutes), one
+// per dimension so that they build in parallel.
 // clang-format off
 #include "simd_width.h"
 // clang-format on
