@@ -1,25 +1,4 @@
-// The run-time-degree sum-factorisation kernels (degrees 1 to 6) of
-// FEEvaluation for the SIMD type of simd_width.h in 2D; the library has them
-// for width 1 only. The heaviest translation unit of the project (minutes), one
-// per dimension so that they build in parallel.
-// clang-format off
-#include "simd_width.h"
-// clang-format on
+// The SIMD kernels of FEEvaluation in 2D (matrix_free_kernels.h).
+#include "matrix_free_kernels.h"
 
-#if DEAL_II_VECTORIZATION_WIDTH_IN_BITS > 0
-#  include <deal.II/matrix_free/evaluation_template_factory.templates.h>
-// deal.II 9.4 gives the face factory's file the cell factory's include
-// guard.
-#  undef dealii_matrix_free_evaluation_template_factory_templates_h
-#  include <deal.II/matrix_free/evaluation_template_face_factory.templates.h>
-#  include <deal.II/matrix_free/evaluation_template_factory_hanging_nodes.templates.h>
-
-namespace dealii::internal
-{
-  template struct FEEvaluationFactory<2, elastosph::fem::SIMDArray>;
-  template struct FEFaceEvaluationFactory<2, elastosph::fem::SIMDArray>;
-  template struct FEEvaluationHangingNodesFactory<2,
-                                                  double,
-                                                  elastosph::fem::SIMDArray>;
-} // namespace dealii::internal
-#endif
+ELASTOSPH_FEM_KERNELS(2)
