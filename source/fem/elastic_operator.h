@@ -43,7 +43,8 @@ namespace elastosph::fem
     memory_consumption() const = 0;
   };
 
-  /// MatrixFree with FEEvaluation of run-time degree (library kernels).
+  /// MatrixFree with FEEvaluation of run-time degree on the build's widest
+  /// SIMD type (simd_width.h).
   template <int dim>
   std::unique_ptr<ElasticOperator>
   make_matrix_free_operator(
