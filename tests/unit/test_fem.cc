@@ -484,6 +484,57 @@ TEST(FEMOperators, AssembledMatchesMatrixFree)
   EXPECT_LT(diff, 1e-10 * size);
 }
 
+// The same in 3D with Q4, where the matrix-free operator runs on SIMD
+// batches of cells (eight with AVX-512): 3 x 2 x 2 cells fill one batch and
+// leave four lanes of the second empty, a loaded face and transmitting
+// faces. Measured 6.8e-15.
+TEST(FEMOperators, AssembledMatchesMatrixFreeSIMD3D)
+{
+  init_mpi();
+  const Scene scene = read_scene_from_string(
+    "set Dimension = 3\n"
+    "set Methods = fem\n"
+    "subsection Geometry\n set Lower corner = 0, 0, -1\n"
+    " set Upper corner = 1.5, 1, 0\nend\n"
+    "subsection FEM\n set Polynomial degree = 4\n set Cell size = 0.5\n"
+    "end\n"
+    "subsection Boundary conditions\n set Free = 5\n"
+    " set Transmitting = 0, 1, 2, 3, 4\nend\n"
+    "subsection Surface load\n set Boundary id = 5\n"
+    " set Center = 0.75, 0.5, 0\n set Half width = 0.25\n"
+    " set Time function = c6 bump\n set Pulse duration = 0.5\nend\n"
+    "subsection Receivers\n set Points = 0.75, 0.5, 0; 1.4, 0.1, -0.6\n"
+    "end\n"
+    "subsection Time\n set End time = 1\nend\n",
+    "operators_3d");
+  const Domain<3>     domain(scene);
+  std::vector<double> traces[2];
+  for (const auto kind :
+       {FEMOperatorKind::matrix_free, FEMOperatorKind::assembled})
+    {
+      FEMSolver<3>       solver(scene, domain, quiet(kind));
+      std::ostringstream log;
+      solver.run(log);
+      auto &t = traces[kind == FEMOperatorKind::assembled];
+      for (unsigned int r = 0; r < 2; ++r)
+        for (unsigned int c = 0; c < 3; ++c)
+          for (const double x : solver.receivers().velocity_trace(r, c))
+            t.push_back(x);
+    }
+  ASSERT_EQ(traces[0].size(), traces[1].size());
+  double diff = 0, size = 0;
+  for (unsigned int i = 0; i < traces[0].size(); ++i)
+    {
+      diff = std::max(diff, std::fabs(traces[0][i] - traces[1][i]));
+      size = std::max(size, std::fabs(traces[0][i]));
+    }
+  std::cout
+    << "FEM operators, 3D Q4: max |matrix-free - assembled| / max |v| = "
+    << diff / size << "\n";
+  EXPECT_GT(size, 1e-3);
+  EXPECT_LT(diff, 1e-10 * size);
+}
+
 // The benchmark hook: apply_operator() leaves the run unchanged (bitwise),
 // and operator_memory() of the assembled Q2 matrix on a 2D box holds its
 // nonzeros: nodes couple iff they share a cell in x and in y, all 2 x 2
