@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -443,42 +444,61 @@ TEST(FEMStability, BoundIsSharp)
     }
 }
 
+namespace
+{
+  // The largest difference of the receivers' velocity traces between a run
+  // with the matrix-free and one with the assembled operator, and the
+  // largest |v| of the first; @p start sets the initial state (or nothing).
+  template <int dim>
+  std::pair<double, double>
+  operator_difference(const Scene                                 &scene,
+                      const std::function<void(FEMSolver<dim> &)> &start)
+  {
+    init_mpi();
+    const Domain<dim>   domain(scene);
+    std::vector<double> traces[2];
+    for (const auto kind :
+         {FEMOperatorKind::matrix_free, FEMOperatorKind::assembled})
+      {
+        FEMSolver<dim> solver(scene, domain, quiet(kind));
+        start(solver);
+        std::ostringstream log;
+        solver.run(log);
+        auto &t = traces[kind == FEMOperatorKind::assembled];
+        for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
+          for (unsigned int c = 0; c < dim; ++c)
+            for (const double x : solver.receivers().velocity_trace(r, c))
+              t.push_back(x);
+      }
+    EXPECT_EQ(traces[0].size(), traces[1].size());
+    double diff = 0, size = 0;
+    for (unsigned int i = 0; i < std::min(traces[0].size(), traces[1].size());
+         ++i)
+      {
+        diff = std::max(diff, std::fabs(traces[0][i] - traces[1][i]));
+        size = std::max(size, std::fabs(traces[0][i]));
+      }
+    return {diff, size};
+  }
+} // namespace
+
 // Both operators give the same run (to round-off).
 TEST(FEMOperators, AssembledMatchesMatrixFree)
 {
-  init_mpi();
-  const Scene scene = read_scene_from_string(
-    box_2d(2,
-           1,
-           2,
-           0.25,
-           "subsection Boundary conditions\n set Transmitting = 0, 2\n"
-           " set Fixed = 1\n set Fixed displacement = 0; 0\nend\n"
-           "subsection Receivers\n set Points = 0.3, 0.7; 2, 1\nend\n"
-           "subsection Time\n set End time = 2\nend\n"),
-    "operators");
-  const Domain<2>     domain(scene);
-  std::vector<double> traces[2];
-  for (const auto kind :
-       {FEMOperatorKind::matrix_free, FEMOperatorKind::assembled})
-    {
-      FEMSolver<2> solver(scene, domain, quiet(kind));
+  const auto [diff, size] = operator_difference<2>(
+    read_scene_from_string(
+      box_2d(2,
+             1,
+             2,
+             0.25,
+             "subsection Boundary conditions\n set Transmitting = 0, 2\n"
+             " set Fixed = 1\n set Fixed displacement = 0; 0\nend\n"
+             "subsection Receivers\n set Points = 0.3, 0.7; 2, 1\nend\n"
+             "subsection Time\n set End time = 2\nend\n"),
+      "operators"),
+    [](FEMSolver<2> &solver) {
       solver.set_initial_condition(smooth_field, {});
-      std::ostringstream log;
-      solver.run(log);
-      auto &t = traces[kind == FEMOperatorKind::assembled];
-      for (unsigned int r = 0; r < 2; ++r)
-        for (unsigned int c = 0; c < 2; ++c)
-          for (const double x : solver.receivers().velocity_trace(r, c))
-            t.push_back(x);
-    }
-  ASSERT_EQ(traces[0].size(), traces[1].size());
-  double diff = 0, size = 0;
-  for (unsigned int i = 0; i < traces[0].size(); ++i)
-    {
-      diff = std::max(diff, std::fabs(traces[0][i] - traces[1][i]));
-      size = std::max(size, std::fabs(traces[0][i]));
-    }
+    });
   std::cout << "FEM operators: max |matrix-free - assembled| / max |v| = "
             << diff / size << "\n";
   EXPECT_LT(diff, 1e-10 * size);
@@ -490,44 +510,24 @@ TEST(FEMOperators, AssembledMatchesMatrixFree)
 // faces. Measured 6.8e-15.
 TEST(FEMOperators, AssembledMatchesMatrixFreeSIMD3D)
 {
-  init_mpi();
-  const Scene scene = read_scene_from_string(
-    "set Dimension = 3\n"
-    "set Methods = fem\n"
-    "subsection Geometry\n set Lower corner = 0, 0, -1\n"
-    " set Upper corner = 1.5, 1, 0\nend\n"
-    "subsection FEM\n set Polynomial degree = 4\n set Cell size = 0.5\n"
-    "end\n"
-    "subsection Boundary conditions\n set Free = 5\n"
-    " set Transmitting = 0, 1, 2, 3, 4\nend\n"
-    "subsection Surface load\n set Boundary id = 5\n"
-    " set Center = 0.75, 0.5, 0\n set Half width = 0.25\n"
-    " set Time function = c6 bump\n set Pulse duration = 0.5\nend\n"
-    "subsection Receivers\n set Points = 0.75, 0.5, 0; 1.4, 0.1, -0.6\n"
-    "end\n"
-    "subsection Time\n set End time = 1\nend\n",
-    "operators_3d");
-  const Domain<3>     domain(scene);
-  std::vector<double> traces[2];
-  for (const auto kind :
-       {FEMOperatorKind::matrix_free, FEMOperatorKind::assembled})
-    {
-      FEMSolver<3>       solver(scene, domain, quiet(kind));
-      std::ostringstream log;
-      solver.run(log);
-      auto &t = traces[kind == FEMOperatorKind::assembled];
-      for (unsigned int r = 0; r < 2; ++r)
-        for (unsigned int c = 0; c < 3; ++c)
-          for (const double x : solver.receivers().velocity_trace(r, c))
-            t.push_back(x);
-    }
-  ASSERT_EQ(traces[0].size(), traces[1].size());
-  double diff = 0, size = 0;
-  for (unsigned int i = 0; i < traces[0].size(); ++i)
-    {
-      diff = std::max(diff, std::fabs(traces[0][i] - traces[1][i]));
-      size = std::max(size, std::fabs(traces[0][i]));
-    }
+  const auto [diff, size] = operator_difference<3>(
+    read_scene_from_string(
+      "set Dimension = 3\n"
+      "set Methods = fem\n"
+      "subsection Geometry\n set Lower corner = 0, 0, -1\n"
+      " set Upper corner = 1.5, 1, 0\nend\n"
+      "subsection FEM\n set Polynomial degree = 4\n set Cell size = 0.5\n"
+      "end\n"
+      "subsection Boundary conditions\n set Free = 5\n"
+      " set Transmitting = 0, 1, 2, 3, 4\nend\n"
+      "subsection Surface load\n set Boundary id = 5\n"
+      " set Center = 0.75, 0.5, 0\n set Half width = 0.25\n"
+      " set Time function = c6 bump\n set Pulse duration = 0.5\nend\n"
+      "subsection Receivers\n set Points = 0.75, 0.5, 0; 1.4, 0.1, -0.6\n"
+      "end\n"
+      "subsection Time\n set End time = 1\nend\n",
+      "operators_3d"),
+    [](FEMSolver<3> &) {});
   std::cout
     << "FEM operators, 3D Q4: max |matrix-free - assembled| / max |v| = "
     << diff / size << "\n";
