@@ -330,6 +330,46 @@ namespace elastosph
       return Pack{c, c, c, c, c, c, c, c};
     }
 
+    // The particle-major vectors (x0 y0 z0 x1 ...) of the solver and the
+    // component-major lines of the passes, eight particles at a time: two
+    // two-register permutations per register instead of 24 scalar moves.
+    typedef long long Lanes __attribute__((vector_size(V * sizeof(double))));
+
+    inline void
+    deinterleave_3(const double *const in, Pack &x, Pack &y, Pack &z)
+    {
+      const Pack a = load(in), b = load(in + V), c = load(in + 2 * V);
+      x = __builtin_shuffle(__builtin_shuffle(a, b, Lanes{0, 3, 6, 9, 12, 15}),
+                            c,
+                            Lanes{0, 1, 2, 3, 4, 5, 10, 13});
+      y = __builtin_shuffle(__builtin_shuffle(a, b, Lanes{1, 4, 7, 10, 13}),
+                            c,
+                            Lanes{0, 1, 2, 3, 4, 8, 11, 14});
+      z = __builtin_shuffle(__builtin_shuffle(a, b, Lanes{2, 5, 8, 11, 14}),
+                            c,
+                            Lanes{0, 1, 2, 3, 4, 9, 12, 15});
+    }
+
+    inline void
+    interleave_3(const Pack &x, const Pack &y, const Pack &z, double *const out)
+    {
+      store(out,
+            __builtin_shuffle(
+              __builtin_shuffle(x, y, Lanes{0, 8, 0, 1, 9, 0, 2, 10}),
+              z,
+              Lanes{0, 1, 8, 3, 4, 9, 6, 7}));
+      store(out + V,
+            __builtin_shuffle(
+              __builtin_shuffle(x, y, Lanes{0, 3, 11, 0, 4, 12, 0, 5}),
+              z,
+              Lanes{10, 1, 2, 11, 4, 5, 12, 7}));
+      store(out + 2 * V,
+            __builtin_shuffle(
+              __builtin_shuffle(x, y, Lanes{13, 0, 6, 14, 0, 7, 15, 0}),
+              z,
+              Lanes{0, 13, 2, 3, 14, 5, 6, 15}));
+    }
+
     // Why chunks: the sum of one group of eight outputs over its sources is
     // a chain of dependent FMAs (4 cycles each on Zen 5), so one group at a
     // time runs at a quarter of an FMA per cycle. G groups summed side by
@@ -626,15 +666,29 @@ namespace elastosph
     constexpr unsigned int dd   = dim * dim;
     constexpr unsigned int most = dim == 3 ? R * R : R;
 
+    // One parallel region for both passes (the second's tiles wait for the
+    // first's at the end of its loop).
 #pragma omp parallel
     {
 #pragma omp for schedule(static)
-      for (unsigned int a = 0; a < n; ++a)
-        for (unsigned int i = 0; i < dim; ++i)
-          U[std::size_t(i) * n + a] = src[std::size_t(a) * dim + i];
+      for (unsigned int a0 = 0; a0 < n; a0 += V)
+        if (dim == 3 && a0 + V <= n)
+          {
+            Pack x, y, z;
+            deinterleave_3(src.data() + std::size_t(a0) * dim, x, y, z);
+            store(U + a0, x);
+            store(U + n + a0, y);
+            store(U + 2 * std::size_t(n) + a0, z);
+          }
+        else
+          for (unsigned int a = a0; a < std::min(n, a0 + V); ++a)
+            for (unsigned int i = 0; i < dim; ++i)
+              U[std::size_t(i) * n + a] = src[std::size_t(a) * dim + i];
 
       // Pass 1: P_ij = H sigma_ij(grad u) on every line of a tile; g holds
-      // the tile's gradients, g[((ly + ry lz) dd + i dim + j) nx + x].
+      // the tile's gradients, g[((lz dd + i dim + j) ry + ly) nx + x]: the
+      // tile's lines of one plane z are contiguous, as they are in U and P,
+      // so that the band along z runs over them as one stream.
       std::vector<double>         g(most * dd * nx);
       std::vector<const double *> lines(max_band_width);
       for_tiles([&](const Tile &tile) {
@@ -643,7 +697,7 @@ namespace elastosph
         const auto         grad = [&](const unsigned int ly,
                               const unsigned int lz,
                               const unsigned int ij) {
-          return g.data() + ((ly + ry * lz) * dd + ij) * nx;
+          return g.data() + ((lz * dd + ij) * ry + ly) * nx;
         };
         for (unsigned int lz = 0; lz < rz; ++lz)
           for (unsigned int ly = 0; ly < ry; ++ly)
@@ -664,19 +718,22 @@ namespace elastosph
             const unsigned int t = o[j] / R, L = T.width[t];
             const double      *C      = T.coefficients.data() + T.start[t];
             const unsigned int n_rows = rows[j];
-            for (unsigned int l2 = 0; l2 < tile.across(j); ++l2)
+            // Along z all ry lines of a plane at once (one stream of ry nx).
+            const unsigned int n_across = j == 2 ? 1 : tile.across(j);
+            const unsigned int length   = j == 2 ? ry * nx : nx;
+            for (unsigned int l2 = 0; l2 < n_across; ++l2)
               for (unsigned int i = 0; i < dim; ++i)
                 {
                   double *out[R];
                   for (unsigned int r = 0; r < n_rows; ++r)
                     out[r] = j == 1 ? grad(r, l2, i * dim + j)
-                                    : grad(l2, r, i * dim + j);
+                                    : grad(0, r, i * dim + j);
                   // The source lines: rows first + l along axis j.
                   const std::size_t fixed =
                     std::size_t(i) * n + tile.across_offset(j, l2);
                   for (unsigned int l = 0; l < L; ++l)
                     lines[l] = U + fixed + (T.first[t] + l) * tile.stride[j];
-                  combine_tile<false>(C, n_rows, L, lines.data(), nx, out);
+                  combine_tile<false>(C, n_rows, L, lines.data(), length, out);
                 }
           }
         // H times Hooke's law without the terms that the same-axis second
@@ -687,16 +744,15 @@ namespace elastosph
         for (unsigned int lz = 0; lz < rz; ++lz)
           for (unsigned int ly = 0; ly < ry; ++ly)
             {
-              const double *const gl = grad(ly, lz, 0);
-              const std::size_t   b  = tile.base(ly, lz);
-              const double *const H  = norm.data() + b;
+              const std::size_t   b = tile.base(ly, lz);
+              const double *const H = norm.data() + b;
               for (unsigned int i = 0; i < dim; ++i)
                 for (unsigned int j = 0; j < dim; ++j)
                   {
                     double *const out = P + std::size_t(i * dim + j) * n + b;
                     if (i != j)
                       {
-                        const double *const gji = gl + (j * dim + i) * nx;
+                        const double *const gji = grad(ly, lz, j * dim + i);
 #pragma omp simd
                         for (unsigned int x = 0; x < nx; ++x)
                           out[x] = H[x] * (m * gji[x]);
@@ -705,9 +761,9 @@ namespace elastosph
                       {
                         // The other two (one) diagonal gradients.
                         const double *const g1 =
-                          gl + (((i + 1) % dim) * (dim + 1)) * nx;
+                          grad(ly, lz, ((i + 1) % dim) * (dim + 1));
                         const double *const g2 =
-                          gl + (((i + dim - 1) % dim) * (dim + 1)) * nx;
+                          grad(ly, lz, ((i + dim - 1) % dim) * (dim + 1));
                         if (dim == 3)
                           {
 #pragma omp simd
@@ -724,10 +780,10 @@ namespace elastosph
                   }
             }
       });
-    }
 
-    // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j)_b - sum_j (K_j u)_b.
-    apply_transposed(dst, P, U);
+      // Pass 2: (L u)_b = -H_b^{-1} sum_j (D_j^T P_.j)_b - sum_j (K_j u)_b.
+      apply_transposed(dst, P, U);
+    }
   }
 
   template <int dim>
@@ -739,10 +795,9 @@ namespace elastosph
     const unsigned int     nx   = cells[0] + 1;
     constexpr unsigned int R    = LineTiles::rows_per_tile;
     constexpr unsigned int most = dim == 3 ? R * R : R;
-#pragma omp parallel
     {
       // f: sum_j D_j^T P_.j; c: sum_j K_j u (already divided by the norm),
-      // f[((ly + ry lz) dim + i) nx + x].
+      // f[((lz dim + i) ry + ly) nx + x] (pass 1's layout).
       std::vector<double>         f(most * dim * nx), c(most * dim * nx);
       std::vector<const double *> lines(max_band_width);
       for_tiles([&](const Tile &tile) {
@@ -752,7 +807,7 @@ namespace elastosph
                             const unsigned int   ly,
                             const unsigned int   lz,
                             const unsigned int   i) {
-          return v.data() + ((ly + ry * lz) * dim + i) * nx;
+          return v.data() + ((lz * dim + i) * ry + ly) * nx;
         };
         for (unsigned int lz = 0; lz < rz; ++lz)
           for (unsigned int ly = 0; ly < ry; ++ly)
@@ -779,7 +834,9 @@ namespace elastosph
         for (unsigned int j = 1; j < dim; ++j)
           {
             const unsigned int t = o[j] / R, n_rows = rows[j];
-            for (unsigned int l2 = 0; l2 < tile.across(j); ++l2)
+            const unsigned int n_across = j == 2 ? 1 : tile.across(j);
+            const unsigned int length   = j == 2 ? ry * nx : nx;
+            for (unsigned int l2 = 0; l2 < n_across; ++l2)
               {
                 const std::size_t fixed = tile.across_offset(j, l2);
                 // D_j^T on P_.j into f, K_j on u into c.
@@ -795,7 +852,7 @@ namespace elastosph
                       double *out[R];
                       for (unsigned int r = 0; r < n_rows; ++r)
                         out[r] = j == 1 ? at(stiffness ? c : f, r, l2, i)
-                                        : at(stiffness ? c : f, l2, r, i);
+                                        : at(stiffness ? c : f, 0, r, i);
                       for (unsigned int l = 0; l < L; ++l)
                         lines[l] = base_field + fixed +
                                    (T.first[t] + l) * tile.stride[j];
@@ -803,7 +860,7 @@ namespace elastosph
                                          n_rows,
                                          L,
                                          lines.data(),
-                                         nx,
+                                         length,
                                          out);
                     }
               }
@@ -811,15 +868,28 @@ namespace elastosph
         for (unsigned int lz = 0; lz < rz; ++lz)
           for (unsigned int ly = 0; ly < ry; ++ly)
             {
-              const std::size_t   b   = tile.base(ly, lz);
-              const double *const fl  = at(f, ly, lz, 0);
-              const double *const cl  = at(c, ly, lz, 0);
+              const std::size_t b = tile.base(ly, lz);
+              const double     *fl[dim], *cl[dim];
+              for (unsigned int i = 0; i < dim; ++i)
+                {
+                  fl[i] = at(f, ly, lz, i);
+                  cl[i] = at(c, ly, lz, i);
+                }
               const double *const inv = inverse_norm.data() + b;
               double *const       d   = dst.data() + b * dim;
-#pragma omp simd
-              for (unsigned int x = 0; x < nx; ++x)
+              unsigned int        x0  = 0;
+              if constexpr (dim == 3)
+                for (; x0 + V <= nx; x0 += V)
+                  {
+                    const Pack h = load(inv + x0);
+                    Pack       v[dim];
+                    for (unsigned int i = 0; i < dim; ++i)
+                      v[i] = -h * load(fl[i] + x0) - load(cl[i] + x0);
+                    interleave_3(v[0], v[1], v[2], d + x0 * dim);
+                  }
+              for (unsigned int x = x0; x < nx; ++x)
                 for (unsigned int i = 0; i < dim; ++i)
-                  d[x * dim + i] = -inv[x] * fl[i * nx + x] - cl[i * nx + x];
+                  d[x * dim + i] = -inv[x] * fl[i][x] - cl[i][x];
             }
       });
     }

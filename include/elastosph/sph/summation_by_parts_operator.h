@@ -163,7 +163,8 @@ namespace elastosph
     unsigned int max_band_width = 0;
     /// dst = -H^{-1} sum_j D_j^T P_.j - sum_j K_j u, P and U component-major
     /// (P[(i dim + j) n + a], U[i n + a]); P = H sigma without the
-    /// same-axis terms that K applies.
+    /// same-axis terms that K applies. Called inside vmult()'s parallel
+    /// region.
     void
     apply_transposed(std::vector<double> &dst,
                      const double        *P,
