@@ -47,6 +47,11 @@ namespace elastosph
             fixed.push_back(a);
             break;
           }
+    // Each particle's index in `fixed`, -1 for the others: what the
+    // dashpots, the layer and the work rows below leave out or mark.
+    std::vector<int> fixed_index(n, -1);
+    for (std::size_t k = 0; k < fixed.size(); ++k)
+      fixed_index[fixed[k]] = int(k);
 
     if (!fixed.empty())
       {
@@ -74,26 +79,20 @@ namespace elastosph
     damped_rows = Dashpots<dim>(scene, *disc).rows();
     // A particle on a fixed face is Dirichlet whatever else it touches: no
     // dashpot (it would only add a dissipation that does not act).
-    if (!fixed.empty())
-      {
-        std::vector<bool> is_fixed(n, false);
-        for (const unsigned int a : fixed)
-          is_fixed[a] = true;
-        damped_rows.erase(std::remove_if(damped_rows.begin(),
-                                         damped_rows.end(),
-                                         [&](const auto &row) {
-                                           return is_fixed[row.a];
-                                         }),
-                          damped_rows.end());
-      }
+    damped_rows.erase(std::remove_if(damped_rows.begin(),
+                                     damped_rows.end(),
+                                     [&](const auto &row) {
+                                       return fixed_index[row.a] >= 0;
+                                     }),
+                      damped_rows.end());
     double                  spring_bound = 0;
     const DampingLayer<dim> layer(scene, domain);
     if (layer.active())
       {
         // Fixed particles follow g(x, t): no layer row for them.
         std::vector<bool> has_row(n, false);
-        for (const unsigned int a : fixed)
-          has_row[a] = true;
+        for (unsigned int a = 0; a < n; ++a)
+          has_row[a] = fixed_index[a] >= 0;
         for (auto &row : damped_rows)
           {
             has_row[row.a] = true;
@@ -247,16 +246,11 @@ namespace elastosph
     fixed_next.assign(fixed.size() * dim, 0.0);
     fixed_velocity.assign(fixed.size() * dim, 0.0);
     {
-      std::vector<int> fixed_index(n, -1);
-      for (std::size_t k = 0; k < fixed.size(); ++k)
-        fixed_index[fixed[k]] = int(k);
-      std::vector<bool> carries(n, false);
+      std::vector<bool> loaded_row(n, false);
       for (const unsigned int a : loaded)
-        carries[a] = true;
-      for (const unsigned int a : fixed)
-        carries[a] = true;
+        loaded_row[a] = true;
       for (unsigned int a = 0; a < n; ++a)
-        if (carries[a])
+        if (loaded_row[a] || fixed_index[a] >= 0)
           {
             work_rows.push_back(a);
             work_fixed.push_back(fixed_index[a]);
@@ -651,7 +645,9 @@ namespace elastosph
             {
               const std::size_t i = std::size_t(a) * dim + d, j = k * dim + d;
               const double      p = input[i] - Lu[i];
-              // rho F_tt, the part of Lf that is not L applied to its input.
+              // rho F_tt, the part of Lf that is not L applied to its input
+              // (from f - L u, the load, as correct_force() has it: on a
+              // loaded fixed row p is rho g_tt - L u instead).
               const double ftt =
                 load_tt ? rho *
                             (load_after[i] - 2 * (f_plain[i] - Lu[i]) +
