@@ -9,8 +9,9 @@
 // vectorization.h is read, name every vectorised type with that width
 // explicitly, and compile the library's
 // run-time-degree kernels for it themselves (matrix_free_kernels_*d.cc),
-// which the library only has for width 1. Measured: K u of Q4 on 555,579
-// DoFs 4.6-5.2x faster, equal to 4e-16 (doc/fem.md).
+// which the library only has for width 1. Measured: K u on one core 3.6-5.1x
+// faster (doc/benchmarks.md, "FEM with SIMD"), receivers equal to the scalar
+// build's to 2.5e-14 (doc/fem.md).
 #ifndef elastosph_fem_simd_width_h
 #define elastosph_fem_simd_width_h
 
