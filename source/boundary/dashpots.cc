@@ -18,33 +18,47 @@ namespace elastosph
     if (scene.boundary.transmitting_ids.empty())
       return;
 
-    // rho C A_p of every transmitting patch, summed per particle.
-    std::vector<dealii::Tensor<2, dim>> damping(n);
-    std::vector<bool>                   has(n, false);
+    // rho C A_p of every transmitting patch, summed per particle, for the
+    // particles on a transmitting face only (a tensor per particle of the
+    // whole body would be written, and paged in, for a few faces).
+    std::vector<unsigned int>           on_face;
+    std::vector<dealii::Tensor<2, dim>> damping;
     for (unsigned int b = 0; b < n; ++b)
-      for (unsigned int p = ps.patch_start[b]; p < ps.patch_start[b + 1]; ++p)
-        if (scene.boundary.kind(ps.patches[p].boundary_id) ==
-            BoundaryKind::transmitting)
+      {
+        dealii::Tensor<2, dim> C;
+        bool                   any = false;
+        for (unsigned int p = ps.patch_start[b]; p < ps.patch_start[b + 1]; ++p)
+          if (scene.boundary.kind(ps.patches[p].boundary_id) ==
+              BoundaryKind::transmitting)
+            {
+              const auto nrm = disc.patch_normal(p);
+              for (unsigned int i = 0; i < dim; ++i)
+                for (unsigned int j = 0; j < dim; ++j)
+                  C[i][j] +=
+                    rho * disc.patch_area()[p] *
+                    (cp * nrm[i] * nrm[j] + cs * ((i == j) - nrm[i] * nrm[j]));
+              any = true;
+            }
+        if (any)
           {
-            const auto nrm = disc.patch_normal(p);
-            for (unsigned int i = 0; i < dim; ++i)
-              for (unsigned int j = 0; j < dim; ++j)
-                damping[b][i][j] +=
-                  rho * disc.patch_area()[p] *
-                  (cp * nrm[i] * nrm[j] + cs * ((i == j) - nrm[i] * nrm[j]));
-            has[b] = true;
+            on_face.push_back(b);
+            damping.push_back(C);
           }
+      }
     if (scene.sph.traction_quadrature == TractionQuadrature::nodal)
       {
         // The nodal quadrature of the dashpot's virtual work, like the
         // loads: rho C A_p v_b / V_b at the patch's own particle, so the
         // dissipation is exactly the (negative) work in the V-weighted
         // energy.
-        for (unsigned int b = 0; b < n; ++b)
-          if (has[b])
-            row_list.push_back(Row{b, damping[b] / disc.volume()[b]});
+        for (std::size_t k = 0; k < on_face.size(); ++k)
+          row_list.push_back(
+            Row{on_face[k], damping[k] / disc.volume()[on_face[k]]});
         return;
       }
+    std::vector<int> slot(n, -1);
+    for (std::size_t k = 0; k < on_face.size(); ++k)
+      slot[on_face[k]] = int(k);
     for (unsigned int a = 0; a < n; ++a)
       {
         Row  row{a, {}};
@@ -52,9 +66,10 @@ namespace elastosph
         for (unsigned int k = nb.start[a]; k < nb.start[a + 1]; ++k)
           {
             const unsigned int b = nb.index[k];
-            if (b < n && has[b])
+            if (b < n && slot[b] >= 0)
               {
-                row.D += disc.kernel().value(x[a].distance(x[b])) * damping[b];
+                row.D +=
+                  disc.kernel().value(x[a].distance(x[b])) * damping[slot[b]];
                 any = true;
               }
           }
