@@ -28,6 +28,20 @@ closure.
        scripts/sbp_rayleigh.py --optimise   (about a minute) recomputes the
 five free parameters of the optimised closure (OPTIMISED_PINS below and in
 source/sph/sbp_derivative.cc) from the (3,6) closure.
+
+       scripts/sbp_rayleigh.py --optimise-group   (about ten minutes) the
+same with the group-speed errors at 5-8 ppw added to the objective; it
+prints the pins and the phase and group errors they give.
+
+       scripts/sbp_rayleigh.py --group   the group speed of the optimised
+closure split like --split (along the face: order 6, 8, 10 or exact;
+across it: the lattice or 4x finer).
+
+       scripts/sbp_rayleigh.py --drp t ...   replaces the order-6 interior
+by the width-7 order-4 family with c_3 = t (t = 1/60 is the order-6
+stencil), the narrow correction that keeps the compact order-6 second
+difference along each axis, and prints its weights and the Rayleigh phase
+and group errors with the optimised pins.
 """
 import sys
 import math
@@ -202,11 +216,12 @@ def rayleigh_speed(kind, ppw, s=1.0, normal_correction=True, free=0.0,
     return math.sqrt(w2[0]) / k
 
 
-def rayleigh_group_speed(kind, ppw, s=1.0):
+def rayleigh_group_speed(kind, ppw, s=1.0, **options):
     """d omega / d k of the discrete Rayleigh mode (central difference in
-    k, the depth line's length fixed)."""
+    k, the depth line's length fixed); options as for rayleigh_speed."""
     k, dk = 2 * math.pi / (ppw * s), 1e-3 * 2 * math.pi / (ppw * s)
-    omega = lambda q: q * rayleigh_speed(kind, 2 * math.pi / (q * s), s)
+    omega = lambda q: q * rayleigh_speed(kind, 2 * math.pi / (q * s), s,
+                                         **options)
     return (omega(k + dk) - omega(k - dk)) / (2 * dk)
 
 
@@ -221,7 +236,8 @@ def exact_rayleigh_speed():
     return 0.5 * (lo + hi)
 
 
-def optimise(ppws=(4, 5, 6, 8, 12), radius_allowance=1.05):
+def optimise(ppws=(4, 5, 6, 8, 12), radius_allowance=1.05, group_ppws=(),
+             group_weight=0.0, iterations=(3000, 3000)):
     """The five free parameters of the order-6 closure of boundary accuracy
     2: least squares of the Rayleigh-speed errors at ppws (in %) with the
     1D spectral radius at most radius_allowance times that of the (3,6)
@@ -245,21 +261,106 @@ def optimise(ppws=(4, 5, 6, 8, 12), radius_allowance=1.05):
         radius = spectral_radius('optimised', pins=pins(x))
         return sum((100 * (rayleigh_speed('optimised', p, pins=pins(x)) /
                            cr - 1)) ** 2 for p in ppws) + \
+            group_weight * sum((100 * (rayleigh_group_speed(
+                'optimised', p, pins=pins(x)) / cr - 1)) ** 2
+                for p in group_ppws) + \
             1e3 * max(0.0, radius / r_max - 1) ** 2
 
     for method, options in (('Powell', {'xtol': 1e-7, 'ftol': 1e-10}),
                             ('Nelder-Mead', {'xatol': 1e-7, 'fatol': 1e-10})):
         x = minimize(objective, x, method=method,
-                     options=dict(options, maxiter=3000)).x
+                     options=dict(options, maxiter=iterations[
+                         method != 'Powell'])).x
     norm_pins, entry_pins = pins(x)
     print('optimised pins: norm %s, Q %s' %
           ({r: round(v, 6) for r, v in norm_pins.items()},
            {e: round(v, 6) for e, v in entry_pins.items()}))
+    print('1D spectral radius %.3f (bound %.3f)' %
+          (spectral_radius('optimised', pins=pins(x)), r_max))
+    for p in (3, 4, 5, 6, 7, 8, 10, 12):
+        print('%2d ppw: phase %+.3f %%, group %+.3f %%' % (
+            p, 100 * (rayleigh_speed('optimised', p, pins=pins(x)) / cr - 1),
+            100 * (rayleigh_group_speed('optimised', p, pins=pins(x)) / cr -
+                   1)))
+
+
+def order4_family(t):
+    """The width-7 central first differences of order 4 with c_3 = t
+    (consistency and the third-order condition fix c_1 and c_2; t = 1/60
+    is the order-6 stencil) and the narrow terms (difference order q,
+    weight) that make D^T D + N the compact order-6 second difference: the
+    symbol 4 s + 4/3 s^2 + 32/45 s^3 (s = sin^2(theta / 2)) minus g^2 as a
+    polynomial in s, whose coefficient of s^q is the weight of the q-th
+    difference times 4^q."""
+    P = np.polynomial.polynomial
+    c2 = (-1 - 48 * t) / 12
+    c = [(1 - 4 * c2 - 6 * t) / 2, c2, t]
+    cos = np.array([1.0, -2.0])  # cos(theta) in s
+    U = [np.array([1.0]), 2 * cos]  # sin(k theta) = sin(theta) U_{k-1}
+    for _ in range(2, len(c)):
+        U.append(P.polysub(P.polymul(2 * cos, U[-1]), U[-2]))
+    g = np.zeros(1)
+    for k, ck in enumerate(c, start=1):
+        g = P.polyadd(g, 2 * ck * U[k - 1])
+    g2 = P.polymul(P.polymul(g, g), np.array([0.0, 4.0, -4.0]))
+    d = np.concatenate([P.polysub([0, 4, 4 / 3, 32 / 45], g2), np.zeros(8)])
+    return c, [(q, d[q] / 4 ** q) for q in range(2, 7) if abs(d[q]) > 1e-14]
+
+
+def use_interior(c, narrow):
+    """The order-6 entries (closures, narrow terms and the symbols along
+    the face) with the interior stencil c."""
+    INTERIOR[6], NARROW[6] = list(c), list(narrow)
+    global symbols
+    exact_symbols = symbols
+
+    def drp_symbols(order, theta):
+        if order != 6:
+            return exact_symbols(order, theta)
+        sig = math.sin(theta / 2) ** 2
+        g = 2 * sum(ck * math.sin(k * theta) for k, ck in enumerate(c, 1))
+        return g, 4 * sig + 4 / 3 * sig ** 2 + 32 / 45 * sig ** 3 - g * g
+    symbols = drp_symbols
 
 
 if __name__ == '__main__':
     if sys.argv[1:] == ['--optimise']:
         optimise()
+        sys.exit()
+    if sys.argv[1:] == ['--optimise-group']:
+        optimise(group_ppws=(5, 6, 7, 8), group_weight=1.0,
+                 iterations=(25, 600))
+        sys.exit()
+    if sys.argv[1:] == ['--group']:
+        cr = exact_rayleigh_speed()
+        ppws = (4, 5, 6, 7, 8)
+        print('group speed, along face, depth line | ' +
+              ' | '.join('%d ppw' % p for p in ppws))
+        for tangential in (6, 8, 10, 'exact'):
+            for refine in (1, 4):
+                errs = [rayleigh_group_speed('optimised', p,
+                                             tangential=tangential,
+                                             refine=refine) / cr - 1
+                        for p in ppws]
+                print('%s, %s | ' % (tangential, 'lattice' if refine == 1
+                                     else 's/4') +
+                      ' | '.join('%+.2f %%' % (100 * e) for e in errs))
+        sys.exit()
+    if sys.argv[1:2] == ['--drp']:
+        cr = exact_rayleigh_speed()
+        for t in map(float, sys.argv[2:]):
+            c, narrow = order4_family(t)
+            use_interior(c, narrow)
+            print('c_3 = %.4f: c = %s, narrow %s, 1D spectral radius %.3f' %
+                  (t, ', '.join('%.5f' % v for v in c),
+                   ', '.join('%d: %+.6f' % qw for qw in narrow),
+                   spectral_radius('optimised')))
+            print('  phase ' + ', '.join(
+                '%d ppw %+.2f %%' % (p, 100 * (rayleigh_speed(
+                    'optimised', p) / cr - 1)) for p in (3, 4, 5, 6, 8)))
+            print('  group ' + ', '.join(
+                '%d ppw %+.2f %%' % (p, 100 * (rayleigh_group_speed(
+                    'optimised', p) / cr - 1)) for p in (4, 5, 6, 7, 8)))
         sys.exit()
     if sys.argv[1:] == ['--split']:
         # Which direction carries the optimised closure's Rayleigh error:
