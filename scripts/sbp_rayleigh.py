@@ -172,16 +172,22 @@ def spectral_radius(kind, free=0.0, pins=None, operators=None):
 
 def symbols(order, theta):
     """Interior symbols along the face at theta = k s: g of the central
-    first difference of the order (s g / s = its wavenumber) and the narrow
-    correction theta_compact^2 - g^2 (the order's compact second
-    difference), from the series of arcsin; order 'exact' gives (theta, 0)."""
+    first difference of the order (s g / s = its wavenumber; the stencil of
+    INTERIOR where it has one, else the series of arcsin, which the
+    stencils of orders 4 and 6 equal) and the narrow correction
+    theta_compact^2 - g^2 (the order's compact second difference, from the
+    series); order 'exact' gives (theta, 0)."""
     if order == 'exact':
         return theta, 0.0
     sig = math.sin(theta / 2) ** 2
     f = math.factorial
     p = order // 2
-    g = math.sin(theta) * sum(4 ** n * f(n) ** 2 / f(2 * n + 1) * sig ** n
-                              for n in range(p))
+    if order in INTERIOR:
+        g = 2 * sum(ck * math.sin(k * theta)
+                    for k, ck in enumerate(INTERIOR[order], start=1))
+    else:
+        g = math.sin(theta) * sum(4 ** n * f(n) ** 2 / f(2 * n + 1) * sig ** n
+                                  for n in range(p))
     compact = sum(2 * 4 ** n * f(n - 1) ** 2 / f(2 * n) * sig ** n
                   for n in range(1, p + 1))
     return g, compact - g * g
@@ -308,19 +314,9 @@ def order4_family(t):
 
 
 def use_interior(c, narrow):
-    """The order-6 entries (closures, narrow terms and the symbols along
-    the face) with the interior stencil c."""
+    """The order-6 entries (closures, narrow terms and, through INTERIOR,
+    the symbols along the face) with the interior stencil c."""
     INTERIOR[6], NARROW[6] = list(c), list(narrow)
-    global symbols
-    exact_symbols = symbols
-
-    def drp_symbols(order, theta):
-        if order != 6:
-            return exact_symbols(order, theta)
-        sig = math.sin(theta / 2) ** 2
-        g = 2 * sum(ck * math.sin(k * theta) for k, ck in enumerate(c, 1))
-        return g, 4 * sig + 4 / 3 * sig ** 2 + 32 / 45 * sig ** 3 - g * g
-    symbols = drp_symbols
 
 
 if __name__ == '__main__':
