@@ -1,9 +1,11 @@
 #!/usr/bin/python3
 """Overlay the vertical surface velocity of every method at each receiver.
 
-Usage: plot_traces.py OUTPUT_DIR [PNG]
+Usage: plot_traces.py OUTPUT_DIR [PNG] [--methods sph,fem]
 Reads OUTPUT_DIR/{sph/receivers.csv, sph/receivers_raw.csv, fem/receivers.csv,
-analytic/receivers.csv} (those that exist) and writes OUTPUT_DIR/comparison.png.
+analytic/receivers.csv} (those that exist; with --methods only those methods'
+files, so that an earlier run's results in the same directory are not
+overlaid) and writes OUTPUT_DIR/comparison.png.
 """
 import csv
 import os
@@ -32,8 +34,14 @@ def read(path):
 
 
 def main():
-    out = sys.argv[1]
-    png = sys.argv[2] if len(sys.argv) > 2 else os.path.join(out, "comparison.png")
+    args = sys.argv[1:]
+    methods = None
+    if "--methods" in args:
+        i = args.index("--methods")
+        methods = set(args[i + 1].split(","))
+        del args[i:i + 2]
+    out = args[0]
+    png = args[1] if len(args) > 1 else os.path.join(out, "comparison.png")
     sources = [("analytic", "analytic/receivers.csv", "k-", 2.0),
                ("SPH sharpened", "sph/receivers.csv", "C0-", 1.2),
                ("SPH raw", "sph/receivers_raw.csv", "C0--", 1.0),
@@ -45,6 +53,9 @@ def main():
         # No deconvolution: one SPH curve.
         sources = [("SPH" if n == "SPH sharpened" else n, p, st, lw)
                    for n, p, st, lw in sources if n != "SPH raw"]
+    if methods is not None:
+        sources = [src for src in sources
+                   if src[1].split("/")[0] in methods | {"analytic"}]
     data = [(n, read(os.path.join(out, p)), st, lw)
             for n, p, st, lw in sources if os.path.exists(os.path.join(out, p))]
     if not data:

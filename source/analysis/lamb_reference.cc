@@ -158,15 +158,16 @@ namespace elastosph
     std::vector<analysis::ErrorRow> rows;
     for (unsigned int r = 0; r < computed.n_receivers(); ++r)
       {
-        double t_end = scene.receivers.error_window_end;
-        if (!(t_end > 0))
-          t_end = std::min(
-            scene.time.end_time,
-            analysis::first_reflection_time(scene.material.p_wave_speed(),
-                                            source,
-                                            scene.receivers.points[r],
-                                            lo,
-                                            hi));
+        // The traces end at End time, so does every window.
+        const double t_end = std::min(
+          scene.time.end_time,
+          scene.receivers.error_window_end > 0
+            ? scene.receivers.error_window_end
+            : analysis::first_reflection_time(scene.material.p_wave_speed(),
+                                              source,
+                                              scene.receivers.points[r],
+                                              lo,
+                                              hi));
         for (const bool velocity : {false, true})
           {
             const auto ref = velocity

@@ -155,14 +155,19 @@ main(int argc, char **argv)
 
   try
     {
-      // Rank 0 reads first, so a bad scene gives one message, not N.
-      int              ok = 1;
-      elastosph::Scene scene;
+      // Rank 0 reads and parses first, so a bad scene gives one message, not
+      // N; the others parse the text it read (only rank 0 has the standard
+      // input under mpirun).
+      int               ok = 1;
+      std::string       text;
+      elastosph::Scene  scene;
+      const std::string name = elastosph::scene_display_name(scene_file);
       if (root)
         {
           try
             {
-              scene = elastosph::read_scene(scene_file);
+              text  = elastosph::read_scene_text(scene_file);
+              scene = elastosph::read_scene_from_string(text, name);
             }
           catch (const elastosph::InputError &e)
             {
@@ -174,8 +179,10 @@ main(int argc, char **argv)
         ok = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, ok, 0);
       if (!ok)
         return 1;
+      if (mpi)
+        text = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, text, 0);
       if (!root)
-        scene = elastosph::read_scene(scene_file);
+        scene = elastosph::read_scene_from_string(text, name);
       if (scene.run_fem)
         start_mpi();
       if (validate)

@@ -11,9 +11,10 @@ namespace elastosph
     prm.enter_subsection("FEM");
     prm.declare_entry("Polynomial degree",
                       "2",
-                      Patterns::Integer(1, 8),
+                      Patterns::Integer(1, 6),
                       "Degree p of the FE_Q(p)^dim elements with "
-                      "Gauss-Lobatto nodes and quadrature (diagonal mass).");
+                      "Gauss-Lobatto nodes and quadrature (diagonal mass), 1 "
+                      "to 6 (the range of the matrix-free operator).");
     prm.declare_entry("Cell size",
                       "0",
                       Patterns::Double(0.0),

@@ -1005,8 +1005,12 @@ namespace elastosph
                        format_number(lambda_max) +
                        "); use a smaller step, or set Force time step = true "
                        "to run anyway.");
-        dt      = t.time_step;
-        n_steps = static_cast<unsigned long>(std::ceil(t.end_time / dt - 1e-9));
+        // Land exactly on the end time, as the SPH solver does: the given
+        // step is shortened to End time / ceil(End time / Time step).
+        n_steps = std::max(1UL,
+                           static_cast<unsigned long>(
+                             std::ceil(t.end_time / t.time_step - 1e-9)));
+        dt      = t.end_time / n_steps;
       }
     else
       {

@@ -24,9 +24,12 @@ namespace elastosph
                       "0",
                       Patterns::Double(0.0),
                       "End of the time window of the error measures against "
-                      "an analytic reference (time); 0: the earliest time a P "
-                      "wave reflected from a non-free face can reach the "
-                      "receiver, capped at End time.");
+                      "an analytic reference (time), capped at End time; 0: "
+                      "the time a P wave from the load centre, reflected once "
+                      "at a face of the box other than the top (free) face, "
+                      "reaches the receiver. From the edge of a square load "
+                      "the reflection can arrive up to Half width sqrt(2) / "
+                      "c_p earlier (doc/benchmarks.md, \"Convergence\").");
     prm.declare_entry("Surface times",
                       "",
                       Patterns::Anything(),

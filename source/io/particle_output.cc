@@ -3,6 +3,7 @@
 #include <deal.II/base/data_out_base.h>
 
 #include <fstream>
+#include <stdexcept>
 
 namespace elastosph
 {
@@ -52,6 +53,9 @@ namespace elastosph
     DataOutBase::VtkFlags flags(time);
     std::ofstream         out(file_name);
     DataOutBase::write_vtu(patches, names, ranges, flags, out);
+    out.close();
+    if (!out)
+      throw std::runtime_error("error while writing '" + file_name + "'");
   }
 
   void
@@ -60,6 +64,9 @@ namespace elastosph
   {
     std::ofstream out(file_name);
     dealii::DataOutBase::write_pvd_record(out, records);
+    out.close();
+    if (!out)
+      throw std::runtime_error("error while writing '" + file_name + "'");
   }
 
   template void

@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <iomanip>
+#include <stdexcept>
 
 namespace elastosph
 {
@@ -20,6 +21,9 @@ namespace elastosph
             out << "," << points[i][d];
           out << "," << values[k * n + i] << "\n";
         }
+    out.close();
+    if (!out)
+      throw std::runtime_error("error while writing '" + file_name + "'");
   }
 
   template struct SurfaceSamples<2>;

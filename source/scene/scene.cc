@@ -397,6 +397,13 @@ namespace elastosph
   Scene
   read_scene(const std::string &file_name, const std::string &extra_lines)
   {
+    return parse_text(read_scene_text(file_name) + "\n" + extra_lines,
+                      scene_display_name(file_name));
+  }
+
+  std::string
+  read_scene_text(const std::string &file_name)
+  {
     std::ostringstream text;
     if (file_name == "-")
       text << std::cin.rdbuf();
@@ -407,8 +414,13 @@ namespace elastosph
           throw InputError("Cannot open scene file '" + file_name + "'.");
         text << in.rdbuf();
       }
-    return parse_text(text.str() + "\n" + extra_lines,
-                      file_name == "-" ? "<stdin>" : file_name);
+    return text.str();
+  }
+
+  std::string
+  scene_display_name(const std::string &file_name)
+  {
+    return file_name == "-" ? "<stdin>" : file_name;
   }
 
   Scene

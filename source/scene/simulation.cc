@@ -17,12 +17,16 @@
 #include <deal.II/base/timer.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <memory>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 
 namespace elastosph
 {
@@ -85,6 +89,24 @@ namespace elastosph
             scene.fail("Surface load",
                        "Center",
                        format_point(c) + " lies outside the domain.");
+          // A box's face id 2 d (+ 1) is its lower (upper) face normal to
+          // axis d: the centre must lie on it (the load ignores the normal
+          // coordinate, so a centre off the face would be moved silently).
+          const unsigned int id = scene.surface_load.boundary_id;
+          if (domain.is_box() && id < 2 * dim)
+            {
+              const unsigned int d = id / 2;
+              const double       plane =
+                id % 2 ? domain.upper()[d] : domain.lower()[d];
+              if (std::abs(c[d] - plane) > tol)
+                scene.fail("Surface load",
+                           "Center",
+                           format_point(c) +
+                             " is not on the loaded face (Boundary id " +
+                             std::to_string(id) + ", the plane " +
+                             std::string(1, "xyz"[d]) + " = " +
+                             format_number(plane) + ").");
+            }
         }
       for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
         {
@@ -100,7 +122,103 @@ namespace elastosph
                          " lies outside the domain (bounding box " +
                          format_point(domain.lower()) + " to " +
                          format_point(domain.upper()) + ").");
+          // The exact solution of a point force is singular at the force.
+          if (scene.surface_load.active() &&
+              scene.surface_load.half_width == 0 &&
+              lamb_reference_applies(scene))
+            {
+              double r2 = 0;
+              for (unsigned int d = 0; d + 1 < dim; ++d)
+                r2 += std::pow(p[d] - scene.surface_load.center[d], 2);
+              if (std::sqrt(r2) <= tol)
+                scene.fail("Receivers",
+                           "Points",
+                           "receiver " + std::to_string(r) + " at " +
+                             format_point(p) +
+                             " coincides with the point force (Surface "
+                             "load/Half width = 0), where the exact solution "
+                             "the errors are measured against is singular; "
+                             "move it off the load or give the load a width.");
+            }
         }
+    }
+
+    // Before any method runs, the output directory must exist and take
+    // files (a run must not end with its results lost), and what an
+    // earlier run left there that this one would not rewrite goes: its
+    // errors, plot and summary, and the folders of the methods that run.
+    void
+    prepare_output_directory(const Scene &scene)
+    {
+      namespace fs          = std::filesystem;
+      const std::string dir = scene.output.directory.empty()
+                                ? std::string(".")
+                                : scene.output.directory;
+      std::error_code   ec;
+      fs::create_directories(dir, ec);
+      bool writable = !ec;
+      if (writable)
+        {
+          const std::string probe = dir + "/.elastosph_write_test";
+          {
+            std::ofstream f(probe);
+            writable = static_cast<bool>(f << "x" << std::flush);
+          }
+          fs::remove(probe, ec);
+        }
+      if (!writable)
+        scene.fail("Output",
+                   "Directory",
+                   "'" + dir + "' cannot be created or written to" +
+                     (ec ? " (" + ec.message() + ")" : std::string()) + ".");
+      for (const char *f : {"errors.csv",
+                            "surface_errors.csv",
+                            "comparison.png",
+                            "summary.json",
+                            "analytic/receivers.csv"})
+        fs::remove(dir + "/" + f, ec);
+      fs::remove(dir + "/analytic", ec); // only if empty
+      if (scene.run_sph)
+        fs::remove_all(dir + "/sph", ec);
+      if (scene.run_fem)
+        fs::remove_all(dir + "/fem", ec);
+    }
+
+    // A stream that failed (disk full, ...) must not pass for a result.
+    void
+    check_written(const std::ostream &stream, const std::string &path)
+    {
+      if (!stream)
+        throw std::runtime_error("writing '" + path + "' failed");
+    }
+
+    // JSON has no inf or nan: they become null. Strings are escaped.
+    std::string
+    json_number(const double x)
+    {
+      if (!std::isfinite(x))
+        return "null";
+      std::ostringstream s;
+      s << std::setprecision(10) << x;
+      return s.str();
+    }
+
+    std::string
+    json_string(const std::string &text)
+    {
+      std::string s = "\"";
+      for (const char c : text)
+        if (c == '"' || c == '\\')
+          s += std::string("\\") + c;
+        else if (static_cast<unsigned char>(c) < 0x20)
+          {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", c);
+            s += buf;
+          }
+        else
+          s += c;
+      return s + "\"";
     }
     // Overlay the traces with doc/plot_traces.py when python3-matplotlib is
     // there; a missing matplotlib only skips the picture.
@@ -112,7 +230,11 @@ namespace elastosph
       const std::string command =
         "/usr/bin/python3 -c 'import matplotlib' 2>/dev/null "
         "&& /usr/bin/python3 '" +
-        script + "' '" + scene.output.directory + "' > /dev/null 2>&1";
+        script + "' '" + scene.output.directory + "' --methods " +
+        (scene.run_sph && scene.run_fem ? "sph,fem"
+         : scene.run_sph                ? "sph"
+                                        : "fem") +
+        " > /dev/null 2>&1";
       if (std::system(command.c_str()) == 0)
         out << "Plot: " << scene.output.directory << "/comparison.png\n";
       else
@@ -253,23 +375,81 @@ namespace elastosph
       };
     // SPH runs on one process (it is not distributed yet); FEM on all.
     const bool root = first_rank();
-    if (scene.run_sph && root)
-      {
-        SPHSolver<dim> sph(scene, *domain);
-        sph.run(out);
-        results.emplace_back("sph", sph.traces(scene.sph.deconvolution));
-        if (scene.sph.deconvolution)
-          results.emplace_back("sph_raw", sph.traces(false));
-        summaries.emplace_back("sph", numbers(sph.summary()));
-        surfaces.emplace_back("sph", sph.surface_samples());
-      }
+    const bool parallel =
+      dealii::Utilities::MPI::job_supports_mpi() &&
+      dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1;
+    // What fails on the first rank alone must stop the others too (they
+    // would wait in the FEM's collective calls): a flag is broadcast, the
+    // first rank rethrows its error, the others leave quietly.
+    const auto agree = [&](const std::exception_ptr &error) {
+      if (!parallel)
+        {
+          if (error)
+            std::rethrow_exception(error);
+          return;
+        }
+      const int failed =
+        dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
+                                          static_cast<int>(error != nullptr),
+                                          0);
+      if (error)
+        std::rethrow_exception(error);
+      if (failed)
+        throw InputError("the first rank stopped the run");
+    };
+    // Both methods are set up (their time steps chosen and checked) before
+    // either runs or anything is written, so that a scene one of them
+    // refuses leaves no output behind.
+    std::unique_ptr<FEMSolver<dim>> fem;
     if (scene.run_fem)
+      fem = std::make_unique<FEMSolver<dim>>(scene, *domain);
+    std::unique_ptr<SPHSolver<dim>> sph;
+    {
+      std::exception_ptr error;
+      if (root)
+        try
+          {
+            if (scene.run_sph)
+              sph = std::make_unique<SPHSolver<dim>>(scene, *domain);
+            prepare_output_directory(scene);
+          }
+        catch (...)
+          {
+            error = std::current_exception();
+          }
+      agree(error);
+    }
+    if (sph)
       {
-        FEMSolver<dim> fem(scene, *domain);
-        fem.run(out);
-        results.emplace_back("fem", fem.receivers());
-        summaries.emplace_back("fem", fem.summary().entries());
-        surfaces.emplace_back("fem", fem.surface_samples());
+        std::exception_ptr error;
+        try
+          {
+            sph->run(out);
+            results.emplace_back("sph", sph->traces(scene.sph.deconvolution));
+            if (scene.sph.deconvolution)
+              results.emplace_back("sph_raw", sph->traces(false));
+            summaries.emplace_back("sph", numbers(sph->summary()));
+            surfaces.emplace_back("sph", sph->surface_samples());
+            sph.reset();
+          }
+        catch (...)
+          {
+            error = std::current_exception();
+          }
+        if (fem)
+          agree(error);
+        else if (error)
+          std::rethrow_exception(error);
+      }
+    else if (fem)
+      agree(nullptr);
+    if (fem)
+      {
+        fem->run(out);
+        results.emplace_back("fem", fem->receivers());
+        summaries.emplace_back("fem", fem->summary().entries());
+        surfaces.emplace_back("fem", fem->surface_samples());
+        fem.reset();
       }
 
     if (!root)
@@ -310,8 +490,11 @@ namespace elastosph
     if (!surface_rows.empty())
       {
         std::filesystem::create_directories(scene.output.directory);
-        std::ofstream csv(scene.output.directory + "/surface_errors.csv");
+        const std::string path = scene.output.directory + "/surface_errors.csv";
+        std::ofstream     csv(path);
         write_surface_error_csv(csv, surface_rows);
+        csv.close();
+        check_written(csv, path);
         out << "Surface errors (max |u_z error| / max |u_z| over the free "
                "surface, SW4's measure):\n";
         for (const auto &row : surface_rows)
@@ -327,8 +510,11 @@ namespace elastosph
     if (!errors.empty())
       {
         std::filesystem::create_directories(scene.output.directory);
-        std::ofstream csv(scene.output.directory + "/errors.csv");
+        const std::string path = scene.output.directory + "/errors.csv";
+        std::ofstream     csv(path);
         analysis::write_error_csv(csv, errors);
+        csv.close();
+        check_written(csv, path);
         out << "Errors (relative L2 over [0, window end]):\n";
         for (const auto &row : errors)
           out << "  " << std::setw(10) << row.method << " receiver "
@@ -340,46 +526,53 @@ namespace elastosph
       plot_comparison(scene, out);
 
     std::filesystem::create_directories(scene.output.directory);
-    std::ofstream json(scene.output.directory + "/summary.json");
-    json << std::setprecision(10) << "{\n  \"scene\": \"" << scene.source.name()
-         << "\",\n  \"dimension\": " << dim;
+    const std::string json_path = scene.output.directory + "/summary.json";
+    std::ofstream     json(json_path);
+    json << std::setprecision(10)
+         << "{\n  \"scene\": " << json_string(scene.source.name())
+         << ",\n  \"dimension\": " << dim;
     for (const auto &s : summaries)
       {
         json << ",\n  \"" << s.first << "\": {";
         for (unsigned int i = 0; i < s.second.size(); ++i)
           {
             // Numbers stay numbers; anything else becomes a JSON string.
-            const std::string &v   = s.second[i].second;
-            char              *end = nullptr;
-            std::strtod(v.c_str(), &end);
-            const bool number = !v.empty() && end && *end == '\0';
-            json << (i ? ", " : "") << "\"" << s.second[i].first
-                 << "\": " << (number ? v : "\"" + v + "\"");
+            const std::string &v      = s.second[i].second;
+            char              *end    = nullptr;
+            const double       x      = std::strtod(v.c_str(), &end);
+            const bool         number = !v.empty() && end && *end == '\0';
+            json << (i ? ", " : "") << json_string(s.second[i].first) << ": "
+                 << (number ? (std::isfinite(x) ? v : "null") : json_string(v));
           }
         json << "}";
       }
     json << ",\n  \"errors\": [";
     for (unsigned int i = 0; i < errors.size(); ++i)
-      json << (i ? "," : "") << "\n    {\"method\": \"" << errors[i].method
-           << "\", \"receiver\": " << errors[i].receiver
-           << ", \"component\": \"" << errors[i].component
-           << "\", \"rel_l2\": " << errors[i].rel_l2
-           << ", \"rel_max\": " << errors[i].rel_max
-           << ", \"time_shift\": " << errors[i].time_shift
-           << ", \"correlation\": " << errors[i].correlation
-           << ", \"window_end\": " << errors[i].window_end << "}";
+      json << (i ? "," : "")
+           << "\n    {\"method\": " << json_string(errors[i].method)
+           << ", \"receiver\": " << errors[i].receiver
+           << ", \"component\": " << json_string(errors[i].component)
+           << ", \"rel_l2\": " << json_number(errors[i].rel_l2)
+           << ", \"rel_max\": " << json_number(errors[i].rel_max)
+           << ", \"time_shift\": " << json_number(errors[i].time_shift)
+           << ", \"correlation\": " << json_number(errors[i].correlation)
+           << ", \"window_end\": " << json_number(errors[i].window_end) << "}";
     json << "\n  ],\n  \"surface_errors\": [";
     for (unsigned int i = 0; i < surface_rows.size(); ++i)
-      json << (i ? "," : "") << "\n    {\"method\": \""
-           << surface_rows[i].method << "\", \"time\": " << surface_rows[i].time
+      json << (i ? "," : "")
+           << "\n    {\"method\": " << json_string(surface_rows[i].method)
+           << ", \"time\": " << json_number(surface_rows[i].time)
            << ", \"points\": " << surface_rows[i].n_points
-           << ", \"err_inf\": " << surface_rows[i].err_inf
-           << ", \"sol_inf\": " << surface_rows[i].sol_inf << ", \"relative\": "
+           << ", \"err_inf\": " << json_number(surface_rows[i].err_inf)
+           << ", \"sol_inf\": " << json_number(surface_rows[i].sol_inf)
+           << ", \"relative\": "
            << (std::isfinite(surface_rows[i].relative)
                  ? format_number(surface_rows[i].relative)
                  : std::string("null"))
            << "}";
     json << "\n  ]\n}\n";
+    json.close();
+    check_written(json, json_path);
     out << "Summary in " << scene.output.directory << "/summary.json\n";
   }
 

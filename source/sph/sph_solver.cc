@@ -19,6 +19,7 @@
 #include <iomanip>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 
 namespace elastosph
 {
@@ -211,6 +212,23 @@ namespace elastosph
           }
         if (st.nearest < 1e-6 * ps.spacing)
           st.raw = {{nn, 1.0}};
+        else if (st.raw.empty() || !(st.weight_sum > 0))
+          // An empty Shepard stencil would record zeros silently.
+          scene.fail(
+            "Receivers",
+            "Points",
+            "receiver " + std::to_string(stencils.size()) + " at " +
+              [&] {
+                std::string p = "(";
+                for (unsigned int d = 0; d < dim; ++d)
+                  p += (d ? ", " : "") + format_number(xr[d]);
+                return p + ")";
+              }() +
+              " has no particle within the kernel support (radius " +
+              format_number(R) + ", SPH/Smoothing length " +
+              format_number(scene.sph.h()) + "; nearest particle at distance " +
+              format_number(st.nearest) +
+              "); put it on a particle or raise Smoothing length.");
         else
           for (auto &w : st.raw)
             w.second /= st.weight_sum;
@@ -996,20 +1014,28 @@ namespace elastosph
         const bool want_energy =
           scene.output.energy_interval > 0 &&
           (s % scene.output.energy_interval == 0 || s == n_steps);
+        // Snapshots keep their own schedule (as the FEM's do), also when it
+        // is finer than the receivers'.
+        const bool want_snap =
+          snap_interval > 0 && time >= next_snap - 1e-9 * dt;
         const bool check = want_energy || s % 50 == 0 || s == n_steps;
         advance(check, [&]() {
           record_surface();
-          if (!want_sample)
+          if (!want_sample && !want_snap)
             return;
           const auto t0 = clock::now();
-          record_receivers();
-          if (snap_interval > 0 && time >= next_snap - 1e-9 * dt)
+          if (want_sample)
+            {
+              record_receivers();
+              next_sample = sample_interval *
+                            (std::floor(time / sample_interval + 1e-6) + 1);
+            }
+          if (want_snap)
             {
               snapshot();
-              next_snap += snap_interval;
+              next_snap =
+                snap_interval * (std::floor(time / snap_interval + 1e-6) + 1);
             }
-          next_sample =
-            sample_interval * (std::floor(time / sample_interval + 1e-6) + 1);
           output_s += std::chrono::duration<double>(clock::now() - t0).count();
         });
         if (check)
@@ -1064,6 +1090,10 @@ namespace elastosph
       for (unsigned int r = 0; r < stencils.size(); ++r)
         out << r << "," << stencils[r].n_particles << ","
             << stencils[r].weight_sum << "," << stencils[r].nearest << "\n";
+      out.close();
+      if (!out)
+        throw std::runtime_error("error while writing '" + dir +
+                                 "/receiver_stencils.csv'");
     }
     output_s += std::chrono::duration<double>(clock::now() - t_out).count();
     summary_values = {{"particles", n},
@@ -1085,8 +1115,19 @@ namespace elastosph
       std::ofstream out(dir + "/summary.json");
       out << std::setprecision(10) << "{\n  \"method\": \"sph\"";
       for (const auto &v : summary_values)
-        out << ",\n  \"" << v.first << "\": " << v.second;
+        {
+          // JSON has no inf or nan.
+          out << ",\n  \"" << v.first << "\": ";
+          if (std::isfinite(v.second))
+            out << v.second;
+          else
+            out << "null";
+        }
       out << "\n}\n";
+      out.close();
+      if (!out)
+        throw std::runtime_error("error while writing '" + dir +
+                                 "/summary.json'");
     }
     log << "SPH: " << n_steps << " steps in " << stepping_s << " s ("
         << n * double(n_steps) / stepping_s / 1e6

@@ -20,7 +20,10 @@ namespace elastosph
                       "stability bound of the Integrator (leapfrog: 2 / "
                       "sqrt(largest eigenvalue of the operator), fourth "
                       "order: sqrt(3) times that). A larger value is refused "
-                      "unless Force time step is true.");
+                      "unless Force time step is true. Both methods shorten "
+                      "the step, if needed, to End time / n for the smallest "
+                      "whole n that keeps it at most this value, so that the "
+                      "last step ends exactly at End time.");
     prm.declare_entry("Safety factor",
                       "0.9",
                       Patterns::Double(0.0, 1.0),

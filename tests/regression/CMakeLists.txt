@@ -20,3 +20,15 @@ if(MPIEXEC_PROGRAM)
   set_tests_properties(fem_mpi_np1 PROPERTIES FIXTURES_SETUP fem_mpi_reference)
   set_tests_properties(fem_mpi_np2 PROPERTIES FIXTURES_REQUIRED fem_mpi_reference)
 endif()
+
+# The scene from standard input under mpirun: only rank 0 has the standard
+# input, so it hands the text to the others (before, they parsed an empty
+# scene, left, and rank 0 waited for them in the FEM forever).
+if(MPIEXEC_PROGRAM)
+  set(STDIN_DIR ${CMAKE_BINARY_DIR}/tests/fem_mpi_stdin)
+  add_test(NAME fem_mpi_stdin
+    COMMAND sh -c "{ cat '${CMAKE_SOURCE_DIR}/prm/lamb_3d_fem.prm'; printf 'subsection FEM\\n set Cell size = 1\\nend\\nsubsection Time\\n set End time = 1\\nend\\nsubsection Output\\n set Directory = ${STDIN_DIR}\\n set Plot = false\\nend\\n'; } | '${MPIEXEC_PROGRAM}' -np 2 --oversubscribe '$<TARGET_FILE:elastosph>' - && test -s '${STDIN_DIR}/fem/receivers.csv'")
+  set_tests_properties(fem_mpi_stdin PROPERTIES
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
+    TIMEOUT 120 LABELS "regression;mpi")
+endif()

@@ -147,6 +147,80 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Traction\n set Boundary ids = 5\n"
                " set Expression = 0; 0; sin(\nend\n",
                {"Expression", "sin("});
+  // Found only by the FEM's set-up, after SPH's: still nothing written.
+  expect_error("set Methods = sph, fem\nsubsection FEM\n set Cell size = 1\n"
+               "end\nsubsection Time\n set Time step = 0.25\nend\n",
+               {"Time step", "0.25", "FEM stability bound"});
+  expect_error("set Methods = sph, fem\nsubsection FEM\n set Polynomial "
+               "degree = 7\nend\n",
+               {"Polynomial degree", "7", "1...6"});
+  expect_error("subsection Surface load\n set Half width = 0\nend\n",
+               {"Points", "(0, 0, 0)", "point force", "singular"});
+  expect_error("subsection Surface load\n set Center = 0, 0, -3\nend\n",
+               {"Center", "(0, 0, -3)", "not on the loaded face", "z = 0"});
+  expect_error("subsection SPH\n set Smoothing length = 0.1\nend\n"
+               "subsection Receivers\n set Points = 0.25, 0, 0\nend\n",
+               {"Points", "(0.25, 0, 0)", "no particle", "Smoothing length"});
+  expect_error("subsection Output\n set Directory = " +
+                 std::string(ELASTOSPH_SOURCE_DIR) +
+                 "/README.md/out\nend\nsubsection Time\n set End time = "
+                 "1\nend\n",
+               {"Directory", "README.md/out", "cannot be created"});
+}
+
+TEST(CommandLine, SnapshotsAndWhatAnEarlierRunLeft)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_rerun_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string output =
+    "subsection Output\n set Directory = " + dir.string() + "\n";
+  // Snapshots keep their own interval when it is finer than the
+  // receivers' (dt 0.125 at spacing 0.5: t = 0, 0.25, ..., 1).
+  auto r =
+    run("-",
+        scene_with(output + " set Snapshot interval = 0.25\nend\n"
+                            "subsection Receivers\n set Interval = 0.5\nend\n"
+                            "subsection Time\n set End time = 1\nend\n"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream      pvd(dir / "sph" / "particles.pvd");
+  std::ostringstream text;
+  text << pvd.rdbuf();
+  std::size_t n = 0;
+  for (auto at = text.str().find("<DataSet"); at != std::string::npos;
+       at      = text.str().find("<DataSet", at + 1))
+    ++n;
+  EXPECT_EQ(n, 5u) << text.str();
+  ASSERT_TRUE(std::filesystem::exists(dir / "errors.csv"));
+  // A second run into the same folder without an exact solution (a receiver
+  // below the surface) and without snapshots keeps nothing of the first:
+  // no errors.csv, no snapshot files.
+  r = run("-",
+          scene_with(output + "end\nsubsection Receivers\n set Points = 0, 0, "
+                              "-1\nend\nsubsection Time\n set End time = "
+                              "1\nend\n"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "errors.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "analytic"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "sph" / "particles_1.vtu"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "sph" / "receivers.csv"));
+  // A receiver on a transmitting face whose window holds no exact signal
+  // (for a point force it closes at the P arrival) has an infinite
+  // relative error: JSON says null, not inf.
+  r = run("-",
+          scene_with(output + "end\nsubsection Receivers\n set Points = 3.5, "
+                              "0, 0\nend\nsubsection Surface load\n set Half "
+                              "width = 0\nend\nsubsection Time\n set End "
+                              "time = 3\nend\n"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream      json(dir / "summary.json");
+  std::ostringstream summary;
+  summary << json.rdbuf();
+  EXPECT_NE(summary.str().find("\"rel_l2\": null"), std::string::npos)
+    << summary.str();
+  EXPECT_EQ(summary.str().find("inf"), std::string::npos) << summary.str();
+  EXPECT_EQ(summary.str().find("nan"), std::string::npos) << summary.str();
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CommandLine, StabilityProtection)

@@ -108,6 +108,18 @@ namespace elastosph
   read_scene_from_string(const std::string &text,
                          const std::string &name = "scene");
 
+  /**
+   * The text of the scene file @p file_name ("-": all of standard input),
+   * unparsed. Under MPI only the first rank can read standard input, so it
+   * reads the text and hands it to the others.
+   */
+  std::string
+  read_scene_text(const std::string &file_name);
+
+  /// The name messages give the scene @p file_name ("-": "<stdin>").
+  std::string
+  scene_display_name(const std::string &file_name);
+
   /// Write every parameter with default and documentation in .prm form.
   void
   print_parameters(std::ostream &out);
