@@ -169,10 +169,11 @@ namespace elastosph
                                           const unsigned int        dim)
   {
     prm.enter_subsection("Surface load");
-    boundary_id    = prm.get_integer("Boundary id");
-    center         = parse_numbers(prm.get("Center"), "Center", dim);
-    half_width     = prm.get_double("Half width");
-    amplitude      = prm.get_double("Amplitude");
+    boundary_id = prm.get_integer("Boundary id");
+    half_width  = prm.get_double("Half width");
+    amplitude   = prm.get_double("Amplitude");
+    // dim components only where there is a load to centre.
+    center = parse_numbers(prm.get("Center"), "Center", active() ? dim : 0);
     time_function  = prm.get("Time function");
     pulse_duration = prm.get_double("Pulse duration");
     prm.leave_subsection();

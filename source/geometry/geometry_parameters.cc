@@ -59,10 +59,15 @@ namespace elastosph
                                        const unsigned int        dim)
   {
     prm.enter_subsection("Geometry");
-    shape        = prm.get("Shape") == "box" ? Shape::box : Shape::gmsh;
-    lower_corner = parse_numbers(prm.get("Lower corner"), "Lower corner", dim);
-    upper_corner = parse_numbers(prm.get("Upper corner"), "Upper corner", dim);
-    mesh_file    = prm.get("Mesh file");
+    shape = prm.get("Shape") == "box" ? Shape::box : Shape::gmsh;
+    // The corners need dim components only where they are used (a 2D mesh
+    // scene need not override their 3D defaults).
+    const unsigned int corner_size = shape == Shape::box ? dim : 0;
+    lower_corner =
+      parse_numbers(prm.get("Lower corner"), "Lower corner", corner_size);
+    upper_corner =
+      parse_numbers(prm.get("Upper corner"), "Upper corner", corner_size);
+    mesh_file              = prm.get("Mesh file");
     const std::string text = prm.get("Particle jitter");
     char             *end  = nullptr;
     jitter                 = std::strtod(text.c_str(), &end);

@@ -182,7 +182,13 @@ namespace elastosph
     guarded("Receivers", [&] { receivers.parse_parameters(prm, dimension); });
     guarded("Output", [&] { output.parse_parameters(prm); });
 
-    // The ablation switches belong to the paper's scheme.
+    // The ablation switches belong to the paper's scheme: another scheme
+    // refuses a value other than the default (a full parameter dump, which
+    // writes every default, is a valid scene).
+    dealii::ParameterHandler defaults;
+    declare_parameters(defaults);
+    defaults.enter_subsection("SPH");
+    prm.enter_subsection("SPH");
     if (sph.scheme != Scheme::paper)
       for (const char *entry : {"Volume correction",
                                 "Area correction",
@@ -190,8 +196,7 @@ namespace elastosph
                                 "Virtual layers",
                                 "Traction quadrature",
                                 "Area rule"})
-        if (source.where("SPH", entry).find("(default value)") ==
-            std::string::npos)
+        if (prm.get(entry) != defaults.get(entry))
           fail("SPH",
                entry,
                std::string("applies to Scheme = paper only (it selects an "
@@ -204,6 +209,7 @@ namespace elastosph
                       "and face weights and the nodal load"
                     : "consistent scheme has its own quadrature") +
                  ". Remove the line or set Scheme = paper.");
+    prm.leave_subsection();
 
     if (sph.stabilization > 0 && sph.scheme != Scheme::consistent)
       fail("SPH",

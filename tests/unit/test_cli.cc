@@ -360,3 +360,38 @@ TEST(CommandLine, ParameterReferenceIsCurrent)
     }
   EXPECT_GT(n_entries, 40u);
 }
+
+TEST(CommandLine, UnusedEntriesKeepTheir3DDefaultsIn2D)
+{
+  // A 2D box without a surface load: Surface load/Center (default
+  // "0, 0, 0") is not used and needs no 2D override; a used entry with the
+  // wrong size still fails.
+  const std::string scene =
+    "set Dimension = 2\nsubsection Geometry\n set Lower corner = -3.5, -7\n"
+    " set Upper corner = 3.5, 0\nend\nsubsection Boundary conditions\n"
+    " set Free = 3\n set Transmitting = 0, 1, 2\nend\nsubsection Surface "
+    "load\n set Boundary id = -1\nend\nsubsection Receivers\n set Points = "
+    "0, 0\nend\n";
+  const auto ok = run("--validate -", scene);
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("Scene is valid"), std::string::npos) << ok.output;
+  const auto bad =
+    run("--validate -",
+        scene + "subsection Surface load\n set Boundary id = 3\nend\n");
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_NE(bad.output.find("'Center'"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("3 components"), std::string::npos) << bad.output;
+}
+
+TEST(CommandLine, ParameterDumpIsAValidScene)
+{
+  // --print-parameters writes every entry at its default, the paper's
+  // ablation switches included: as a scene (the default scheme) it must
+  // validate; a non-default switch is still refused (BadInputFailsWithout
+  // Output).
+  const auto dump = run("--print-parameters");
+  ASSERT_EQ(dump.status, 0);
+  const auto r = run("--validate -", dump.output);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Scene is valid"), std::string::npos) << r.output;
+}
