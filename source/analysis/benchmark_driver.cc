@@ -79,7 +79,11 @@ namespace elastosph
       {"no area correction", {{"SPH/Area correction", "false"}}},
       {"no kernel correction", {{"SPH/Kernel correction", "false"}}},
       {"no virtual particles", {{"SPH/Virtual layers", "0"}}},
-      {"quintic spline", {{"SPH/Kernel", "quintic spline"}}},
+      // The guard refuses it (growing boundary modes, doc/stability.md):
+      // as an ablation it runs anyway, and the run-time check reports it.
+      {"quintic spline",
+       {{"SPH/Kernel", "quintic spline"},
+        {"SPH/Allow unstable settings", "true"}}},
       {"wendland c2", {{"SPH/Kernel", "wendland c2"}}},
       {"wendland c4", {{"SPH/Kernel", "wendland c4"}}},
       {"h 1.2", {}},
@@ -281,18 +285,46 @@ namespace elastosph
     quick          = prm.get_bool("Quick");
     quick_end_time = prm.get_double("Quick end time");
     overrides = parse_overrides(prm.get("Overrides"), fail_for("Overrides"));
+    // Entries each configuration sets after the Overrides would silently
+    // win over them.
+    for (const auto &o : overrides)
+      for (const char *own : {"Methods",
+                              "SPH/Scheme",
+                              "SPH/Particle spacing",
+                              "SPH/Smoothing length",
+                              "SPH/Summation by parts order",
+                              "SPH/Summation by parts closure",
+                              "Time/Integrator",
+                              "FEM/Polynomial degree",
+                              "FEM/Cell size",
+                              "Output/Directory",
+                              "Output/Plot",
+                              "Output/Snapshot interval"})
+        if (o.first == own)
+          fail_for("Overrides")(
+            "'" + o.first +
+            "' is set by each configuration (SPH runs, FEM runs, Ablations "
+            "and the driver's own output settings) and would be ignored; "
+            "choose it there, or in the base scene (Smoothing length: the "
+            "base scene's ratio to Particle spacing is kept).");
     receivers = prm.get("Receivers");
-    for (const auto &p : split_list(receivers, ';'))
-      try
-        {
-          parse_numbers(p, "Receivers", 3);
-        }
-      catch (const InputError &)
-        {
-          fail_for("Receivers")("'" + p +
-                                "' is not a point 'x, y, z' (points are "
-                                "separated by ';').");
-        }
+    if (!receivers.empty())
+      {
+        // Points of the base scene's dimension.
+        const unsigned int dim = read_scene(scene_file).dimension;
+        for (const auto &p : split_list(receivers, ';'))
+          try
+            {
+              parse_numbers(p, "Receivers", dim);
+            }
+          catch (const InputError &)
+            {
+              fail_for("Receivers")(
+                "'" + p + "' is not a point " +
+                (dim == 3 ? "'x, y, z'" : "'x, y' (the scene is 2D)") +
+                " (points are separated by ';').");
+            }
+      }
 
     const auto series = [&](const std::string &entry) {
       std::vector<std::pair<std::string, std::vector<double>>> result;
@@ -575,15 +607,23 @@ namespace elastosph
       row.solve_s   = s.get<double>(key("stepping_s", "stepping_seconds"));
       row.total_s   = row.setup_s + row.solve_s +
                     s.get<double>(key("output_s", "output_seconds"), 0.0);
-      // v_z errors of the method's own output (SPH: deconvolved when on).
+      // Vertical-velocity errors (v_z; 2D: v_y) of the method's own output
+      // (SPH: deconvolved when on). An undefined error (null in the JSON:
+      // the reference vanishes over the window) is NaN here, and so is the
+      // worst error it enters.
+      const std::string vertical =
+        tree.get<int>("dimension", 3) == 2 ? "vy" : "vz";
+      const auto worse = [](const double a, const double b) {
+        return std::isnan(a) || std::isnan(b) ? NAN : std::max(a, b);
+      };
       double outside = -1, worst = -1;
       for (const auto &e : tree.get_child("errors"))
         {
           const auto &r = e.second;
           if (r.get<std::string>("method") != c.method ||
-              r.get<std::string>("component") != "vz")
+              r.get<std::string>("component") != vertical)
             continue;
-          const double l2 = r.get<double>("rel_l2");
+          const double l2 = r.get<double>("rel_l2", NAN);
           const auto   i  = r.get<unsigned int>("receiver");
           if (row.receiver_errors.size() <= i)
             row.receiver_errors.resize(i + 1, NAN);
@@ -591,17 +631,17 @@ namespace elastosph
           if (i == 0)
             row.err_centre = l2;
           else
-            outside = std::max(outside, l2);
-          worst = std::max(worst, r.get<double>("rel_max"));
+            outside = worse(outside, l2);
+          worst = worse(worst, r.get<double>("rel_max", NAN));
         }
       if (const auto surface = tree.get_child_optional("surface_errors"))
         for (const auto &e : *surface)
           if (e.second.get<std::string>("method") == c.method)
             row.surface[e.second.get<double>("time")] =
               e.second.get<double>("relative", NAN);
-      if (outside >= 0)
+      if (!(outside < 0))
         row.err_outside = outside;
-      if (worst >= 0)
+      if (!(worst < 0))
         row.err_max = worst;
     }
 

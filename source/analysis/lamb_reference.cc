@@ -158,16 +158,20 @@ namespace elastosph
     std::vector<analysis::ErrorRow> rows;
     for (unsigned int r = 0; r < computed.n_receivers(); ++r)
       {
-        // The traces end at End time, so does every window.
-        const double t_end = std::min(
-          scene.time.end_time,
-          scene.receivers.error_window_end > 0
-            ? scene.receivers.error_window_end
-            : analysis::first_reflection_time(scene.material.p_wave_speed(),
-                                              source,
-                                              scene.receivers.points[r],
-                                              lo,
-                                              hi));
+        // The traces end at End time, so does every window; without a
+        // surface load (SPH against FEM only) there is no source to time a
+        // reflection from, and the window is the whole run.
+        double t_end = scene.time.end_time;
+        if (scene.receivers.error_window_end > 0)
+          t_end = std::min(t_end, scene.receivers.error_window_end);
+        else if (scene.surface_load.active())
+          t_end = std::min(
+            t_end,
+            analysis::first_reflection_time(scene.material.p_wave_speed(),
+                                            source,
+                                            scene.receivers.points[r],
+                                            lo,
+                                            hi));
         for (const bool velocity : {false, true})
           {
             const auto ref = velocity

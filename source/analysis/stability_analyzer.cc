@@ -878,8 +878,9 @@ namespace elastosph
     for (auto &x : u0)
       x = g(rng);
     solver.set_state(u0, v0);
-    // An energy-like norm: omega_max^2 |u|^2 + |v|^2.
-    const double w2   = 4.0 / (bound * bound);
+    // An energy-like norm: omega_max^2 |u|^2 + |v|^2 (omega_max^2 is the
+    // largest eigenvalue, whatever the integrator's bound in terms of it).
+    const double w2   = solver.largest_eigenvalue();
     const auto   norm = [&]() {
       double s = 0;
       for (unsigned int i = 0; i < n; ++i)

@@ -29,12 +29,18 @@ namespace elastosph
     else
       lamb2.emplace(material, load);
 
-    // Kept points: away from the load and off the other (absorbing) faces.
+    // Kept points: away from the load, off the other (absorbing) faces and
+    // outside a damping layer (its motion is damped, not the solid's).
     const auto  &lower = scene.geometry.lower_corner;
     const auto  &upper = scene.geometry.upper_corner;
     const double size  = std::abs(upper[0] - lower[0]);
     const double exclusion =
       4 * samples.resolution + scene.surface_load.half_width;
+    const double layer    = scene.boundary.damping_layer_width;
+    const auto   in_layer = [&](const unsigned int id, const double distance) {
+      return layer > 0 && distance < layer &&
+             scene.boundary.kind(id) == BoundaryKind::transmitting;
+    };
     std::vector<unsigned int> kept;
     for (unsigned int i = 0; i < samples.points.size(); ++i)
       {
@@ -45,7 +51,9 @@ namespace elastosph
           {
             r2 += std::pow(p[d] - scene.surface_load.center[d], 2);
             on_rim = on_rim || std::abs(p[d] - lower[d]) < 1e-9 * size ||
-                     std::abs(p[d] - upper[d]) < 1e-9 * size;
+                     std::abs(p[d] - upper[d]) < 1e-9 * size ||
+                     in_layer(2 * d, p[d] - lower[d]) ||
+                     in_layer(2 * d + 1, upper[d] - p[d]);
           }
         if (!on_rim && std::sqrt(r2) >= exclusion)
           kept.push_back(i);

@@ -215,6 +215,14 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
     EXPECT_NE(output.find("'0, 0'"), std::string::npos) << output;
   }
   {
+    // An entry every configuration sets itself would be ignored.
+    const auto [status, output] =
+      sweep_with(" set Overrides = SPH/Smoothing length = 0.75\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("'Overrides'"), std::string::npos) << output;
+    EXPECT_NE(output.find("SPH/Smoothing length"), std::string::npos) << output;
+  }
+  {
     const auto [status, output] = sweep_with(" set FEM runs = 9: 1\n");
     EXPECT_EQ(status, 1);
     EXPECT_NE(output.find("degree '9'"), std::string::npos) << output;
@@ -302,4 +310,57 @@ TEST(BenchmarkDriver, ShippedSweepsAreValid)
         ++n_sweeps;
       }
   EXPECT_GE(n_sweeps, 3u);
+}
+
+// A 2D scene: its vertical velocity is v_y, and the table's errors are
+// those of v_y (they were NaN when only v_z was looked for); a receiver
+// whose window holds no exact signal (a point force, the window closing
+// before the P wave arrives) has an undefined error, NaN in the table,
+// and its run still counts as ok.
+TEST(BenchmarkDriver, TwoDimensionalSweepAndUndefinedErrors)
+{
+  const auto dir   = scratch("twod");
+  const auto scene = dir / "lamb_2d.prm";
+  std::ofstream(scene)
+    << "set Dimension = 2\nsubsection Geometry\n set Lower corner = -3.5, -7\n"
+       " set Upper corner = 3.5, 0\nend\nsubsection Boundary conditions\n"
+       " set Free = 3\n set Transmitting = 0, 1, 2\nend\nsubsection Surface "
+       "load\n set Boundary id = 3\n set Center = 0, 0\n set Time function = "
+       "c6 bump\nend\nsubsection Receivers\n set Points = 0, 0; 2, 0\nend\n";
+  const auto sweep = dir / "sweep.prm";
+  std::ofstream(sweep) << "subsection Benchmark\n set Scene = "
+                       << scene.string()
+                       << "\n set Name = twod\n set Directory = "
+                       << dir.string()
+                       << "\n set Work directory = " << (dir / "runs").string()
+                       << "\n set Quick = true\n set Quick end time = 1\n"
+                          " set Receivers = 0, 0; 1, 0\n"
+                          " set SPH runs = summation by parts: 0.5\n"
+                          " set FEM runs =\n set Ablations =\nend\n";
+  const auto [status, output] = run_program("--benchmark " + sweep.string());
+  ASSERT_EQ(status, 0) << output;
+  auto rows = read_csv(dir / "twod.csv");
+  ASSERT_EQ(rows.size(), 1u) << output;
+  EXPECT_EQ(rows[0].at("status"), "ok");
+  EXPECT_TRUE(std::isfinite(std::stod(rows[0].at("err_centre"))));
+  EXPECT_TRUE(std::isfinite(std::stod(rows[0].at("err_outside"))));
+
+  // Point force, receiver 3 away: P arrives at 3 / sqrt(3) = 1.73 > 1.
+  const auto sweep3 = write_sweep(
+    dir,
+    " set Name = point\n set Directory = " + dir.string() +
+      "\n set Work directory = " + (dir / "runs3").string() +
+      "\n set Quick = true\n set Quick end time = 1\n set Overrides = "
+      "Surface load/Half width = 0\n set Receivers = 0.5, 0, 0; 3, 0, 0\n"
+      " set SPH runs = summation by parts: 0.5\n set FEM runs =\n"
+      " set Ablations =\n");
+  const auto point = run_program("--benchmark " + sweep3.string());
+  ASSERT_EQ(point.status, 0) << point.output;
+  rows = read_csv(dir / "point.csv");
+  ASSERT_EQ(rows.size(), 1u) << point.output;
+  EXPECT_EQ(rows[0].at("status"), "ok");
+  EXPECT_TRUE(std::isfinite(std::stod(rows[0].at("err_centre"))));
+  EXPECT_TRUE(std::isnan(std::stod(rows[0].at("err_outside"))))
+    << rows[0].at("err_outside");
+  EXPECT_GT(std::stod(rows[0].at("n_particles_or_dofs")), 0.0);
 }

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -86,6 +87,23 @@ TEST(SurfaceError, MeasureOfKnownFields)
   EXPECT_EQ(rows[0].n_points, kept);
   EXPECT_NEAR(rows[0].relative, 0.1, 1e-12);
   EXPECT_GT(rows[0].sol_inf, 1e-3);
+
+  // With a damping layer of width 1.5 the points within 1.5 of the
+  // transmitting side faces (x or y < 1.5 or > 10.5) record damped motion
+  // and are left out too.
+  const Scene layered =
+    read_scene(std::string(ELASTOSPH_SOURCE_DIR) + "/prm/lamb_3d_point.prm",
+               "subsection Receivers\n set Surface times = 2\nend\n"
+               "subsection Boundary conditions\n set Damping layer width = "
+               "1.5\nend\n");
+  unsigned int kept_outside = 0;
+  for (const auto &p : samples.points)
+    kept_outside += std::min({p[0], p[1], 12 - p[0], 12 - p[1]}) >= 1.5 &&
+                    std::hypot(p[0] - 6, p[1] - 6) >= 2.0;
+  const auto layer_rows = surface_errors(layered, samples, "test");
+  ASSERT_EQ(layer_rows.size(), 1u);
+  EXPECT_EQ(layer_rows[0].n_points, kept_outside);
+  EXPECT_LT(kept_outside, kept);
 }
 
 TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)

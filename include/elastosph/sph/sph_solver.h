@@ -125,7 +125,8 @@ namespace elastosph
     {
       return lambda_max;
     }
-    /// 2 / sqrt(largest_eigenvalue()).
+    /// The integrator's stable step: 2 / sqrt(largest_eigenvalue())
+    /// (leapfrog), 2 sqrt(3) / sqrt(largest_eigenvalue()) (fourth order).
     double
     time_step_bound() const;
     double
