@@ -5,9 +5,11 @@
 # time against error sweeps on both Lamb scenes.
 #
 # Usage: scripts/benchmarks.sh [micro|sweeps|all] (default all)
-# Writes doc/benchmarks/micro_sph.txt, micro_fem.txt, lamb_3d.{csv,md,png},
-# lamb_3d_point.{csv,md,png}, lamb_3d_layer.{csv,md,png}. The sweeps take
-# about an hour on 2 cores.
+# Writes doc/benchmarks/micro_sph.txt and micro_fem.txt (the raw Google
+# Benchmark output the tables of doc/benchmarks.md are read from; not kept
+# in the repository) and the sweeps' {csv,md,png} for every sweep file of
+# prm/benchmarks/ (lamb_3d, lamb_3d_fine, lamb_3d_layer, lamb_3d_layer_fine,
+# lamb_3d_point). The sweeps take about an hour on 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 what=${1:-all}
@@ -20,6 +22,8 @@ if [ "$what" = micro ] || [ "$what" = all ]; then
     if [ -x "$exe" ]; then
       echo "== micro-benchmarks: $exe"
       "$exe" --benchmark_min_time=0.3 | tee "doc/benchmarks/micro_$b.txt"
+    else
+      echo "== $exe not built (Google Benchmark missing?): skipped"
     fi
   done
 fi

@@ -4,6 +4,9 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/scripts/setup.sh"
-scene=${1:-$root/prm/lamb_3d.prm}
+scene=$(realpath "${1:-$root/prm/lamb_3d.prm}")
+# Output/Directory is relative to the working directory: run from the
+# repository root, so the default scene writes output/lamb_3d/ there.
+cd "$root"
 echo "== running $scene"
 "$root/build/elastosph" "$scene"

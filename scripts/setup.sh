@@ -6,8 +6,8 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
 packages=(build-essential cmake libdeal.ii-dev libeigen3-dev libhdf5-dev
-          libgtest-dev googletest libbenchmark-dev ccache numdiff
-          clang-format python3-matplotlib openmpi-bin)
+          libgtest-dev googletest libbenchmark-dev ccache
+          clang-format python3-matplotlib python3-scipy openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" \

@@ -6,10 +6,14 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/scripts/setup.sh"
 echo "== checking clang-format"
 cd "$root"
-unformatted=$(git ls-files '*.h' '*.cc' | xargs clang-format --dry-run 2>&1 | grep -c "warning:" || true)
-if [ "$unformatted" != "0" ]; then
-  git ls-files '*.h' '*.cc' | xargs clang-format --dry-run 2>&1 | grep "warning:" | cut -d: -f1 | sort -u
-  echo "== $unformatted formatting problems: run 'clang-format -i' on the files above"
+# -Werror: any problem (an unformatted file, a missing clang-format, a
+# style file it cannot read) fails the step instead of counting as none.
+files=$(git ls-files '*.h' '*.cc')
+[ -n "$files" ] || { echo "== no sources found by git ls-files"; exit 1; }
+if ! report=$(echo "$files" | xargs clang-format --dry-run -Werror 2>&1); then
+  echo "$report" | grep "warning:\|error:" | cut -d: -f1 | sort -u
+  echo "$report" | grep -v "warning:\|error:" | head -5
+  echo "== formatting check failed: run 'clang-format -i' on the files above"
   exit 1
 fi
 echo "== running tests"

@@ -13,7 +13,9 @@ add_dependencies(elastosph_unit_tests elastosph)
 deal_ii_setup_target(elastosph_unit_tests)
 gtest_discover_tests(elastosph_unit_tests
   DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "unit"
+  # A hang (an MPI deadlock, a run that never ends) fails its test instead
+  # of stalling CI; the longest test (StabilitySlow*) takes about 6 min.
+  PROPERTIES LABELS "unit" TIMEOUT 1200
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Command-line and regression tests: the real program on real scene files.

@@ -15,7 +15,7 @@ if(MPIEXEC_PROGRAM)
         $<TARGET_FILE:elastosph_unit_tests>
         --gtest_filter=FEMParallel.RankInvariance)
     set_tests_properties(fem_mpi_np${np} PROPERTIES
-      ENVIRONMENT "${FEM_MPI_ENV}" LABELS "regression;mpi")
+      ENVIRONMENT "${FEM_MPI_ENV}" LABELS "regression;mpi" TIMEOUT 300)
   endforeach()
   set_tests_properties(fem_mpi_np1 PROPERTIES FIXTURES_SETUP fem_mpi_reference)
   set_tests_properties(fem_mpi_np2 PROPERTIES FIXTURES_REQUIRED fem_mpi_reference)
