@@ -25,6 +25,20 @@ namespace elastosph
     if (sph.scheme == Scheme::weak_form ||
         sph.scheme == Scheme::summation_by_parts)
       return;
+    // The fourth-order step's bound 2 sqrt(3) / sqrt(lambda_max) holds for
+    // a real spectrum; these schemes' spectra are not real (their
+    // lambda_max is the power iteration's |lambda|), which is why auto
+    // picks leapfrog for them.
+    if (scene.time.integrator == Integrator::fourth_order &&
+        !sph.allow_unstable)
+      scene.fail("Time",
+                 "Integrator",
+                 std::string("fourth order with Scheme = ") +
+                   (sph.scheme == Scheme::paper ? "paper" : "consistent") +
+                   ": its stable step 2 sqrt(3) / sqrt(lambda_max) needs a "
+                   "real spectrum, and this scheme's operator is not "
+                   "symmetric (doc/stability.md). Use leapfrog or auto, or "
+                   "set SPH/Allow unstable settings = true.");
     const double ratio  = sph.h() / sph.particle_spacing;
     const bool   spline = sph.kernel == KernelType::cubic_spline ||
                         sph.kernel == KernelType::quintic_spline;

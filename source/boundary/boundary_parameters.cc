@@ -147,8 +147,10 @@ namespace elastosph
                       "1",
                       Patterns::Double(),
                       "Traction magnitude A (stress; force for a point "
-                      "force). The traction (0, 0, -A f(t)) pushes into the "
-                      "body.");
+                      "force). The traction is vertical, (0, 0, -A f(t)) (2D: "
+                      "(0, -A f(t))), on whichever face Boundary id names; "
+                      "on the top face, the Lamb problem's, it pushes into "
+                      "the body.");
     prm.declare_entry("Time function",
                       "triangle",
                       Patterns::Selection("triangle|c6 bump|ricker"),

@@ -173,7 +173,10 @@ namespace elastosph
                   share = w; // normalised below
                   point_weight_sum += w;
                 }
-              t = -load.amplitude * share * normal;
+              // Vertical, (0, 0, -A f) on every face, as the FEM's load
+              // and the Lamb solution (it pushes into the body on the top
+              // face; it used to follow the face normal here only).
+              t[dim - 1] = -load.amplitude * share;
             }
           patch_index[q] = patch_particle.size();
           patch_particle.push_back(b);

@@ -177,16 +177,20 @@ namespace elastosph
                       Patterns::Selection("particle|neighbour"),
                       "particle: T(x_a) sum_b W_ab A_b (the paper's eq. 19); "
                       "neighbour: sum_b W_ab A_b T(x_b).");
-    prm.declare_entry("Allow unstable settings",
-                      "false",
-                      Patterns::Bool(),
-                      "Run settings that the stability analysis finds "
-                      "unstable in the interior (cubic or quintic spline "
-                      "with Smoothing length >= 1.5 Particle spacing: the "
-                      "lattice symbol is indefinite, doc/stability.md), "
-                      "for stability experiments; otherwise they are "
-                      "refused. Not needed for Scheme = weak form, whose "
-                      "operator is semidefinite at every h.");
+    prm.declare_entry(
+      "Allow unstable settings",
+      "false",
+      Patterns::Bool(),
+      "Run settings that the stability analysis finds "
+      "unstable in the interior (cubic or quintic spline "
+      "with Smoothing length >= 1.5 Particle spacing: the "
+      "lattice symbol is indefinite, doc/stability.md; the "
+      "paper's scheme with the quintic spline; spline "
+      "kernels above Poisson ratio 0.45; Integrator = "
+      "fourth order with Scheme = paper or consistent, "
+      "whose spectra are not real), for stability "
+      "experiments; otherwise they are refused. Not needed for Scheme = weak form, whose "
+      "operator is semidefinite at every h.");
     prm.declare_entry("Stabilization",
                       "0",
                       Patterns::Double(0.0, 10.0),

@@ -6,6 +6,7 @@
 #include <elastosph/io/energy_series.h>
 #include <elastosph/io/particle_output.h>
 #include <elastosph/scene/scene.h>
+#include <elastosph/sph/neighbor_list.h>
 #include <elastosph/sph/sph_solver.h>
 
 #include <deal.II/base/function_parser.h>
@@ -170,8 +171,26 @@ namespace elastosph
     // only (the pattern of a matrix-free operator is built for it).
     if (scene.sph.smooths())
       {
-        const auto &row_start = op->row_start();
-        const auto &col       = op->col();
+        if (scene.sph.scheme == Scheme::summation_by_parts)
+          {
+            // Its operator's pattern is the lattice stencil (in 3D without
+            // the diagonal neighbours): the kernel sums take a neighbour
+            // list of the support.
+            NeighborList list;
+            list.build(std::vector<dealii::Point<dim>>(ps.position.begin(),
+                                                       ps.position.begin() + n),
+                       n,
+                       disc->kernel().support_radius());
+            smooth_start = std::move(list.start);
+            smooth_col   = std::move(list.index);
+          }
+        else
+          {
+            smooth_start = op->row_start();
+            smooth_col   = op->col();
+          }
+        const auto &row_start = smooth_start;
+        const auto &col       = smooth_col;
         smoothing_weight.resize(col.size());
         for (unsigned int a = 0; a < n; ++a)
           for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
@@ -242,8 +261,8 @@ namespace elastosph
             stencils.push_back(std::move(st));
             continue;
           }
-        const auto                    &row_start = op->row_start();
-        const auto                    &col       = op->col();
+        const auto                    &row_start = smooth_start;
+        const auto                    &col       = smooth_col;
         std::map<unsigned int, double> sharp;
         const double                   W0 = disc->kernel().value(0.0);
         for (const auto &w : st.raw)
@@ -263,6 +282,19 @@ namespace elastosph
       assign_on_huge_pages(*state, n * dim);
     fixed_next.assign(fixed.size() * dim, 0.0);
     fixed_velocity.assign(fixed.size() * dim, 0.0);
+    // Fixed rows start on their prescribed motion, as the FEM's do: u^0 =
+    // g(0), v^{-1/2} = (g(0) - g(-dt)) / dt (the step moves them on to
+    // g(t_{n+1}); starting at rest they jumped to g in the first step).
+    for (std::size_t k = 0; k < fixed.size(); ++k)
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          const auto       &x  = disc->particles().position[fixed[k]];
+          const std::size_t i  = std::size_t(fixed[k]) * dim + d;
+          const double      g0 = fixed_displacement(x, d, 0.0);
+          u[i]                 = g0;
+          v_half[i]            = (g0 - fixed_displacement(x, d, -dt)) / dt;
+          v_now[i]             = v_half[i];
+        }
     {
       std::vector<bool> loaded_row(n, false);
       for (const unsigned int a : loaded)
@@ -413,10 +445,10 @@ namespace elastosph
     // filter leaves quadratic fields untouched and only damps the rough
     // part.
     const double       af        = scene.sph.filter_coefficient;
-    const auto        &row_start = op->row_start();
-    const auto        &col       = op->col();
     const auto        &phi       = op->reproducing_weights();
     const bool         mls       = !phi.empty();
+    const auto        &row_start = mls ? op->row_start() : smooth_start;
+    const auto        &col       = mls ? op->col() : smooth_col;
     const unsigned int n         = disc->n_particles();
     // The new values go to a scratch vector that is then swapped in: no
     // allocation and no copy per call.
@@ -447,8 +479,8 @@ namespace elastosph
   std::vector<double>
   SPHSolver<dim>::deconvolve(const std::vector<double> &field) const
   {
-    const auto         &row_start = op->row_start();
-    const auto         &col       = op->col();
+    const auto         &row_start = smooth_start;
+    const auto         &col       = smooth_col;
     const unsigned int  n         = disc->n_particles();
     const double        W0        = disc->kernel().value(0.0);
     std::vector<double> result(field.size());

@@ -147,6 +147,9 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Traction\n set Boundary ids = 5\n"
                " set Expression = 0; 0; sin(\nend\n",
                {"Expression", "sin("});
+  expect_error("subsection SPH\n set Scheme = paper\nend\nsubsection Time\n"
+               " set Integrator = fourth order\nend\n",
+               {"Integrator", "fourth order", "real spectrum", "leapfrog"});
   // Found only by the FEM's set-up, after SPH's: still nothing written.
   expect_error("set Methods = sph, fem\nsubsection FEM\n set Cell size = 1\n"
                "end\nsubsection Time\n set Time step = 0.25\nend\n",

@@ -126,6 +126,14 @@ namespace
      "subsection Boundary conditions\n set Fixed = 2\n"
      " set Fixed displacement = 0; 0.01*sin(3*t)*x\n"
      " set Transmitting = 0, 1, 3\nend\n"},
+    // The same with g(0) != 0: the fixed rows start on g (u^0 = g(0),
+    // v^{-1/2} from g(-dt)); before session 17 they started at rest and
+    // jumped to g in the first step, energy from nowhere.
+    {"shaken_from_an_offset",
+     2,
+     "subsection Boundary conditions\n set Fixed = 2\n"
+     " set Fixed displacement = 0; 0.01*cos(3*t)*x\n"
+     " set Transmitting = 0, 1, 3\nend\n"},
     // A smooth pulse on the top face, a damping layer in front of the
     // transmitting faces: the load's work (with L applied to it by the
     // fourth-order step), the layer's springs and dissipation.

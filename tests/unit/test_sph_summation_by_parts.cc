@@ -597,3 +597,113 @@ TEST(SummationByParts, ResultsDoNotDependOnTheThreadCount)
   EXPECT_GT(largest, 0.01);
 }
 #endif
+
+TEST(SummationByParts, DeconvolutionSumsOverTheWholeKernelSupport)
+{
+  // With Deconvolution = true the sharpened receivers are eq. 35 over the
+  // whole kernel support. For a rigid translation c, which the scheme
+  // keeps exactly, and particles with the interior volume s^3 that gives
+  // c (1 + (1 - S) / (W(0) s^3)), S = sum_b W(x_a - x_b) s^3 the lattice
+  // sum of the cubic spline, computed here. The lattice stencil of the
+  // operator lacks the (+-1, +-1, +-1) neighbours: the sums on it gave
+  // 1.0386 c instead of 1.0000865 c (before session 17).
+  const auto dir = (std::filesystem::temp_directory_path() /
+                    ("elastosph_sbp_deconv_" + std::to_string(::getpid())))
+                     .string();
+  // 20 spacings per side: the receivers' stencils and their neighbours
+  // lie in the interior rows, where the norm is s^3.
+  const std::string text =
+    "set Dimension = 3\n"
+    "subsection Geometry\n set Lower corner = 0, 0, 0\n"
+    " set Upper corner = 5, 5, 5\nend\n"
+    "subsection SPH\n set Particle spacing = 0.25\n set Deconvolution = "
+    "true\nend\n"
+    "subsection Boundary conditions\n set Free = 0, 1, 2, 3, 4, 5\n"
+    " set Transmitting =\nend\n"
+    "subsection Surface load\n set Boundary id = -1\nend\n"
+    "subsection Time\n set End time = 0.3\nend\n"
+    "subsection Receivers\n set Points = 2.5, 2.5, 2.5; 2.6, 2.4, 2.45\n"
+    " set Interval = 0.1\nend\n"
+    "subsection Output\n set Directory = " +
+    dir + "\n set Plot = false\nend\n";
+  const Scene        scene = read_scene_from_string(text, "deconv.prm");
+  const Domain<3>    domain(scene);
+  SPHSolver<3>       solver(scene, domain);
+  const unsigned int n          = solver.discretization().n_particles();
+  const std::array<double, 3> c = {{0.01, -0.02, 0.03}};
+  std::vector<double>         u0(3 * n), v0(3 * n, 0.0);
+  for (unsigned int a = 0; a < n; ++a)
+    for (unsigned int d = 0; d < 3; ++d)
+      u0[3 * a + d] = c[d];
+  solver.set_state(u0, v0);
+  std::ostringstream log;
+  solver.run(log);
+
+  // The cubic spline (eq. 38) at h = s, normalised in 3D: its lattice sum.
+  const double s = 0.25, sigma = 1 / (M_PI * s * s * s);
+  const auto   W = [&](const double q) {
+    return q < 1   ? sigma * (1 - 1.5 * q * q + 0.75 * q * q * q)
+             : q < 2 ? sigma * 0.25 * std::pow(2 - q, 3)
+                     : 0.0;
+  };
+  double S = 0;
+  for (int i = -2; i <= 2; ++i)
+    for (int j = -2; j <= 2; ++j)
+      for (int k = -2; k <= 2; ++k)
+        S += W(std::sqrt(double(i * i + j * j + k * k))) * s * s * s;
+  const double factor = 1 + (1 - S) / (W(0) * s * s * s);
+
+  const auto sharp = solver.traces(true);
+  ASSERT_EQ(sharp.n_receivers(), 2u);
+  ASSERT_GT(sharp.n_times(), 2u);
+  double worst = 0;
+  for (unsigned int r = 0; r < 2; ++r)
+    for (unsigned int d = 0; d < 3; ++d)
+      for (const double x : sharp.displacement_trace(r, d))
+        worst = std::max(worst, std::abs(x - factor * c[d]));
+  std::cout << "[measured] deconvolved rigid translation: factor " << factor
+            << ", largest deviation " << worst << "\n";
+  EXPECT_GT(factor, 1.00008); // not trivially 1
+  EXPECT_LT(factor, 1.0001);
+  EXPECT_LT(worst, 1e-12);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SummationByParts, SurfaceLoadIsVerticalOnEveryFace)
+{
+  // The surface load is (0, 0, -A f) on whichever face carries it, as in
+  // the FEM solver: on the bottom face (id 4) too, where it pulls away from
+  // the body (it followed the face normal in SPH before session 17, so the
+  // two methods differed off the top face). Its total is -A (2 l)^2 f.
+  for (const int id : {5, 4})
+    {
+      const std::string text =
+        "set Dimension = 3\n"
+        "subsection Geometry\n set Lower corner = -2, -2, -4\n"
+        " set Upper corner = 2, 2, 0\nend\n"
+        "subsection SPH\n set Particle spacing = 0.25\nend\n"
+        "subsection Boundary conditions\n set Free = 4, 5\n"
+        " set Transmitting = 0, 1, 2, 3\nend\n"
+        "subsection Surface load\n set Boundary id = " +
+        std::to_string(id) + "\n set Center = 0, 0, " + (id == 5 ? "0" : "-4") +
+        "\n set Half width = 0.5\n set Time function = triangle\nend\n"
+        "subsection Receivers\n set Points =\nend\n";
+      const Scene     scene = read_scene_from_string(text, "load.prm");
+      const Domain<3> domain(scene);
+      const SPHDiscretization<3> disc(scene.sph,
+                                      scene.boundary,
+                                      domain,
+                                      generate_particles(scene, domain));
+      const SurfaceLoad<3>       load(scene, disc);
+      const unsigned int         n = disc.n_particles();
+      std::vector<double>        force(3 * n, 0.0);
+      load.add_to(1.0, force);
+      std::array<double, 3> total = {{0, 0, 0}};
+      for (unsigned int a = 0; a < n; ++a)
+        for (unsigned int d = 0; d < 3; ++d)
+          total[d] += disc.volume()[a] * force[3 * a + d];
+      EXPECT_NEAR(total[0], 0.0, 1e-14) << "id " << id;
+      EXPECT_NEAR(total[1], 0.0, 1e-14) << "id " << id;
+      EXPECT_NEAR(total[2], -1.0, 1e-12) << "id " << id;
+    }
+}

@@ -225,8 +225,11 @@ namespace elastosph
     std::function<double(const dealii::Point<dim> &, unsigned int, double)>
                                  fixed_displacement;
     std::vector<ReceiverStencil> stencils;
-    // W_ab V_b (b != a, real) on the operator's pattern, for eq. 33/35.
-    std::vector<double> smoothing_weight;
+    // The kernel neighbours of each particle (compressed rows: the
+    // operator's pattern, or a neighbour list where that pattern is not the
+    // kernel's support) and W_ab V_b (b != a, real) on them, for eq. 33/35.
+    std::vector<unsigned int> smooth_start, smooth_col;
+    std::vector<double>       smoothing_weight;
 
     double         setup_seconds = 0;
     double         lambda_max    = 0;
