@@ -201,7 +201,13 @@ namespace elastosph
                       "0: off. Measured on 7^dim boxes at s = h = 0.5: 0.3 "
                       "removes every growing mode in 2D (free and Lamb "
                       "boxes); it does not remove the static edge/corner "
-                      "modes of 3D boxes. Scheme = consistent only.");
+                      "modes of 3D boxes. Scheme = consistent only. The "
+                      "damping is explicit and the time step's bound leaves "
+                      "it out: with leapfrog a mode of frequency omega and "
+                      "damping rate gamma needs dt^2 omega^2 + 2 dt gamma "
+                      "<= 4 (estimated from the residual's range, not "
+                      "measured: in 3D at s = h = 0.5 beta from about 0.6 "
+                      "needs a Safety factor below 0.9).");
     prm.declare_entry("Area rule",
                       "shepard",
                       Patterns::Selection("shepard|geometric"),

@@ -953,6 +953,12 @@ namespace elastosph
     if (dt > time_step_bound())
       msg << "the time step " << dt << " exceeds the stability bound "
           << time_step_bound() << ".";
+    else if (scene.sph.stabilization > 0)
+      // Its damping is explicit (lagged by half a step) and the step's
+      // bound does not include it: a strong one needs a shorter step.
+      msg << "the Stabilization " << scene.sph.stabilization
+          << " (an explicit damping that the time step's bound does not "
+             "include: lower it, or lower Safety factor).";
     else if (scene.sph.scheme == Scheme::weak_form ||
              scene.sph.scheme == Scheme::summation_by_parts)
       msg << "the operator of this scheme is symmetric and negative "
