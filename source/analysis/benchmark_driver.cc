@@ -209,21 +209,23 @@ namespace elastosph
                       "gives the 'err centre' column, the worst of the others "
                       "the 'err outside' column; the tables list each one's "
                       "error and observed order. Empty: the base scene's.");
-    prm.declare_entry("SPH runs",
-                      "paper: 0.5, 0.25; consistent: 0.5, 0.25",
-                      Patterns::Anything(),
-                      "SPH series: 'scheme: spacing, spacing, ...' separated "
-                      "by ';'; 'summation by parts order 4' is the default "
-                      "scheme with Summation by parts order = 4, "
-                      "'summation by parts highest order' the default scheme "
-                      "with Summation by parts closure = highest order, a "
-                      "scheme name followed by ' leapfrog' runs with Time / "
-                      "Integrator = leapfrog. The ratio h / spacing of the "
-                      "base scene is kept.");
+    prm.declare_entry(
+      "SPH runs",
+      "paper: 0.5, 0.25; consistent: 0.5, 0.25",
+      Patterns::Anything(),
+      "SPH series: 'scheme: spacing, spacing, ...' separated "
+      "by ';', each from coarse to fine; 'summation by parts order 4' is the default "
+      "scheme with Summation by parts order = 4, "
+      "'summation by parts highest order' the default scheme "
+      "with Summation by parts closure = highest order, a "
+      "scheme name followed by ' leapfrog' runs with Time / "
+      "Integrator = leapfrog. The ratio h / spacing of the "
+      "base scene is kept.");
     prm.declare_entry("FEM runs",
                       "1: 0.5; 2: 0.5",
                       Patterns::Anything(),
-                      "FEM series: 'degree: cell size, ...' separated by ';'.");
+                      "FEM series: 'degree: cell size, ...' separated by ';', "
+                      "each from coarse to fine.");
     prm.declare_entry("Ablation spacing",
                       "0.5",
                       Patterns::Double(0.0),
@@ -351,6 +353,14 @@ namespace elastosph
             if (!(v > 0))
               fail_for(entry)("resolution " + format_number(v) +
                               " must be positive.");
+          // Coarse to fine: the observed orders are taken between
+          // neighbours in that order, and Quick runs the first (coarsest).
+          for (std::size_t k = 1; k < values.size(); ++k)
+            if (!(values[k] < values[k - 1]))
+              fail_for(entry)("the resolutions of '" + key.front() +
+                              "' must decrease (coarse to fine), got " +
+                              format_number(values[k - 1]) + " then " +
+                              format_number(values[k]) + ".");
           result.emplace_back(key.front(), values);
         }
       return result;

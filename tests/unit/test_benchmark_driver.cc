@@ -215,6 +215,14 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
     EXPECT_NE(output.find("'0, 0'"), std::string::npos) << output;
   }
   {
+    // Fine to coarse would give no observed orders.
+    const auto [status, output] =
+      sweep_with(" set SPH runs = paper: 0.25, 0.5\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("'SPH runs'"), std::string::npos) << output;
+    EXPECT_NE(output.find("must decrease"), std::string::npos) << output;
+  }
+  {
     // An entry every configuration sets itself would be ignored.
     const auto [status, output] =
       sweep_with(" set Overrides = SPH/Smoothing length = 0.75\n");
