@@ -461,6 +461,27 @@ TEST(SummationByParts, FreeBoxKeepsItsDiscreteEnergyOver100000Steps)
   EXPECT_LT(level_max, 15.0 * e0);
 }
 
+namespace
+{
+  // The nodal loads F_a of the scene @p text's surface load at t = 1 (the
+  // triangle pulse's peak), handed to @p check with the discretisation.
+  template <typename Check>
+  void
+  with_nodal_load(const std::string &text, const Check &check)
+  {
+    const Scene                scene = read_scene_from_string(text, "load.prm");
+    const Domain<3>            domain(scene);
+    const SPHDiscretization<3> disc(scene.sph,
+                                    scene.boundary,
+                                    domain,
+                                    generate_particles(scene, domain));
+    const SurfaceLoad<3>       load(scene, disc);
+    std::vector<double>        force(3 * disc.n_particles(), 0.0);
+    load.add_to(1.0, force);
+    check(disc, force);
+  }
+} // namespace
+
 TEST(SummationByParts, SquareLoadHasExactMomentsToDegreeFive)
 {
   // The nodal loads V_a F_a of a square traction whose edges fall off the
@@ -476,35 +497,28 @@ TEST(SummationByParts, SquareLoadHasExactMomentsToDegreeFive)
     " set Center = 0.13, -0.21, 0\n set Half width = 0.61\n"
     " set Time function = triangle\nend\n"
     "subsection Receivers\n set Points =\nend\n";
-  const Scene                scene = read_scene_from_string(text, "load.prm");
-  const Domain<3>            domain(scene);
-  const SPHDiscretization<3> disc(scene.sph,
-                                  scene.boundary,
-                                  domain,
-                                  generate_particles(scene, domain));
-  const SurfaceLoad<3>       load(scene, disc);
-  const unsigned int         n = disc.n_particles();
-  std::vector<double>        force(3 * n, 0.0);
-  load.add_to(1.0, force); // the triangle pulse is 1 at t = 1
-  const auto  &x    = disc.particles().position;
-  const double lo_x = 0.13 - 0.61, hi_x = 0.13 + 0.61, lo_y = -0.21 - 0.61,
-               hi_y = -0.21 + 0.61;
-  double worst      = 0;
-  for (unsigned int i = 0; i <= 5; ++i)
-    for (unsigned int j = 0; j <= 5; ++j)
-      {
-        double sum = 0;
-        for (unsigned int a = 0; a < n; ++a)
-          sum += disc.volume()[a] * force[3 * a + 2] * std::pow(x[a][0], i) *
-                 std::pow(x[a][1], j);
-        const double exact =
-          -(std::pow(hi_x, i + 1) - std::pow(lo_x, i + 1)) / (i + 1) *
-          (std::pow(hi_y, j + 1) - std::pow(lo_y, j + 1)) / (j + 1);
-        worst = std::max(worst, std::abs(sum - exact));
-      }
-  std::cout << "[measured] square load moments to degree 5: largest error "
-            << worst << "\n";
-  EXPECT_LT(worst, 1e-13);
+  with_nodal_load(text, [](const auto &disc, const auto &force) {
+    const unsigned int n = disc.n_particles();
+    const auto        &x = disc.particles().position;
+    const double lo_x = 0.13 - 0.61, hi_x = 0.13 + 0.61, lo_y = -0.21 - 0.61,
+                 hi_y = -0.21 + 0.61;
+    double worst      = 0;
+    for (unsigned int i = 0; i <= 5; ++i)
+      for (unsigned int j = 0; j <= 5; ++j)
+        {
+          double sum = 0;
+          for (unsigned int a = 0; a < n; ++a)
+            sum += disc.volume()[a] * force[3 * a + 2] * std::pow(x[a][0], i) *
+                   std::pow(x[a][1], j);
+          const double exact =
+            -(std::pow(hi_x, i + 1) - std::pow(lo_x, i + 1)) / (i + 1) *
+            (std::pow(hi_y, j + 1) - std::pow(lo_y, j + 1)) / (j + 1);
+          worst = std::max(worst, std::abs(sum - exact));
+        }
+    std::cout << "[measured] square load moments to degree 5: largest error "
+              << worst << "\n";
+    EXPECT_LT(worst, 1e-13);
+  });
 }
 
 TEST(SummationByParts, BadInputIsRefused)
@@ -688,22 +702,14 @@ TEST(SummationByParts, SurfaceLoadIsVerticalOnEveryFace)
         std::to_string(id) + "\n set Center = 0, 0, " + (id == 5 ? "0" : "-4") +
         "\n set Half width = 0.5\n set Time function = triangle\nend\n"
         "subsection Receivers\n set Points =\nend\n";
-      const Scene     scene = read_scene_from_string(text, "load.prm");
-      const Domain<3> domain(scene);
-      const SPHDiscretization<3> disc(scene.sph,
-                                      scene.boundary,
-                                      domain,
-                                      generate_particles(scene, domain));
-      const SurfaceLoad<3>       load(scene, disc);
-      const unsigned int         n = disc.n_particles();
-      std::vector<double>        force(3 * n, 0.0);
-      load.add_to(1.0, force);
-      std::array<double, 3> total = {{0, 0, 0}};
-      for (unsigned int a = 0; a < n; ++a)
-        for (unsigned int d = 0; d < 3; ++d)
-          total[d] += disc.volume()[a] * force[3 * a + d];
-      EXPECT_NEAR(total[0], 0.0, 1e-14) << "id " << id;
-      EXPECT_NEAR(total[1], 0.0, 1e-14) << "id " << id;
-      EXPECT_NEAR(total[2], -1.0, 1e-12) << "id " << id;
+      with_nodal_load(text, [id](const auto &disc, const auto &force) {
+        std::array<double, 3> total = {{0, 0, 0}};
+        for (unsigned int a = 0; a < disc.n_particles(); ++a)
+          for (unsigned int d = 0; d < 3; ++d)
+            total[d] += disc.volume()[a] * force[3 * a + d];
+        EXPECT_NEAR(total[0], 0.0, 1e-14) << "id " << id;
+        EXPECT_NEAR(total[1], 0.0, 1e-14) << "id " << id;
+        EXPECT_NEAR(total[2], -1.0, 1e-12) << "id " << id;
+      });
     }
 }
