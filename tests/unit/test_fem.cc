@@ -410,7 +410,15 @@ TEST(FEMStability, BoundIsSharp)
     std::cout << "FEM stability: bound " << bound << "; at 0.99 bound "
               << "energy " << rows.front().total() << " -> "
               << rows.back().total() << "\n";
-    EXPECT_LT(rows.back().total(), 10 * rows.front().total());
+    // Just below the bound the leapfrog invariant is still conserved (as
+    // in FEMEnergy.FreeBoxIsBounded), not merely bounded.
+    double lo = rows.front().total(), hi = lo;
+    for (const auto &row : rows)
+      {
+        lo = std::min(lo, row.total());
+        hi = std::max(hi, row.total());
+      }
+    EXPECT_LT((hi - lo) / rows.front().total(), 1e-10);
   }
   {
     const Scene  scene = make(1.01 * bound, true);

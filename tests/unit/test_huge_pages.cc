@@ -75,6 +75,10 @@ TEST(HugePages, LargeStorageIsAdvised)
   const std::string mode = huge_page_mode();
   if (mode.empty() || mode.find("[never]") != std::string::npos)
     GTEST_SKIP() << "transparent huge pages disabled on this system";
+  if (mode.find("[madvise]") == std::string::npos)
+    GTEST_SKIP() << "THP mode " << mode
+                 << ": every large mapping is eligible, the advice cannot be "
+                    "told apart";
   // 24 MiB: its 2 MiB-aligned interior is what the advice covers. (An
   // ordinary vector is not eligible in "madvise" mode unless it reuses heap
   // memory advised before: the advice stays with the heap's pages, so the

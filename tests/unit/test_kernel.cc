@@ -19,17 +19,18 @@ namespace
 
   // Integral of g(x) W(x) over the support by a tensor Gauss rule on the
   // bounding cube, split into cells of size h/4 so the kernel's knots and
-  // the support sphere are resolved. Returns {int W, int x_0^2 W}.
+  // the support sphere are resolved. Returns {int W, int x_0^2 W};
+  // @p gradient_moment is int x_0 dW/dx_0.
   template <int dim>
   std::pair<double, double>
-  moments(const Kernel<dim> &kernel, double &first_moment)
+  moments(const Kernel<dim> &kernel, double &gradient_moment)
   {
     const double            R  = kernel.support_radius();
     const unsigned int      n  = 24 * static_cast<unsigned int>(R + 0.5);
     const double            dx = 2 * R / n;
     const dealii::QGauss<1> g(4);
     double                  m0 = 0, m2 = 0;
-    first_moment = 0;
+    gradient_moment = 0;
     std::array<unsigned int, 3> c{};
     const unsigned int          n_cells = std::pow(n, dim);
     const unsigned int          n_q     = std::pow(g.size(), dim);
@@ -51,7 +52,7 @@ namespace
           const double W = kernel.value(x.norm());
           m0 += w * W;
           m2 += w * x[0] * x[0] * W;
-          first_moment += w * x[0] * W;
+          gradient_moment += w * x[0] * kernel.gradient(x)[0];
         }
     return {m0, m2};
   }
@@ -64,22 +65,35 @@ check_normalisation()
   for (const auto type : all_kernels)
     {
       const Kernel<dim> kernel(type, 0.7);
-      double            m1 = 0;
-      const auto        m  = moments(kernel, m1);
+      double            g1 = 0;
+      const auto        m  = moments(kernel, g1);
       // The quadrature does not resolve the curved support edge exactly;
       // the kernel vanishes there smoothly, so 1e-5 is ample.
       EXPECT_NEAR(m.first, 1.0, 1e-5) << to_string(type) << " dim " << dim;
-      EXPECT_NEAR(m1, 0.0, 1e-12) << to_string(type);
-      EXPECT_GT(m.second, 0.0);
+      // By parts, int x_0 dW/dx_0 = -int W = -1: checks the gradient.
+      EXPECT_NEAR(g1, -1.0, 1e-5) << to_string(type) << " dim " << dim;
+      // The second moment against the radial integral (1 / dim) int r^2 W
+      // over the ball (midpoint rule in r).
+      const unsigned int n_r    = 20000;
+      const double       dr     = kernel.support_radius() / n_r;
+      double             radial = 0;
+      for (unsigned int i = 0; i < n_r; ++i)
+        {
+          const double r = (i + 0.5) * dr;
+          radial += (dim == 3 ? 4 * M_PI * r * r : 2 * M_PI * r) * r * r *
+                    kernel.value(r) * dr / dim;
+        }
+      EXPECT_NEAR(m.second, radial, 1e-5 * radial)
+        << to_string(type) << " dim " << dim;
     }
 }
 
-TEST(Kernel, NormalisedAndZeroFirstMoment2D)
+TEST(Kernel, NormalisedWithExactGradientAndSecondMoments2D)
 {
   check_normalisation<2>();
 }
 
-TEST(Kernel, NormalisedAndZeroFirstMoment3D)
+TEST(Kernel, NormalisedWithExactGradientAndSecondMoments3D)
 {
   check_normalisation<3>();
 }

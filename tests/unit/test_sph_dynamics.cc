@@ -133,9 +133,11 @@ TEST(SPHDynamics, TransmittingBoxWithFilterDecays)
 
 TEST(SPHDynamics, ConsistentSchemeSpectrum)
 {
-  // Growth rates of the consistent scheme on small boxes, free and with
-  // transmitting faces (the dashpots are not in this spectrum: it is the
-  // undamped operator), measured and printed.
+  // The consistent scheme's free 3D boxes grow (its boundary rows are not
+  // symmetric: the static edge and corner modes of doc/stability.md). The
+  // growth rate of the step's spectrum is what the stepping itself shows:
+  // the energy of a random state grows at twice it (measured 0.66 and 0.64
+  // per unit time on the 5^3 and 7^3 boxes).
   for (const unsigned int cells : {4u, 6u})
     {
       const Scene scene =
@@ -143,9 +145,14 @@ TEST(SPHDynamics, ConsistentSchemeSpectrum)
       const Domain<3> domain(scene);
       SPHSolver<3>    solver(scene, domain);
       const double    gamma = spectral_growth_rate(solver);
+      // 400 steps: the fastest mode dominates the second half, and the
+      // energy (about e^{2 gamma t}, t about 220) stays finite.
+      const double rate = energy_growth(solver, 400);
       std::cout << "[measured] consistent scheme, free " << cells + 1
                 << "^3 box: largest discrete growth rate " << gamma
-                << " per unit time (dt " << solver.time_step() << ")\n";
-      EXPECT_GE(gamma, 0.0);
+                << " per unit time (dt " << solver.time_step()
+                << "), energy growth rate " << rate << "\n";
+      EXPECT_GT(gamma, 0.1);
+      EXPECT_NEAR(rate, 2 * gamma, 0.05 * 2 * gamma);
     }
 }

@@ -474,12 +474,15 @@ TEST(SPHWeakForm, AnalyzerWorksMatrixFree)
   ASSERT_GE(report.stability.size(), 3u);
   EXPECT_EQ(report.stability[0].method, "sph");
   EXPECT_EQ(report.stability[0].growing_modes, 0u) << log.str();
+  unsigned int n_boxes = 0;
   for (const auto &row : report.stability)
     if (row.method.rfind("sph_box", 0) == 0)
       {
+        ++n_boxes;
         EXPECT_EQ(row.growing_modes, 0u) << row.method << "\n" << log.str();
         EXPECT_TRUE(std::isfinite(row.dt_max));
       }
+  EXPECT_EQ(n_boxes, 2u) << log.str(); // sph_box_free, sph_box_scene
 }
 
 TEST(SPHWeakForm, LambSpacingHalf)
@@ -501,4 +504,18 @@ TEST(SPHWeakForm, LambSpacingHalf)
   // 5 % margin.
   EXPECT_LT(e.first, 0.98);
   EXPECT_LT(e.second, 1.05);
+  // A zero trace would also score about 1: the scheme must converge. At
+  // spacing 0.25 the errors fall (measured 0.504 / 0.747: 1.84x at the
+  // centre, 1.35x at the surface point, where its first-order face rows
+  // and the pulse's under-resolution weigh most).
+  const auto fine = elastosph_test::lamb_errors(
+    "subsection SPH\n set Scheme = weak form\n set Particle spacing = 0.25\n"
+    " set Smoothing length = 0.25\nend\n"
+    "subsection Surface load\n set Time function = c6 bump\nend\n"
+    "subsection Time\n set End time = 6\nend\n",
+    false);
+  std::cout << "[measured] weak form, spacing 0.25: centre " << fine.first
+            << ", (2,0,0) " << fine.second << "\n";
+  EXPECT_LT(fine.first, e.first / 1.5);
+  EXPECT_LT(fine.second, e.second / 1.2);
 }

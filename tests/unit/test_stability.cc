@@ -537,8 +537,9 @@ TEST(Stability, ResidualDampingKeepsQuadraticMotionUndamped)
 {
   // A quadratic velocity field feels no stabilization force: one step of
   // the consistent scheme on a free box gives the same velocity with and
-  // without it (R reproduces quadratics to round-off).
-  const auto step = [](const std::string &beta) {
+  // without it (R reproduces quadratics to round-off). A cubic one does
+  // feel it (the positive control: the damping is on).
+  const auto step = [](const std::string &beta, const bool cubic) {
     const Scene         box = consistent_box_2d(beta);
     const Domain<2>     domain(box);
     SPHSolver<2>        solver(box, domain);
@@ -549,17 +550,27 @@ TEST(Stability, ResidualDampingKeepsQuadraticMotionUndamped)
       {
         v[2 * a]     = 0.1 + 0.2 * x[a][0] - 0.05 * x[a][0] * x[a][1];
         v[2 * a + 1] = -0.3 * x[a][1] * x[a][1] + 0.1 * x[a][0];
+        if (cubic)
+          v[2 * a] += 0.2 * x[a][0] * x[a][0] * x[a][0];
       }
     solver.set_state(u, v);
     solver.advance(false);
     return solver.velocity();
   };
-  const auto plain = step("0"), damped = step("1");
-  double     diff = 0, scale = 0;
-  for (unsigned int i = 0; i < plain.size(); ++i)
-    {
-      diff  = std::max(diff, std::abs(plain[i] - damped[i]));
-      scale = std::max(scale, std::abs(plain[i]));
-    }
-  EXPECT_LT(diff, 1e-10 * scale);
+  const auto difference = [](const std::vector<double> &a,
+                             const std::vector<double> &b) {
+    double diff = 0, scale = 0;
+    for (unsigned int i = 0; i < a.size(); ++i)
+      {
+        diff  = std::max(diff, std::abs(a[i] - b[i]));
+        scale = std::max(scale, std::abs(a[i]));
+      }
+    return diff / scale;
+  };
+  const double quadratic = difference(step("0", false), step("1", false));
+  const double cubic     = difference(step("0", true), step("1", true));
+  std::cout << "[measured] stabilization's effect on one step: quadratic "
+            << quadratic << ", cubic " << cubic << " (relative)\n";
+  EXPECT_LT(quadratic, 1e-10);
+  EXPECT_GT(cubic, 1e-6);
 }

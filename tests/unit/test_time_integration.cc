@@ -21,6 +21,8 @@ namespace
   struct ModeErrors
   {
     double u = 0, v = 0, bound = 0;
+    /// Largest eigenvalue of -L / rho from the dense matrix.
+    double lambda_max = 0;
   };
 
   // Max errors of u^N and v^{N-1} against the mode after N steps to T.
@@ -72,7 +74,8 @@ namespace
                        std::abs(solver.velocity()[i] +
                                 omega * std::sin(omega * t_v) * phi[i]));
       }
-    e.bound = solver.time_step_bound();
+    e.bound      = solver.time_step_bound();
+    e.lambda_max = eig.eigenvalues().maxCoeff();
     return e;
   }
 } // namespace
@@ -96,7 +99,13 @@ TEST(TimeIntegration, LeapfrogSecondAndModifiedEquationFourthOrder)
   EXPECT_GT(f1.v / f2.v, 11.0);
   // Fourth order is also far more accurate at the same step.
   EXPECT_LT(f1.u, l1.u / 20);
-  EXPECT_NEAR(f1.bound / l1.bound, std::sqrt(3.0), 1e-12);
+  // The bounds against the dense spectrum: 2 / sqrt(lambda_max) and
+  // 2 sqrt(3) / sqrt(lambda_max), up to the solver's Lanczos estimate
+  // (within 1 % of lambda_max).
+  EXPECT_NEAR(l1.bound, 2 / std::sqrt(l1.lambda_max), 0.01 * l1.bound);
+  EXPECT_NEAR(f1.bound,
+              2 * std::sqrt(3.0) / std::sqrt(f1.lambda_max),
+              0.01 * f1.bound);
 }
 
 TEST(TimeIntegration, FourthOrderBoundIsSharp)
