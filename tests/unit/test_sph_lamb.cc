@@ -99,12 +99,12 @@ TEST(SPHLamb, DefaultSchemeConverges)
   // The default scheme (summation by parts, order 6, the optimised closure
   // at the free face, fourth-order time), 0.5 -> 0.25 -> 0.125 (2.5 s).
   const auto e = refine("summation by parts", {0.5, 0.25, 0.125});
-  // Measured (end time 8, the benchmark's sampling) 0.634 -> 0.091 ->
-  // 0.0077 at the centre and 0.262 -> 0.147 -> 0.0071 at (2,0,0): orders
-  // 2.81, 3.57 and 0.83, 4.37 (the first step at the surface point is
-  // pre-asymptotic for every method, doc/benchmarks.md); session 5's
-  // closure has 0.0113 / 0.0265 at 0.125. About 10 % margin on the finest
-  // errors.
+  // Measured here (End time 6) 0.634 -> 0.0906 -> 0.00766 at the centre
+  // and 0.262 -> 0.147 -> 0.00714 at (2,0,0), as in the benchmark's run to
+  // 8 to three digits: orders 2.81, 3.56 and 0.84, 4.36 (the first step at
+  // the surface point is pre-asymptotic for every method,
+  // doc/benchmarks.md); session 5's closure has 0.0113 / 0.0265 at 0.125.
+  // About 10 % margin on the finest errors.
   EXPECT_LT(e[2].first, 0.0085);
   EXPECT_LT(e[2].second, 0.008);
   EXPECT_GT(order(e[0].first, e[1].first), 2.5);
