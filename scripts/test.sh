@@ -11,8 +11,8 @@ cd "$root"
 files=$(git ls-files '*.h' '*.cc')
 [ -n "$files" ] || { echo "== no sources found by git ls-files"; exit 1; }
 if ! report=$(echo "$files" | xargs clang-format --dry-run -Werror 2>&1); then
-  echo "$report" | grep "warning:\|error:" | cut -d: -f1 | sort -u
-  echo "$report" | grep -v "warning:\|error:" | head -5
+  echo "$report" | grep "warning:\|error:" | cut -d: -f1 | sort -u || true
+  echo "$report" | grep -v "warning:\|error:" | head -5 || true
   echo "== formatting check failed: run 'clang-format -i' on the files above"
   exit 1
 fi
