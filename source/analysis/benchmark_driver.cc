@@ -213,14 +213,13 @@ namespace elastosph
       "SPH runs",
       "paper: 0.5, 0.25; consistent: 0.5, 0.25",
       Patterns::Anything(),
-      "SPH series: 'scheme: spacing, spacing, ...' separated "
-      "by ';', each from coarse to fine; 'summation by parts order 4' is the default "
-      "scheme with Summation by parts order = 4, "
-      "'summation by parts highest order' the default scheme "
-      "with Summation by parts closure = highest order, a "
-      "scheme name followed by ' leapfrog' runs with Time / "
-      "Integrator = leapfrog. The ratio h / spacing of the "
-      "base scene is kept.");
+      "SPH series: 'scheme: spacing, spacing, ...' separated by ';', each "
+      "from coarse to fine; 'summation by parts order 4' is the default "
+      "scheme with Summation by parts order = 4, 'summation by parts highest "
+      "order' the default scheme with Summation by parts closure = highest "
+      "order, a scheme name followed by ' leapfrog' runs with Time / "
+      "Integrator = leapfrog. The ratio h / spacing of the base scene is "
+      "kept.");
     prm.declare_entry("FEM runs",
                       "1: 0.5; 2: 0.5",
                       Patterns::Anything(),

@@ -2,6 +2,8 @@
 #include <elastosph/analysis/surface_error.h>
 #include <elastosph/analytic/lamb_2d.h>
 #include <elastosph/analytic/lamb_3d.h>
+#include <elastosph/boundary/damping_layer.h>
+#include <elastosph/geometry/domain.h>
 #include <elastosph/scene/scene.h>
 
 #include <algorithm>
@@ -36,11 +38,8 @@ namespace elastosph
     const double size  = std::abs(upper[0] - lower[0]);
     const double exclusion =
       4 * samples.resolution + scene.surface_load.half_width;
-    const double layer    = scene.boundary.damping_layer_width;
-    const auto   in_layer = [&](const unsigned int id, const double distance) {
-      return layer > 0 && distance < layer &&
-             scene.boundary.kind(id) == BoundaryKind::transmitting;
-    };
+    const Domain<dim>         domain(scene);
+    const DampingLayer<dim>   layer(scene, domain);
     std::vector<unsigned int> kept;
     for (unsigned int i = 0; i < samples.points.size(); ++i)
       {
@@ -51,11 +50,10 @@ namespace elastosph
           {
             r2 += std::pow(p[d] - scene.surface_load.center[d], 2);
             on_rim = on_rim || std::abs(p[d] - lower[d]) < 1e-9 * size ||
-                     std::abs(p[d] - upper[d]) < 1e-9 * size ||
-                     in_layer(2 * d, p[d] - lower[d]) ||
-                     in_layer(2 * d + 1, upper[d] - p[d]);
+                     std::abs(p[d] - upper[d]) < 1e-9 * size;
           }
-        if (!on_rim && std::sqrt(r2) >= exclusion)
+        if (!on_rim && std::sqrt(r2) >= exclusion &&
+            !(layer.coefficient(p) > 0))
           kept.push_back(i);
       }
 

@@ -2,8 +2,13 @@
 #include <elastosph/base/text.h>
 
 #include <cerrno>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 namespace elastosph
 {
@@ -66,5 +71,50 @@ namespace elastosph
     out.precision(12);
     out << value;
     return out.str();
+  }
+
+  std::string
+  format_point(const double *x, const unsigned int n)
+  {
+    std::string s = "(";
+    for (unsigned int d = 0; d < n; ++d)
+      s += (d ? ", " : "") + format_number(x[d]);
+    return s + ")";
+  }
+
+  std::string
+  json_number(const double value)
+  {
+    if (!std::isfinite(value))
+      return "null";
+    std::ostringstream s;
+    s << std::setprecision(10) << value;
+    return s.str();
+  }
+
+  std::string
+  json_string(const std::string &text)
+  {
+    std::string s = "\"";
+    for (const char c : text)
+      if (c == '"' || c == '\\')
+        s += std::string("\\") + c;
+      else if (static_cast<unsigned char>(c) < 0x20)
+        {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          s += buf;
+        }
+      else
+        s += c;
+    return s + "\"";
+  }
+
+  void
+  close_checked(std::ofstream &out, const std::string &path)
+  {
+    out.close();
+    if (!out)
+      throw std::runtime_error("error while writing '" + path + "'");
   }
 } // namespace elastosph

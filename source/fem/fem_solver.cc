@@ -51,15 +51,6 @@ namespace elastosph
   namespace
   {
     std::string
-    format_point(const double *x, const unsigned int dim)
-    {
-      std::string s = "(";
-      for (unsigned int d = 0; d < dim; ++d)
-        s += (d ? ", " : "") + format_number(x[d]);
-      return s + ")";
-    }
-
-    std::string
     format_seconds(const double s)
     {
       std::ostringstream out;

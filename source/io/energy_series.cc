@@ -1,3 +1,4 @@
+#include <elastosph/base/text.h>
 #include <elastosph/io/energy_series.h>
 
 #include <fstream>
@@ -20,8 +21,7 @@ namespace elastosph
       out << row.step << ',' << row.time << ',' << row.kinetic << ','
           << row.strain << ',' << row.load_work << ',' << row.absorbed << ','
           << row.total() << '\n';
-    if (!out)
-      throw std::runtime_error("error while writing '" + path + "'");
+    close_checked(out, path);
   }
 
   EnergySeries

@@ -1,9 +1,9 @@
+#include <elastosph/base/text.h>
 #include <elastosph/io/particle_output.h>
 
 #include <deal.II/base/data_out_base.h>
 
 #include <fstream>
-#include <stdexcept>
 
 namespace elastosph
 {
@@ -53,9 +53,7 @@ namespace elastosph
     DataOutBase::VtkFlags flags(time);
     std::ofstream         out(file_name);
     DataOutBase::write_vtu(patches, names, ranges, flags, out);
-    out.close();
-    if (!out)
-      throw std::runtime_error("error while writing '" + file_name + "'");
+    close_checked(out, file_name);
   }
 
   void
@@ -64,9 +62,7 @@ namespace elastosph
   {
     std::ofstream out(file_name);
     dealii::DataOutBase::write_pvd_record(out, records);
-    out.close();
-    if (!out)
-      throw std::runtime_error("error while writing '" + file_name + "'");
+    close_checked(out, file_name);
   }
 
   template void

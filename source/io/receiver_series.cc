@@ -1,3 +1,4 @@
+#include <elastosph/base/text.h>
 #include <elastosph/io/receiver_series.h>
 
 #include <deal.II/base/hdf5.h>
@@ -103,8 +104,7 @@ namespace elastosph
             out << ',' << velocity(r, k)[d];
           out << '\n';
         }
-    if (!out)
-      throw std::runtime_error("error while writing '" + path + "'");
+    close_checked(out, path);
   }
 
   namespace

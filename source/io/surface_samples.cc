@@ -1,8 +1,8 @@
+#include <elastosph/base/text.h>
 #include <elastosph/io/surface_samples.h>
 
 #include <fstream>
 #include <iomanip>
-#include <stdexcept>
 
 namespace elastosph
 {
@@ -21,9 +21,7 @@ namespace elastosph
             out << "," << points[i][d];
           out << "," << values[k * n + i] << "\n";
         }
-    out.close();
-    if (!out)
-      throw std::runtime_error("error while writing '" + file_name + "'");
+    close_checked(out, file_name);
   }
 
   template struct SurfaceSamples<2>;

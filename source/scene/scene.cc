@@ -186,7 +186,7 @@ namespace elastosph
     // refuses a value other than the default (a full parameter dump, which
     // writes every default, is a valid scene).
     dealii::ParameterHandler defaults;
-    declare_parameters(defaults);
+    SPHParameters::declare_parameters(defaults);
     defaults.enter_subsection("SPH");
     prm.enter_subsection("SPH");
     if (sph.scheme != Scheme::paper)

@@ -44,10 +44,7 @@ namespace elastosph
     std::string
     format_point(const dealii::Point<dim> &p)
     {
-      std::string s = "(";
-      for (unsigned int d = 0; d < dim; ++d)
-        s += (d ? ", " : "") + format_number(p[d]);
-      return s + ")";
+      return elastosph::format_point(&p[0], dim);
     }
 
     // Checks that need the geometry: ids exist, receivers and the load lie
@@ -184,42 +181,6 @@ namespace elastosph
         fs::remove_all(dir + "/fem", ec);
     }
 
-    // A stream that failed (disk full, ...) must not pass for a result.
-    void
-    check_written(const std::ostream &stream, const std::string &path)
-    {
-      if (!stream)
-        throw std::runtime_error("writing '" + path + "' failed");
-    }
-
-    // JSON has no inf or nan: they become null. Strings are escaped.
-    std::string
-    json_number(const double x)
-    {
-      if (!std::isfinite(x))
-        return "null";
-      std::ostringstream s;
-      s << std::setprecision(10) << x;
-      return s.str();
-    }
-
-    std::string
-    json_string(const std::string &text)
-    {
-      std::string s = "\"";
-      for (const char c : text)
-        if (c == '"' || c == '\\')
-          s += std::string("\\") + c;
-        else if (static_cast<unsigned char>(c) < 0x20)
-          {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", c);
-            s += buf;
-          }
-        else
-          s += c;
-      return s + "\"";
-    }
     // Overlay the traces with doc/plot_traces.py when python3-matplotlib is
     // there; a missing matplotlib only skips the picture.
     void
@@ -419,9 +380,9 @@ namespace elastosph
           }
       agree(error);
     }
-    if (sph)
-      {
-        std::exception_ptr error;
+    {
+      std::exception_ptr error;
+      if (sph)
         try
           {
             sph->run(out);
@@ -436,13 +397,8 @@ namespace elastosph
           {
             error = std::current_exception();
           }
-        if (fem)
-          agree(error);
-        else if (error)
-          std::rethrow_exception(error);
-      }
-    else if (fem)
-      agree(nullptr);
+      agree(error);
+    }
     if (fem)
       {
         fem->run(out);
@@ -493,8 +449,7 @@ namespace elastosph
         const std::string path = scene.output.directory + "/surface_errors.csv";
         std::ofstream     csv(path);
         write_surface_error_csv(csv, surface_rows);
-        csv.close();
-        check_written(csv, path);
+        close_checked(csv, path);
         out << "Surface errors (max |u_z error| / max |u_z| over the free "
                "surface, SW4's measure):\n";
         for (const auto &row : surface_rows)
@@ -513,8 +468,7 @@ namespace elastosph
         const std::string path = scene.output.directory + "/errors.csv";
         std::ofstream     csv(path);
         analysis::write_error_csv(csv, errors);
-        csv.close();
-        check_written(csv, path);
+        close_checked(csv, path);
         out << "Errors (relative L2 over [0, window end]):\n";
         for (const auto &row : errors)
           out << "  " << std::setw(10) << row.method << " receiver "
@@ -571,8 +525,7 @@ namespace elastosph
                  : std::string("null"))
            << "}";
     json << "\n  ]\n}\n";
-    json.close();
-    check_written(json, json_path);
+    close_checked(json, json_path);
     out << "Summary in " << scene.output.directory << "/summary.json\n";
   }
 

@@ -68,8 +68,8 @@ namespace elastosph
       "select its ablations. consistent: the quadratic-exact very weak "
       "form (sessions 1-2), every row corrected to be exact for quadratic "
       "displacements, boundary rows included, with lumped volumes, exact "
-      "face areas and the traction "
-      "quadrature of eq. (16) (doc/theory.md); the ablation entries must then "
+      "face areas and the traction quadrature of eq. (16) (doc/theory.md); "
+      "the ablation entries must then "
       "stay at their defaults. weak form: the classic weak-form SPH baseline "
       "(strain from a corrected kernel-gradient sum, stress by Hooke's law, "
       "force as the adjoint divergence sum; symmetric and stable, traction-"
@@ -181,15 +181,13 @@ namespace elastosph
       "Allow unstable settings",
       "false",
       Patterns::Bool(),
-      "Run settings that the stability analysis finds "
-      "unstable in the interior (cubic or quintic spline "
-      "with Smoothing length >= 1.5 Particle spacing: the "
-      "lattice symbol is indefinite, doc/stability.md; the "
-      "paper's scheme with the quintic spline; spline "
-      "kernels above Poisson ratio 0.45; Integrator = "
-      "fourth order with Scheme = paper or consistent, "
-      "whose spectra are not real), for stability "
-      "experiments; otherwise they are refused. Not needed for Scheme = weak form, whose "
+      "Run settings that the stability analysis finds unstable in the "
+      "interior (cubic or quintic spline with Smoothing length >= 1.5 "
+      "Particle spacing: the lattice symbol is indefinite, doc/stability.md; "
+      "the paper's scheme with the quintic spline; spline kernels above "
+      "Poisson ratio 0.45; Integrator = fourth order with Scheme = paper or "
+      "consistent, whose spectra are not real), for stability experiments; "
+      "otherwise they are refused. Not needed for Scheme = weak form, whose "
       "operator is semidefinite at every h.");
     prm.declare_entry("Stabilization",
                       "0",

@@ -233,21 +233,16 @@ namespace elastosph
           st.raw = {{nn, 1.0}};
         else if (st.raw.empty() || !(st.weight_sum > 0))
           // An empty Shepard stencil would record zeros silently.
-          scene.fail(
-            "Receivers",
-            "Points",
-            "receiver " + std::to_string(stencils.size()) + " at " +
-              [&] {
-                std::string p = "(";
-                for (unsigned int d = 0; d < dim; ++d)
-                  p += (d ? ", " : "") + format_number(xr[d]);
-                return p + ")";
-              }() +
-              " has no particle within the kernel support (radius " +
-              format_number(R) + ", SPH/Smoothing length " +
-              format_number(scene.sph.h()) + "; nearest particle at distance " +
-              format_number(st.nearest) +
-              "); put it on a particle or raise Smoothing length.");
+          scene.fail("Receivers",
+                     "Points",
+                     "receiver " + std::to_string(stencils.size()) + " at " +
+                       format_point(coords.data(), dim) +
+                       " has no particle within the kernel support (radius " +
+                       format_number(R) + ", SPH/Smoothing length " +
+                       format_number(scene.sph.h()) +
+                       "; nearest particle at distance " +
+                       format_number(st.nearest) +
+                       "); put it on a particle or raise Smoothing length.");
         else
           for (auto &w : st.raw)
             w.second /= st.weight_sum;
@@ -1128,10 +1123,7 @@ namespace elastosph
       for (unsigned int r = 0; r < stencils.size(); ++r)
         out << r << "," << stencils[r].n_particles << ","
             << stencils[r].weight_sum << "," << stencils[r].nearest << "\n";
-      out.close();
-      if (!out)
-        throw std::runtime_error("error while writing '" + dir +
-                                 "/receiver_stencils.csv'");
+      close_checked(out, dir + "/receiver_stencils.csv");
     }
     output_s += std::chrono::duration<double>(clock::now() - t_out).count();
     summary_values = {{"particles", n},
@@ -1153,19 +1145,9 @@ namespace elastosph
       std::ofstream out(dir + "/summary.json");
       out << std::setprecision(10) << "{\n  \"method\": \"sph\"";
       for (const auto &v : summary_values)
-        {
-          // JSON has no inf or nan.
-          out << ",\n  \"" << v.first << "\": ";
-          if (std::isfinite(v.second))
-            out << v.second;
-          else
-            out << "null";
-        }
+        out << ",\n  \"" << v.first << "\": " << json_number(v.second);
       out << "\n}\n";
-      out.close();
-      if (!out)
-        throw std::runtime_error("error while writing '" + dir +
-                                 "/summary.json'");
+      close_checked(out, dir + "/summary.json");
     }
     log << "SPH: " << n_steps << " steps in " << stepping_s << " s ("
         << n * double(n_steps) / stepping_s / 1e6

@@ -1,6 +1,7 @@
 #ifndef elastosph_base_text_h
 #define elastosph_base_text_h
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,27 @@ namespace elastosph
   /// Format a number the way it reads best in a message (shortest exact).
   std::string
   format_number(double value);
+
+  /// "(x, y, z)": the @p n coordinates at @p x, each by format_number().
+  std::string
+  format_point(const double *x, unsigned int n);
+
+  /// A number as JSON writes it: inf and nan, which JSON lacks, are null.
+  std::string
+  json_number(double value);
+
+  /// @p text as a JSON string: quoted, with quotes, backslashes and control
+  /// characters escaped.
+  std::string
+  json_string(const std::string &text);
+
+  /**
+   * Close @p out, written to @p path, and throw std::runtime_error naming
+   * the file if anything failed (a full disk, ...): a truncated file must
+   * not pass for a result.
+   */
+  void
+  close_checked(std::ofstream &out, const std::string &path);
 } // namespace elastosph
 
 #endif
