@@ -200,12 +200,12 @@ namespace elastosph
                       "removes every growing mode in 2D (free and Lamb "
                       "boxes); it does not remove the static edge/corner "
                       "modes of 3D boxes. Scheme = consistent only. The "
-                      "damping is explicit and the time step's bound leaves "
-                      "it out: with leapfrog a mode of frequency omega and "
-                      "damping rate gamma needs dt^2 omega^2 + 2 dt gamma "
-                      "<= 4 (estimated from the residual's range, not "
-                      "measured: in 3D at s = h = 0.5 beta from about 0.6 "
-                      "needs a Safety factor below 0.9).");
+                      "damping is explicit, so it shortens the time step: "
+                      "with leapfrog a mode of frequency omega and damping "
+                      "rate mu needs dt^2 omega^2 + 2 dt mu <= 4, and the "
+                      "bound takes mu from the row sums of |R| (2D box at "
+                      "s = h = 0.5: 0.214 at beta = 1, 0.119 at beta = 3, "
+                      "against 0.305 undamped).");
     prm.declare_entry("Area rule",
                       "shepard",
                       Patterns::Selection("shepard|geometric"),

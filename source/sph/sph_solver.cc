@@ -122,8 +122,30 @@ namespace elastosph
 
     // Step size from the operator itself, plus what the springs (explicit
     // like L) can add to its largest eigenvalue.
-    step_eigenvalue    = stable_step_eigenvalue(*op, disc->volume(), rho);
-    lambda_max         = step_eigenvalue.value + spring_bound;
+    step_eigenvalue = stable_step_eigenvalue(*op, disc->volume(), rho);
+    lambda_max      = step_eigenvalue.value + spring_bound;
+    if (scene.sph.stabilization > 0)
+      {
+        // The damping beta (c_p / h) R is explicit like L: its rate enters
+        // the bound (time_step_bound()). |eig(R)| <= max_a sum_b |R_ab|
+        // (Gershgorin), R = phi - I.
+        const auto &row_start = op->row_start();
+        const auto &col       = op->col();
+        const auto &phi       = op->reproducing_weights();
+        double      r_max     = 0;
+        for (unsigned int a = 0; a < n; ++a)
+          {
+            double row = 1, self = 0;
+            for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
+              if (col[k] == a)
+                self += phi[k];
+              else
+                row += std::abs(phi[k]);
+            r_max = std::max(r_max, row - 1 + std::abs(self - 1));
+          }
+        damping_rate = scene.sph.stabilization * scene.material.p_wave_speed() /
+                       scene.sph.h() * r_max;
+      }
     const double bound = time_step_bound();
     if (scene.time.time_step > 0)
       {
@@ -324,7 +346,17 @@ namespace elastosph
     // Leapfrog on the modified operator A + dt^2/12 A^2 is stable while
     // dt^2 lambda (1 - dt^2 lambda / 12) <= 4 with 1 - dt^2 lambda / 12 >= 0,
     // i.e. for dt^2 lambda_max <= 12.
-    return (fourth_order ? 2.0 * std::sqrt(3.0) : 2.0) / std::sqrt(lambda_max);
+    const double undamped =
+      (fourth_order ? 2.0 * std::sqrt(3.0) : 2.0) / std::sqrt(lambda_max);
+    // An explicit damping of rate mu (u_tt = -omega^2 u - mu u_t, the
+    // velocity lagged by half a step) is stable with leapfrog while
+    // dt^2 omega^2 + 2 dt mu <= 4, i.e. dt <= 4 / (mu + sqrt(mu^2 + 4
+    // omega^2)); the same factor scales the fourth-order bound.
+    if (damping_rate <= 0)
+      return undamped;
+    const double mu = damping_rate;
+    return undamped * 4 / (mu + std::sqrt(mu * mu + 4 * lambda_max)) *
+           std::sqrt(lambda_max) / 2;
   }
 
   template <int dim>
@@ -949,11 +981,11 @@ namespace elastosph
       msg << "the time step " << dt << " exceeds the stability bound "
           << time_step_bound() << ".";
     else if (scene.sph.stabilization > 0)
-      // Its damping is explicit (lagged by half a step) and the step's
-      // bound does not include it: a strong one needs a shorter step.
+      // Its damping is explicit (lagged by half a step); the bound takes
+      // its rate from a row-sum estimate of R and the worst frequency.
       msg << "the Stabilization " << scene.sph.stabilization
-          << " (an explicit damping that the time step's bound does not "
-             "include: lower it, or lower Safety factor).";
+          << " (an explicit damping, in the time step's bound only through "
+             "an estimate: lower it, or lower Safety factor).";
     else if (scene.sph.scheme == Scheme::weak_form ||
              scene.sph.scheme == Scheme::summation_by_parts)
       msg << "the operator of this scheme is symmetric and negative "

@@ -574,3 +574,52 @@ TEST(Stability, ResidualDampingKeepsQuadraticMotionUndamped)
   EXPECT_LT(quadratic, 1e-10);
   EXPECT_GT(cubic, 1e-6);
 }
+
+TEST(Stability, ResidualDampingEntersTheStepBound)
+{
+  // The damping beta (c_p / h) R is explicit: with leapfrog a mode of
+  // frequency omega and rate mu needs dt^2 omega^2 + 2 dt mu <= 4, so the
+  // bound shrinks with beta (SPHSolver::time_step_bound(), mu from the row
+  // sums of R). 2D consistent box, s = h = 0.5, random start: stable at the
+  // bound, unstable at 0.9 of the undamped bound (the default step before
+  // the damping counted). Measured: the true limit lies at 1.1-1.3 (beta 1)
+  // and 1.3-1.6 (beta 3) of the bound.
+  const auto peak = [](const Scene &box, const double dt) {
+    Scene s                = box;
+    s.time.time_step       = dt;
+    s.time.force_time_step = true;
+    s.time.end_time        = 1e6;
+    const Domain<2>     domain(s);
+    SPHSolver<2>        solver(s, domain);
+    const unsigned int  n = solver.discretization().n_particles();
+    std::vector<double> u(2 * n), v(2 * n, 0.0);
+    for (unsigned int i = 0; i < 2 * n; ++i)
+      u[i] = std::sin(1.7 * i * i + 0.3 * i);
+    solver.set_state(u, v);
+    for (unsigned int k = 0; k < 3000; ++k)
+      solver.advance(false);
+    double m = 0;
+    for (const double x : solver.displacement())
+      m = std::isfinite(x) ? std::max(m, std::abs(x)) : HUGE_VAL;
+    return m;
+  };
+  for (const std::string beta : {"1", "3"})
+    {
+      const Scene     box = consistent_box_2d(beta);
+      const Domain<2> domain(box);
+      SPHSolver<2>    probe(box, domain);
+      const double    bound    = probe.time_step_bound();
+      const double    undamped = 2 / std::sqrt(probe.largest_eigenvalue());
+      const double    at_bound = peak(box, bound);
+      const double    beyond   = peak(box, 0.9 * undamped);
+      std::cout << "[measured] Stabilization " << beta << ": bound " << bound
+                << " (undamped " << undamped << "), max|u| after 3000 steps "
+                << at_bound << " at the bound, " << beyond
+                << " at 0.9 of the undamped bound\n";
+      EXPECT_LT(bound, 0.9 * undamped);
+      // Bounded: the damped modes decay, the rigid drift the start excites
+      // grows linearly (about 1e3 here).
+      EXPECT_LT(at_bound, 1e4);
+      EXPECT_GT(beyond, 1e8);
+    }
+}

@@ -126,7 +126,10 @@ namespace elastosph
       return lambda_max;
     }
     /// The integrator's stable step: 2 / sqrt(largest_eigenvalue())
-    /// (leapfrog), 2 sqrt(3) / sqrt(largest_eigenvalue()) (fourth order).
+    /// (leapfrog), 2 sqrt(3) / sqrt(largest_eigenvalue()) (fourth order),
+    /// both times 2 omega / (mu + sqrt(mu^2 + 4 omega^2)) with the
+    /// Stabilization's largest damping rate mu (omega^2 =
+    /// largest_eigenvalue()).
     double
     time_step_bound() const;
     double
@@ -231,8 +234,10 @@ namespace elastosph
     std::vector<unsigned int> smooth_start, smooth_col;
     std::vector<double>       smoothing_weight;
 
-    double         setup_seconds = 0;
-    double         lambda_max    = 0;
+    double setup_seconds = 0;
+    double lambda_max    = 0;
+    // Upper bound of the Stabilization's damping rate (1/time), 0 without.
+    double         damping_rate = 0;
     StepEigenvalue step_eigenvalue;
     double         dt               = 0;
     double         time             = 0;
