@@ -39,8 +39,22 @@ namespace elastosph
                    "real spectrum, and this scheme's operator is not "
                    "symmetric (doc/stability.md). Use leapfrog or auto, or "
                    "set SPH/Allow unstable settings = true.");
-    const double ratio  = sph.h() / sph.particle_spacing;
-    const bool   spline = sph.kernel == KernelType::cubic_spline ||
+    const double ratio = sph.h() / sph.particle_spacing;
+    // A support that does not reach the nearest lattice neighbour leaves
+    // every kernel sum with the particle alone: no stiffness, receivers
+    // reading zero.
+    if (const double R = Kernel<3>(sph.kernel, sph.h()).support_radius();
+        R <= sph.particle_spacing * (1 + 1e-12))
+      scene.fail("SPH",
+                 "Smoothing length",
+                 format_number(sph.h()) + ": the " + to_string(sph.kernel) +
+                   " kernel's support radius " + format_number(R) +
+                   " does not reach the nearest particle (Particle spacing " +
+                   format_number(sph.particle_spacing) +
+                   "), so the kernel sums have no neighbours. Use a "
+                   "Smoothing length with a support radius above the "
+                   "spacing (h = spacing is the paper's choice).");
+    const bool spline = sph.kernel == KernelType::cubic_spline ||
                         sph.kernel == KernelType::quintic_spline;
 
     // Interior symbol: indefinite, so growing at any time step and with any

@@ -175,7 +175,18 @@ namespace elastosph
     half_width  = prm.get_double("Half width");
     amplitude   = prm.get_double("Amplitude");
     // dim components only where there is a load to centre.
-    center = parse_numbers(prm.get("Center"), "Center", active() ? dim : 0);
+    try
+      {
+        center = parse_numbers(prm.get("Center"), "Center", active() ? dim : 0);
+      }
+    catch (const InputError &e)
+      {
+        // The defaults describe the 3D Lamb load: a 2D scene without a
+        // Surface load section meets them here.
+        throw InputError(
+          std::string(e.what()) +
+          " Set Surface load/Boundary id = -1 for no surface load.");
+      }
     time_function  = prm.get("Time function");
     pulse_duration = prm.get_double("Pulse duration");
     prm.leave_subsection();

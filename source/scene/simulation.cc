@@ -65,7 +65,9 @@ namespace elastosph
             scene.fail(section,
                        entry,
                        "boundary id " + std::to_string(id) +
-                         " does not exist; the geometry has ids " + ids + ".");
+                         " does not exist; the geometry has ids " + ids +
+                         (section == "Surface load" ? " (-1: no surface load)."
+                                                    : "."));
       };
       check_ids(scene.boundary.free_ids, "Boundary conditions", "Free");
       check_ids(scene.boundary.fixed_ids, "Boundary conditions", "Fixed");

@@ -187,8 +187,8 @@ namespace elastosph
       "the paper's scheme with the quintic spline; spline kernels above "
       "Poisson ratio 0.45; Integrator = fourth order with Scheme = paper or "
       "consistent, whose spectra are not real), for stability experiments; "
-      "otherwise they are refused. Not needed for Scheme = weak form, whose "
-      "operator is semidefinite at every h.");
+      "otherwise they are refused. Not needed for Scheme = weak form or "
+      "summation by parts, whose operators are semidefinite at every h.");
     prm.declare_entry("Stabilization",
                       "0",
                       Patterns::Double(0.0, 10.0),

@@ -147,6 +147,11 @@ namespace elastosph
                        scene.sph.h() * r_max;
       }
     const double bound = time_step_bound();
+    // A step longer than a quarter of the load's pulse samples it at a
+    // handful of points or not at all.
+    const double pulse_step = scene.surface_load.active()
+                                ? scene.surface_load.pulse_duration / 4
+                                : HUGE_VAL;
     if (scene.time.time_step > 0)
       {
         if (scene.time.time_step > bound && !scene.time.force_time_step)
@@ -158,20 +163,36 @@ namespace elastosph
                        (fourth_order ? "fourth-order integrator (2 sqrt(3) / "
                                        "sqrt(lambda_max)"
                                      : "leapfrog (2 / sqrt(lambda_max)") +
-                       ", lambda_max = " + format_number(lambda_max) +
+                       (damping_rate > 0
+                          ? " times 2 omega / (mu + sqrt(mu^2 + 4 omega^2)), "
+                            "mu = " +
+                              format_number(damping_rate) +
+                              " from the Stabilization"
+                          : std::string()) +
+                       ", lambda_max = omega^2 = " + format_number(lambda_max) +
                        ") for this operator; use at most the bound, or set "
                        "Force time step = true.");
+        if (scene.time.time_step > pulse_step && !scene.time.force_time_step)
+          scene.fail("Time",
+                     "Time step",
+                     format_number(scene.time.time_step) +
+                       " is longer than a quarter of Surface load/Pulse "
+                       "duration " +
+                       format_number(scene.surface_load.pulse_duration) +
+                       ": the load would be sampled at fewer than four "
+                       "steps. Use at most " +
+                       format_number(pulse_step) +
+                       ", or set Force time step = true.");
         dt = scene.time.time_step;
       }
     else
       {
-        dt = scene.time.safety_factor * bound;
         // The fourth-order step is sqrt(3) times leapfrog's: at coarse
         // spacings it would sample the load's pulse with a handful of steps
         // (Lamb, spacing 0.5: 7 per pulse duration), and the pulse, not the
         // operator, would set the error. Keep 16 steps per Pulse duration.
-        if (fourth_order && scene.surface_load.active())
-          dt = std::min(dt, scene.surface_load.pulse_duration / 16);
+        dt = std::min(scene.time.safety_factor * bound,
+                      fourth_order ? pulse_step / 4 : pulse_step);
       }
     // Land exactly on the end time.
     const unsigned int n_steps =

@@ -1,3 +1,4 @@
+#include <elastosph/base/exceptions.h>
 #include <elastosph/sph/neighbor_list.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/very_weak_operator.h>
@@ -188,7 +189,8 @@ namespace elastosph
     const auto         E  = exponents<dim>();
     constexpr unsigned Nq = n_monomials<dim>;
     reproducing.assign(matrix.n_blocks(), 0.0);
-    const auto &ps = disc.particles();
+    const auto               &ps = disc.particles();
+    std::vector<unsigned int> singular;
 #pragma omp parallel for schedule(dynamic, 16)
     for (unsigned int a = 0; a < n; ++a)
       {
@@ -208,6 +210,14 @@ namespace elastosph
             M += w[k - begin] * q[k - begin] * q[k - begin].transpose();
           }
         const Eigen::FullPivLU<Eigen::Matrix<double, Nq, Nq>> lu(M);
+        if (lu.rank() < int(Nq))
+          {
+            // Fewer distinct stencil points than quadratic monomials: no
+            // correction can make the row exact.
+#pragma omp critical
+            singular.push_back(a);
+            continue;
+          }
         // Moving-least-squares weights that reproduce quadratics at x_a:
         // sum_b phi_ab p(x_b) = p(x_a) (used by the consistent filter).
         {
@@ -261,6 +271,15 @@ namespace elastosph
                   w[k - begin] * q[k - begin].dot(c);
             }
       }
+    if (!singular.empty())
+      throw InputError(
+        "Scheme = consistent: the moment matrix of particle " +
+        std::to_string(*std::min_element(singular.begin(), singular.end())) +
+        " is singular (its stencil has fewer distinct points than the " +
+        std::to_string(Nq) +
+        " quadratic monomials); increase SPH/Smoothing length (the support "
+        "must reach the diagonal neighbours, h > 0.71 spacing for the cubic "
+        "spline).");
   }
 
   template class VeryWeakOperator<2>;

@@ -19,11 +19,14 @@ namespace elastosph
                       "Time step dt (time); 0 chooses Safety factor times the "
                       "stability bound of the Integrator (leapfrog: 2 / "
                       "sqrt(largest eigenvalue of the operator), fourth "
-                      "order: sqrt(3) times that). A larger value is refused "
-                      "unless Force time step is true. Both methods shorten "
-                      "the step, if needed, to End time / n for the smallest "
-                      "whole n that keeps it at most this value, so that the "
-                      "last step ends exactly at End time.");
+                      "order: sqrt(3) times that; with SPH/Stabilization "
+                      "less), and with a surface load at most Pulse duration "
+                      "/ 4 (SPH's fourth-order integrator: / 16). A larger "
+                      "value is refused unless Force time step is true. Both "
+                      "methods shorten the step, if needed, to End time / n "
+                      "for the smallest whole n that keeps it at most this "
+                      "value, so that the last step ends exactly at End "
+                      "time.");
     prm.declare_entry("Safety factor",
                       "0.9",
                       Patterns::Double(0.0, 1.0),
@@ -32,8 +35,9 @@ namespace elastosph
     prm.declare_entry("Force time step",
                       "false",
                       Patterns::Bool(),
-                      "Accept a Time step above the stability bound (for "
-                      "stability experiments).");
+                      "Accept a Time step above the stability bound or "
+                      "above a quarter of the surface load's Pulse duration "
+                      "(for stability experiments).");
     prm.declare_entry(
       "Integrator",
       "auto",

@@ -156,3 +156,33 @@ TEST(SPHDynamics, ConsistentSchemeSpectrum)
       EXPECT_NEAR(rate, 2 * gamma, 0.05 * 2 * gamma);
     }
 }
+
+TEST(SPHDynamics, AutomaticStepSamplesTheLoadPulse)
+{
+  // With a surface load the automatic step is at most a quarter of the
+  // Pulse duration (fourth-order integrator: a sixteenth), however large the
+  // stability bound: a short pulse is never stepped over. The paper's box
+  // at spacing 0.5 has a bound of about 0.3.
+  for (const std::string integrator : {"leapfrog", "fourth order"})
+    {
+      const Scene scene = read_scene_from_string(
+        "subsection Geometry\n set Lower corner = -4, -4, -4\n"
+        " set Upper corner = 4, 4, 0\nend\n"
+        "subsection Surface load\n set Pulse duration = 0.2\nend\n"
+        "subsection Receivers\n set Points = 1, 0, 0\nend\n"
+        "subsection SPH\n set Particle spacing = 0.5\n"
+        " set Summation by parts order = 4\nend\n"
+        "subsection Time\n set End time = 1\n set Integrator = " +
+          integrator + "\nend\n",
+        "pulse.prm");
+      const Domain<3>    domain(scene);
+      const SPHSolver<3> solver(scene, domain);
+      const double       cap = integrator == "leapfrog" ? 0.05 : 0.0125;
+      std::cout << "[measured] " << integrator << ": bound "
+                << solver.time_step_bound() << ", dt " << solver.time_step()
+                << " (cap " << cap << ")\n";
+      EXPECT_GT(0.9 * solver.time_step_bound(), cap);
+      EXPECT_LE(solver.time_step(), cap * (1 + 1e-12));
+      EXPECT_GT(solver.time_step(), 0.9 * cap);
+    }
+}

@@ -147,3 +147,53 @@ TEST(SPHLamb, DefaultSchemeFirstStepOverTheWholeTrace)
       EXPECT_LT(e[1][r], 0.135) << "receiver " << r;
     }
 }
+
+TEST(SPHLamb, DefaultSchemeWithOtherMaterials)
+{
+  // Density and Lame parameters other than 1, against the exact solution
+  // of that material, with the pulse and the run stretched by 1 / c_s so
+  // that each spacing resolves the waves as with the unit material.
+  const auto run =
+    [](const double rho, const double lambda, const double mu, const double s) {
+      const double       stretch = 1 / std::sqrt(mu / rho);
+      std::ostringstream text;
+      text << "subsection SPH\n set Scheme = summation by parts\nend\n"
+           << "subsection Material\n set Density = " << rho
+           << "\n set Lame lambda = " << lambda << "\n set Lame mu = " << mu
+           << "\nend\nsubsection Surface load\n set Time function = c6 bump\n"
+           << " set Pulse duration = " << 2 * stretch << "\nend\n"
+           << "subsection Time\n set End time = " << 6 * stretch << "\nend\n";
+      return lamb_errors(text.str() + spacing_lines(s), false);
+    };
+  // (a) Similarity: rho = 2.3, lambda = mu = 0.7 is the unit material with
+  // time stretched by 1 / c_s = 1.81; the discrete run is the same run
+  // (dt = Pulse duration / 16 at this spacing), so its errors must be the
+  // unit material's. A solver or reference that used rho, lambda or mu
+  // inconsistently would move the arrivals and score about 1.
+  const Errors unit    = run(1, 1, 1, 0.25);
+  const Errors similar = run(2.3, 0.7, 0.7, 0.25);
+  std::cout << "[measured] unit material " << unit.first << " / " << unit.second
+            << ", rho 2.3, lambda = mu = 0.7 " << similar.first << " / "
+            << similar.second << " (centre / (2,0,0))\n";
+  EXPECT_NEAR(similar.first, unit.first, 1e-4 * unit.first);
+  EXPECT_NEAR(similar.second, unit.second, 1e-4 * unit.second);
+  // (b) Another Poisson ratio (lambda 1.9, mu 0.7: 0.365, c_p / c_s =
+  // 2.17). Measured at the centre 0.414 -> 0.0220 -> 0.0087, at (2, 0, 0)
+  // 0.461 -> 0.718 -> 0.0173 (FEM Q4 on cells of 0.5: 0.0043 / 0.027).
+  // At (2, 0, 0) the window ends when the reflected P arrives, which with
+  // the faster P now is before the Rayleigh pulse: it holds the P and S
+  // fronts, where the exact v_z is small, and at 0.25 the early wiggle of
+  // the discrete Rayleigh wave at 4-5 particles per wavelength
+  // (doc/benchmarks.md, "What the error at 0.25 is made of") dominates it.
+  std::vector<Errors> e;
+  for (const double s : {0.5, 0.25, 0.125})
+    e.push_back(run(2.3, 1.9, 0.7, s));
+  std::cout << "[measured] rho 2.3, lambda 1.9, mu 0.7: centre " << e[0].first
+            << " -> " << e[1].first << " -> " << e[2].first << ", (2,0,0) "
+            << e[0].second << " -> " << e[1].second << " -> " << e[2].second
+            << "\n";
+  EXPECT_LT(e[2].first, 0.01);
+  EXPECT_LT(e[2].second, 0.02);
+  EXPECT_GT(order(e[0].first, e[1].first), 3.0);
+  EXPECT_GT(order(e[1].first, e[2].first), 1.0);
+}

@@ -38,6 +38,24 @@ namespace
     // Every neighbour has the Shepard volume 1 / sum_b W_ab.
     return sum / shepard;
   }
+
+  // The cubic spline's lattice sum over the layer k = 0 of the face (the
+  // plane through the particle) and over the whole support, h = s = 1.
+  std::pair<double, double>
+  layer_and_full_kernel_sums()
+  {
+    const Kernel<3> kernel(KernelType::cubic_spline, 1.0);
+    double          layer = 0, full = 0;
+    for (int i = -2; i <= 2; ++i)
+      for (int j = -2; j <= 2; ++j)
+        for (int k = -2; k <= 2; ++k)
+          {
+            const double w = kernel.value(std::sqrt(i * i + j * j + k * k));
+            full += w;
+            layer += k == 0 ? w : 0.0;
+          }
+    return {layer, full};
+  }
 } // namespace
 
 TEST(SPHOperator, InteriorPatchTests)
@@ -187,9 +205,21 @@ TEST(SPHOperator, SmallFreeBoxSpectrum)
 
 TEST(SPHOperator, SurfaceLoadTotalForce)
 {
-  // The discrete traction integrates to amplitude x square area exactly,
-  // also when the square's edges fall between particles (spacing 7/9,
-  // 7/11, 7/15: edges at 0.5 lie mid-way or off the lattice).
+  // The discrete traction integrates to amplitude x square area exactly
+  // with geometric areas, also when the square's edges fall between
+  // particles (spacing 7/9, 7/11, 7/15: edges at 0.5 lie mid-way or off the
+  // lattice); with Shepard areas (eq. 20) each face particle's area is
+  // s^2 / (S sum_0) with S = 10 h / 7 (eq. 40) and sum_0 the kernel's
+  // lattice sum over the face layer, so the total is 7 / (10 sum_0).
+  // The momentum the particles receive, sum V_a F_a, follows from the same
+  // lattice sums (virtual layers complete the Shepard volumes, the kernel
+  // correction counts real neighbours only): the particle quadrature
+  // (eq. 19) loads the face rows with the share sum_0 / sum_full of the
+  // support, the neighbour quadrature spreads half of each patch over the
+  // second layer too, 1/2 (1 + sum_0 / sum_full). Independent of the
+  // spacing; the consistent scheme must reach 1.
+  const auto [sum_0, sum_full] = layer_and_full_kernel_sums();
+  const double shepard_total   = 7.0 / (10.0 * sum_0);
   for (const char *spacing :
        {"0.5", "0.7", "0.7777777777777778", "0.6363636363636364"})
     for (const char *rule : {"geometric", "shepard"})
@@ -213,19 +243,18 @@ TEST(SPHOperator, SurfaceLoadTotalForce)
                     << " quadrature: sum A_p T_p = " << patch[2]
                     << ", sum V_a F_a = " << momentum[2] << "\n";
           EXPECT_NEAR(patch[0], 0.0, 1e-14);
-          // The momentum the particles receive, sum V_a F_a, is short of the
-          // force: in the particle quadrature (eq. 19) only surface rows are
-          // loaded and carry 1/S of the kernel's plane integral per spacing
-          // (0.70 at h = s); the neighbour quadrature loads the second layer
-          // too (0.85). Pinned; the consistent scheme must reach 1.
-          EXPECT_NEAR(momentum[2],
-                      std::string(quadrature) == "particle" ? -0.700 : -0.850,
-                      0.002);
-          if (std::string(rule) == "geometric")
-            EXPECT_NEAR(patch[2], -1.0, 1e-12);
-          else
-            EXPECT_NEAR(patch[2], -1.0, 1e-3);
+          const double total =
+            std::string(rule) == "geometric" ? 1.0 : shepard_total;
+          const double share = std::string(quadrature) == "particle"
+                                 ? sum_0 / sum_full
+                                 : 0.5 * (1 + sum_0 / sum_full);
+          EXPECT_NEAR(patch[2], -total, 1e-12);
+          EXPECT_NEAR(momentum[2], -share * total, 1e-9);
         }
+  // The numbers: sum_0 = 0.70060, sum_full = 0.99997 (a plane integral of
+  // 1 / S = 0.7 and a volume integral of 1).
+  EXPECT_NEAR(sum_0, 0.7, 1e-3);
+  EXPECT_NEAR(sum_full, 1.0, 1e-4);
 }
 
 TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)

@@ -224,8 +224,11 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
   for (const auto &[order, name, prm] : variants)
     for (const unsigned int dim : {2u, 3u})
       {
-        const Scene scene =
-          elastosph_test::free_box(dim, box_cells(order), prm, 0.5);
+        Scene scene = elastosph_test::free_box(dim, box_cells(order), prm, 0.5);
+        // lambda != mu, rho != 1: every elastic term keeps its own factor.
+        scene.material.density     = 2.3;
+        scene.material.lame_lambda = 1.9;
+        scene.material.lame_mu     = 0.7;
         const double lambda = scene.material.lame_lambda,
                      mu     = scene.material.lame_mu;
         const auto run      = [&](auto dim_tag) {
@@ -711,5 +714,55 @@ TEST(SummationByParts, SurfaceLoadIsVerticalOnEveryFace)
         EXPECT_NEAR(total[1], 0.0, 1e-14) << "id " << id;
         EXPECT_NEAR(total[2], -1.0, 1e-12) << "id " << id;
       });
+    }
+}
+
+TEST(SummationByParts, InteriorSymbolIsTheNarrowSecondDifference)
+{
+  // Along a lattice axis each branch of the interior row is c^2 times the
+  // symbol of the narrow second difference of the order (the same-axis
+  // terms, doc/theory.md section 4): order 4 (-1, 16, -30, 16, -1) / 12,
+  // order 6 (2, -27, 270, -490, 270, -27, 2) / 180. Off the axes the
+  // relative phase error falls with the order's power of k: the ratio
+  // between ks = pi/4 and pi/8 along [1 1] is 2^order to leading order.
+  for (const unsigned int order : {4u, 6u})
+    {
+      const double s = 0.5;
+      const Scene  scene =
+        elastosph_test::free_box(2, 2 * box_cells(order), sbp_order(order), s);
+      const auto   symbol = sph_lattice_symbol<2>(scene);
+      const double cp2    = scene.material.p_wave_speed() *
+                         scene.material.p_wave_speed(),
+                   cs2 = scene.material.s_wave_speed() *
+                         scene.material.s_wave_speed();
+      const auto narrow = [&](const double t) {
+        return order == 4 ? (30 - 32 * std::cos(t) + 2 * std::cos(2 * t)) / 12
+                          : (490 - 540 * std::cos(t) + 54 * std::cos(2 * t) -
+                             4 * std::cos(3 * t)) /
+                              180;
+      };
+      double axis_error = 0;
+      for (const double t : {0.3, 1.0, 2.0, 3.0})
+        {
+          const auto w2 = symbol.acoustic_branches({t / s, 0.0});
+          axis_error =
+            std::max({axis_error,
+                      std::abs(w2[0] - cp2 * narrow(t) / (s * s)) / cp2,
+                      std::abs(w2[1] - cs2 * narrow(t) / (s * s)) / cs2});
+        }
+      const auto phase_error = [&](const double t) {
+        const double k = t / s;
+        const auto   w2 =
+          symbol.acoustic_branches({k / std::sqrt(2.0), k / std::sqrt(2.0)});
+        return std::abs(std::sqrt(w2[1] / cs2) / k - 1);
+      };
+      const double ratio = phase_error(M_PI / 4) / phase_error(M_PI / 8);
+      std::cout << "[measured] order " << order
+                << ": largest axis difference from the narrow symbol "
+                << axis_error << "; [1 1] shear phase error "
+                << phase_error(M_PI / 4) << " at ks = pi/4, ratio to pi/8 "
+                << ratio << " (2^order = " << std::pow(2.0, order) << ")\n";
+      EXPECT_LT(axis_error, 1e-10);
+      EXPECT_NEAR(std::log2(ratio), order, 0.3);
     }
 }

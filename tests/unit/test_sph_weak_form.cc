@@ -8,6 +8,7 @@
 #include <elastosph/boundary/surface_load.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/geometry/particle_generator.h>
+#include <elastosph/sph/kernel.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/sph_solver.h>
 #include <elastosph/sph/weak_form_operator.h>
@@ -439,9 +440,19 @@ TEST(SPHWeakForm, NodalLoadHasTheExactTotalForce)
                                    generate_particles(consistent, domain));
   const SurfaceLoad<3>       spread(consistent, cdisc);
   const double               share = -spread.total_particle_force(t)[2];
+  // Each patch's force reaches the particles with sum_a V_a W_ap: the face
+  // layer with V = s^3 / 2, the layers below with s^3, i.e. half the
+  // cubic spline's full lattice sum (h = s), by the symmetry of the layers.
+  const Kernel<3> kernel(KernelType::cubic_spline, 1.0);
+  double          lattice_sum = 0;
+  for (int i = -2; i <= 2; ++i)
+    for (int j = -2; j <= 2; ++j)
+      for (int k = -2; k <= 2; ++k)
+        lattice_sum += kernel.value(std::sqrt(i * i + j * j + k * k));
   std::cout << "[measured] Lamb load at spacing 0.5: sum V F = 1 (nodal), "
-            << share << " (kernel-spread weights W_ab A_p)\n";
-  EXPECT_LT(share, 0.7);
+            << share << " (kernel-spread weights W_ab A_p; half the lattice "
+            << "sum: " << 0.5 * lattice_sum << ")\n";
+  EXPECT_NEAR(share, 0.5 * lattice_sum, 1e-9);
 }
 
 TEST(SPHWeakForm, AblationEntriesAreRejected)

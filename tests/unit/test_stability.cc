@@ -3,12 +3,14 @@
 // velocities, and the static drift of the transmitting boundary. Tests named
 // StabilitySlow* take longer and are skipped in CI.
 #include <elastosph/analysis/stability_analyzer.h>
+#include <elastosph/boundary/surface_load.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/sph/sph_solver.h>
 #include <elastosph/time/stable_time_step.h>
 
 #include "sph_test_tools.h"
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -434,10 +436,35 @@ TEST(Stability, TransmittingBoundaryStepLoadDrift)
             << "), drift velocity over the second half " << drift
             << " (a rigid block on dashpots: " << -terminal << ")\n";
   ASSERT_TRUE(std::isfinite(at_end));
-  // Bounded: the drift is below 1 % of the rigid terminal velocity, and the
-  // static displacement is the measured one (pinned, 2 %).
+  // Bounded: the drift is below 1 % of the rigid terminal velocity.
   EXPECT_LT(std::abs(drift), 0.01 * terminal);
-  EXPECT_NEAR(at_end, -1.0075, 0.02);
+
+  // At rest the dashpots and the velocity filter exert nothing, so the run
+  // must have reached the static solution of L u = -F, solved here densely
+  // (the paper's operator has no rigid modes: the k = 0 force holds it).
+  const auto        &M = *solver.spatial_operator().stored_matrix();
+  const unsigned int n = 3 * np;
+  Eigen::MatrixXd    L = Eigen::MatrixXd::Zero(n, n);
+  for (unsigned int a = 0; a < np; ++a)
+    for (unsigned int k = M.row_start[a]; k < M.row_start[a + 1]; ++k)
+      for (unsigned int i = 0; i < 3; ++i)
+        for (unsigned int j = 0; j < 3; ++j)
+          L(3 * a + i, 3 * M.col[k] + j) = M.block(k)[i * 3 + j];
+  std::vector<double> F(n, 0.0);
+  SurfaceLoad<3>(scene, solver.discretization()).add_to(300.0, F);
+  const Eigen::VectorXd u_static =
+    L.partialPivLu().solve(-Eigen::Map<const Eigen::VectorXd>(F.data(), n));
+  double mean_static = 0, deviation = 0;
+  for (unsigned int a = 0; a < np; ++a)
+    mean_static += u_static(3 * a + 2) / np;
+  for (unsigned int i = 0; i < n; ++i)
+    deviation =
+      std::max(deviation, std::abs(solver.displacement()[i] - u_static(i)));
+  std::cout << "[measured] static solve: mean u_z " << mean_static
+            << ", largest difference from the run at t = 300 " << deviation
+            << " (largest |u| " << u_static.cwiseAbs().maxCoeff() << ")\n";
+  EXPECT_NEAR(at_end, mean_static, 1e-6 * std::abs(mean_static));
+  EXPECT_LT(deviation, 1e-6 * u_static.cwiseAbs().maxCoeff());
 }
 
 TEST(StabilitySlowJitter, JitteredFreeBoxSpectrum)

@@ -106,8 +106,9 @@ namespace elastosph
       return prm;
     }
 
-    /// Scheme = summation by parts: the (2,4) operator along each axis of
-    /// the box lattice, whose norm gave volume() and patch_area(); empty
+    /// Scheme = summation by parts: the summation-by-parts first derivative
+    /// (order 4 or 6, SPH/Summation by parts order) along each axis of the
+    /// box lattice, whose norm gave volume() and patch_area(); empty
     /// for the other schemes.
     const std::vector<SBPDerivative> &
     lattice_derivatives() const

@@ -16,9 +16,10 @@ namespace elastosph
   /**
    * The SPH elasticity operator as the solver sees it: (L u)_a, a force per
    * volume (rho u_tt = L u + loads), on interleaved vectors u[b * dim + k]
-   * over the real particles. Implemented by the very-weak form (assembled
-   * block matrix) and the classic weak form (matrix-free, two neighbour
-   * passes).
+   * over the real particles. Implemented by the very-weak forms (paper and
+   * consistent: assembled block matrix), the classic weak form
+   * (matrix-free, two neighbour passes) and the summation-by-parts lattice
+   * operator (the default).
    */
   template <int dim>
   class SPHOperator
@@ -96,7 +97,7 @@ namespace elastosph
     static const std::vector<double> no_weights;
   };
 
-  /// The operator of the discretisation's scheme (weak form or very weak).
+  /// The operator of the discretisation's scheme (SPH/Scheme).
   template <int dim>
   std::unique_ptr<SPHOperator<dim>>
   create_sph_operator(const SPHDiscretization<dim> &discretization,
