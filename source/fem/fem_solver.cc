@@ -37,12 +37,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <memory>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
+#include <utility>
 
 namespace elastosph
 {
@@ -85,8 +89,12 @@ namespace elastosph
       std::replace(name.begin(), name.end(), ' ', '_');
       return analytic::parse_time_function(name);
     }
-    // The first locally owned cell that contains @p p (relative tolerance
-    // @p tol of the cell size), with the reference coordinates of @p p.
+    // The first locally owned cell that contains @p p, with the reference
+    // coordinates of @p p: first within @p tol relative to the cell size
+    // (what the solver always used, so that the cell, and the result, of a
+    // point inside stays the same), then within the absolute @p abs_tol of
+    // the scene check (1e-9 of the domain diagonal), so that every point
+    // the scene accepted is found.
     template <int dim>
     bool
     find_owned_cell(
@@ -94,32 +102,99 @@ namespace elastosph
       const dealii::Mapping<dim>                             &mapping,
       const dealii::Point<dim>                               &p,
       const double                                            tol,
+      const double                                            abs_tol,
+      const MPI_Comm                                          comm,
       typename dealii::DoFHandler<dim>::active_cell_iterator &found,
       dealii::Point<dim>                                     &xi)
     {
-      for (const auto &cell : dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            auto box = cell->bounding_box();
-            box.extend(tol * cell->diameter());
-            if (!box.point_inside(p))
-              continue;
-            try
+      for (const bool absolute : {false, true})
+        {
+          bool have = false;
+          for (const auto &cell : dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
               {
-                xi = mapping.transform_real_to_unit_cell(cell, p);
+                auto box = cell->bounding_box();
+                box.extend(absolute ? abs_tol : tol * cell->diameter());
+                if (!box.point_inside(p))
+                  continue;
+                try
+                  {
+                    xi = mapping.transform_real_to_unit_cell(cell, p);
+                  }
+                catch (
+                  const typename dealii::Mapping<dim>::ExcTransformationFailed
+                    &)
+                  {
+                    continue;
+                  }
+                if (dealii::GeometryInfo<dim>::is_inside_unit_cell(
+                      xi,
+                      absolute ? abs_tol / cell->minimum_vertex_distance()
+                               : tol))
+                  {
+                    found = cell;
+                    have  = true;
+                    break;
+                  }
               }
-            catch (
-              const typename dealii::Mapping<dim>::ExcTransformationFailed &)
-              {
-                continue;
-              }
-            if (dealii::GeometryInfo<dim>::is_inside_unit_cell(xi, tol))
-              {
-                found = cell;
-                return true;
-              }
-          }
+          // The second pass only where no rank found it in the first: the
+          // owner must not change for points that are inside.
+          if (dealii::Utilities::MPI::max(static_cast<int>(have), comm) > 0)
+            return have;
+        }
       return false;
+    }
+
+    // What failed on some ranks stops all of them, with the same error: the
+    // lowest failing rank's message goes to every rank (the first prints
+    // it), so that none is left waiting in a collective call.
+    void
+    agree(const MPI_Comm comm, const std::exception_ptr &error)
+    {
+      const unsigned int n_ranks =
+        dealii::Utilities::MPI::n_mpi_processes(comm);
+      if (n_ranks == 1)
+        {
+          if (error)
+            std::rethrow_exception(error);
+          return;
+        }
+      const unsigned int rank = dealii::Utilities::MPI::this_mpi_process(comm);
+      const unsigned int first =
+        dealii::Utilities::MPI::min(error ? rank : n_ranks, comm);
+      if (first == n_ranks)
+        return;
+      // 0: InputError, 1: InstabilityError, 2: anything else.
+      std::pair<int, std::string> what(2, "unknown error");
+      if (rank == first)
+        try
+          {
+            std::rethrow_exception(error);
+          }
+        catch (const InputError &e)
+          {
+            what = {0, e.what()};
+          }
+        catch (const InstabilityError &e)
+          {
+            what = {1, e.what()};
+          }
+        catch (const std::exception &e)
+          {
+            what = {2, e.what()};
+          }
+        catch (...)
+          {}
+      what.first  = dealii::Utilities::MPI::broadcast(comm, what.first, first);
+      what.second = dealii::Utilities::MPI::broadcast(comm, what.second, first);
+      if (error)
+        std::rethrow_exception(error);
+      if (what.first == 0)
+        throw InputError(what.second);
+      if (what.first == 1)
+        throw InstabilityError(what.second);
+      throw std::runtime_error("rank " + std::to_string(first) + ": " +
+                               what.second);
     }
   } // namespace
 
@@ -210,6 +285,11 @@ namespace elastosph
     write_snapshot(const VectorType &velocity, double t);
     [[noreturn]] void
     fail_unstable(unsigned long step, double t, double energy);
+    /// Collective: stop with an InputError naming Fixed displacement if
+    /// some rank found it non-finite (at its earliest @p t, node @p x; t
+    /// infinite where none).
+    void
+    check_fixed_finite(double t, const dealii::Point<dim> &x) const;
 
     const Scene       &scene;
     const Domain<dim> &domain;
@@ -334,6 +414,25 @@ namespace elastosph
     setup_loads();
     setup_receivers();
     choose_time_step();
+    // g at t = 0 and dt, which the start needs, and at the last two steps
+    // (the others: run()).
+    {
+      double             bad = std::numeric_limits<double>::infinity();
+      dealii::Point<dim> where;
+      for (const unsigned int i : dirichlet_dofs)
+        for (const double t : {0., dt, n_steps * dt, (n_steps + 1) * dt})
+          {
+            fixed_displacement->set_time(t);
+            if (!std::isfinite(
+                  fixed_displacement->value(support_point[i], component[i])) &&
+                t < bad)
+              {
+                bad   = t;
+                where = support_point[i];
+              }
+          }
+      check_fixed_finite(bad, where);
+    }
     summary.setup_seconds =
       dealii::Utilities::MPI::max(timer.wall_time(), comm);
   }
@@ -377,19 +476,48 @@ namespace elastosph
     else
       {
         tria.copy_triangulation(domain.coarse_mesh());
-        // Refine until no cell edge is longer than h.
-        for (unsigned int level = 0;; ++level)
+        const auto longest_edge = [this]() {
+          double longest = 0;
+          for (const auto &cell : tria.active_cell_iterators())
+            if (cell->is_locally_owned())
+              for (unsigned int l = 0; l < cell->n_lines(); ++l)
+                longest = std::max(longest, cell->line(l)->diameter());
+          return dealii::Utilities::MPI::max(longest, comm);
+        };
+        // Global refinement halves every (straight) edge and multiplies the
+        // cells by 2^dim: predict the count before allocating it, with the
+        // SPH mesh generator's cap (geometry/particle_generator.cc).
+        const double longest = longest_edge();
+        unsigned int levels  = 0;
+        while (longest / std::ldexp(1., levels) > h * (1 + 1e-10))
+          ++levels;
+        const double n_coarse  = tria.n_global_active_cells();
+        const double max_cells = 2e7;
+        const double predicted = n_coarse * std::ldexp(1., dim * levels);
+        if (predicted > max_cells)
           {
-            double longest = 0;
-            for (const auto &cell : tria.active_cell_iterators())
-              if (cell->is_locally_owned())
-                for (unsigned int l = 0; l < cell->n_lines(); ++l)
-                  longest = std::max(longest, cell->line(l)->diameter());
-            longest = dealii::Utilities::MPI::max(longest, comm);
-            if (longest <= h * (1 + 1e-10))
-              break;
-            AssertThrow(level < 12,
-                        dealii::ExcMessage("FEM mesh: too many refinements"));
+            const unsigned int allowed = static_cast<unsigned int>(
+              std::max(0., std::floor(std::log2(max_cells / n_coarse) / dim)));
+            const bool own = scene.fem.cell_size > 0;
+            scene.fail(own ? "FEM" : "SPH",
+                       own ? "Cell size" : "Particle spacing",
+                       format_number(h) + " needs " + std::to_string(levels) +
+                         " global refinements of the Gmsh mesh's " +
+                         format_number(n_coarse) + " cells, " +
+                         format_number(predicted) +
+                         " cells, more than the 2e7 allowed; " +
+                         (own ? "use a Cell size of" : "set FEM/Cell size to") +
+                         " at least " +
+                         format_number(longest / std::ldexp(1., allowed)) +
+                         ".");
+          }
+        // Refine until no cell edge is longer than h (the levels predicted,
+        // up to the rounding of the midpoints).
+        for (unsigned int level = 0; longest_edge() > h * (1 + 1e-10); ++level)
+          {
+            AssertThrow(level <= levels + 1,
+                        dealii::ExcMessage("FEM mesh: the refinement does not "
+                                           "shorten the edges"));
             tria.refine_global(1);
           }
       }
@@ -502,10 +630,13 @@ namespace elastosph
       return std::find(ids.begin(), ids.end(), id) != ids.end();
     };
 
-    // Dirichlet: every DoF on a Fixed face, imposed nodally.
+    // Dirichlet: every DoF on a Fixed face, imposed nodally. Ghost cells
+    // too: an owned DoF at a re-entrant corner or edge may touch a Fixed
+    // face only through a cell of another rank (the ghost layer holds every
+    // cell that shares a vertex with an owned one).
     std::vector<types::global_dof_index> face_dofs(fe.n_dofs_per_face());
     for (const auto &cell : dof_handler.active_cell_iterators())
-      if (cell->is_locally_owned())
+      if (!cell->is_artificial())
         for (const auto &face : cell->face_iterators())
           if (face->at_boundary() && is_in(bc.fixed_ids, face->boundary_id()))
             {
@@ -546,40 +677,52 @@ namespace elastosph
                                 update_JxW_values);
     const unsigned int                   n = fe.n_dofs_per_cell();
     std::vector<types::global_dof_index> indices(n);
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      if (cell->is_locally_owned())
-        for (const unsigned int f : cell->face_indices())
-          if (cell->at_boundary(f) &&
-              is_in(bc.transmitting_ids, cell->face(f)->boundary_id()))
-            {
-              fe_face.reinit(cell, f);
-              cell->get_dof_indices(indices);
-              for (const unsigned int q : fe_face.quadrature_point_indices())
+    // A rank that fails here must not leave the others in compress().
+    std::exception_ptr error;
+    try
+      {
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            for (const unsigned int f : cell->face_indices())
+              if (cell->at_boundary(f) &&
+                  is_in(bc.transmitting_ids, cell->face(f)->boundary_id()))
                 {
-                  const Tensor<1, dim> nrm = fe_face.normal_vector(q);
-                  Tensor<2, dim>       block;
-                  for (unsigned int a = 0; a < dim; ++a)
-                    for (unsigned int b = 0; b < dim; ++b)
-                      block[a][b] =
-                        rho * fe_face.JxW(q) *
-                        ((cp - cs) * nrm[a] * nrm[b] + (a == b ? cs : 0.));
-                  // The node at q: the shape functions that are 1 there.
-                  std::array<types::global_dof_index, dim> node;
-                  unsigned int                             found = 0;
-                  for (unsigned int i = 0; i < n; ++i)
-                    if (std::fabs(fe_face.shape_value(i, q) - 1.) < 1e-8)
-                      {
-                        node[fe.system_to_component_index(i).first] =
-                          indices[i];
-                        ++found;
-                      }
-                  AssertThrow(found == dim,
-                              ExcMessage("Gauss-Lobatto face node not found"));
-                  for (unsigned int a = 0; a < dim; ++a)
-                    for (unsigned int b = 0; b < dim; ++b)
-                      columns[b](node[a]) += block[a][b];
+                  fe_face.reinit(cell, f);
+                  cell->get_dof_indices(indices);
+                  for (const unsigned int q :
+                       fe_face.quadrature_point_indices())
+                    {
+                      const Tensor<1, dim> nrm = fe_face.normal_vector(q);
+                      Tensor<2, dim>       block;
+                      for (unsigned int a = 0; a < dim; ++a)
+                        for (unsigned int b = 0; b < dim; ++b)
+                          block[a][b] =
+                            rho * fe_face.JxW(q) *
+                            ((cp - cs) * nrm[a] * nrm[b] + (a == b ? cs : 0.));
+                      // The node at q: the shape functions that are 1 there.
+                      std::array<types::global_dof_index, dim> node;
+                      unsigned int                             found = 0;
+                      for (unsigned int i = 0; i < n; ++i)
+                        if (std::fabs(fe_face.shape_value(i, q) - 1.) < 1e-8)
+                          {
+                            node[fe.system_to_component_index(i).first] =
+                              indices[i];
+                            ++found;
+                          }
+                      AssertThrow(found == dim,
+                                  ExcMessage(
+                                    "Gauss-Lobatto face node not found"));
+                      for (unsigned int a = 0; a < dim; ++a)
+                        for (unsigned int b = 0; b < dim; ++b)
+                          columns[b](node[a]) += block[a][b];
+                    }
                 }
-            }
+      }
+    catch (...)
+      {
+        error = std::current_exception();
+      }
+    agree(comm, error);
     for (auto &c : columns)
       c.compress(VectorOperation::add);
 
@@ -664,8 +807,15 @@ namespace elastosph
         for (unsigned int d = 0; d < dim; ++d)
           c[d] = load.center[d];
         const double l = load.half_width, A = load.amplitude;
+        // The scene checks that the centre is on the loaded face of a box
+        // only (simulation.cc); for a mesh the set-up finds out here.
+        const double abs_tol = 1e-9 * (domain.upper() - domain.lower()).norm();
+        const std::string where =
+          format_point(&c[0], dim) + " with Half width " + format_number(l);
         if (l > 0)
           {
+            // Measure of the loaded part of the id's faces (local).
+            double loaded = 0;
             // The patch |x - c|_inf <= l on the faces of the loaded id. On
             // an axis-aligned rectangular face the intersection with the
             // patch is a rectangle: a Gauss rule on it integrates the
@@ -744,6 +894,7 @@ namespace elastosph
                                 x[d] = a[d] + (b[d] - a[d]) * gauss.point(g)[0];
                                 weight *= (b[d] - a[d]) * gauss.weight(g);
                               }
+                            loaded += weight;
                             const Point<dim> xi =
                               mapping.transform_real_to_unit_cell(cell, x);
                             for (unsigned int i = 0; i < n; ++i)
@@ -772,6 +923,7 @@ namespace elastosph
                                 inside && std::fabs(x[d] - c[d]) <= l + tol;
                             if (!inside)
                               continue;
+                            loaded += fe_face->JxW(q);
                             for (unsigned int i = 0; i < n; ++i)
                               if (fe.system_to_component_index(i).first ==
                                   vertical)
@@ -784,6 +936,14 @@ namespace elastosph
                                                            indices,
                                                            patch_load);
                   }
+            // A patch off the loaded faces would run with no load at all.
+            if (Utilities::MPI::sum(loaded, comm) == 0.)
+              scene.fail("Surface load",
+                         "Center",
+                         where + " covers no face of the loaded Boundary id " +
+                           std::to_string(load.boundary_id) +
+                           " of the FEM mesh; the patch |x - Center|_inf <= "
+                           "Half width must meet a face of that id.");
           }
         else
           {
@@ -791,13 +951,67 @@ namespace elastosph
             // on the lowest rank whose owned cells contain c.
             typename DoFHandler<dim>::active_cell_iterator found;
             Point<dim>                                     xi;
-            const bool                                     have =
-              find_owned_cell(dof_handler, mapping, c, 1e-10, found, xi);
+            const bool         have = find_owned_cell(dof_handler,
+                                              mapping,
+                                              c,
+                                              1e-10,
+                                              abs_tol,
+                                              comm,
+                                              found,
+                                              xi);
             const unsigned int owner =
               Utilities::MPI::min(have ? rank : numbers::invalid_unsigned_int,
                                   comm);
-            AssertThrow(owner != numbers::invalid_unsigned_int,
-                        ExcMessage("FEM: the point force lies in no cell"));
+            if (owner == numbers::invalid_unsigned_int)
+              scene.fail("Surface load",
+                         "Center",
+                         where +
+                           " lies in no cell of the FEM mesh (tolerance " +
+                           format_number(abs_tol) + ").");
+            // It must lie on a face of the loaded id (within the scene's
+            // tolerance), else the force acts inside the solid.
+            bool on_face = false;
+            for (const auto &cell : dof_handler.active_cell_iterators())
+              if (cell->is_locally_owned() && !on_face)
+                for (const unsigned int f : cell->face_indices())
+                  {
+                    if (!cell->at_boundary(f) ||
+                        cell->face(f)->boundary_id() !=
+                          static_cast<unsigned int>(load.boundary_id))
+                      continue;
+                    auto box = cell->bounding_box();
+                    box.extend(abs_tol);
+                    if (!box.point_inside(c))
+                      continue;
+                    Point<dim> ref;
+                    try
+                      {
+                        ref = mapping.transform_real_to_unit_cell(cell, c);
+                      }
+                    catch (
+                      const typename Mapping<dim>::ExcTransformationFailed &)
+                      {
+                        continue;
+                      }
+                    const double ref_tol =
+                      abs_tol / cell->minimum_vertex_distance();
+                    // Face f of the unit cell is x_{f/2} = f % 2.
+                    if (GeometryInfo<dim>::is_inside_unit_cell(ref, ref_tol) &&
+                        std::fabs(ref[f / 2] - f % 2) <= ref_tol)
+                      {
+                        on_face = true;
+                        break;
+                      }
+                  }
+            if (Utilities::MPI::max(static_cast<int>(on_face), comm) == 0)
+              scene.fail("Surface load",
+                         "Center",
+                         where +
+                           " (a point force) is not on a face of the "
+                           "loaded Boundary id " +
+                           std::to_string(load.boundary_id) +
+                           " of the FEM mesh (tolerance " +
+                           format_number(abs_tol) + ").");
             if (owner == rank)
               {
                 xi = GeometryInfo<dim>::project_to_unit_cell(xi);
@@ -866,22 +1080,35 @@ namespace elastosph
     const auto                          &partitioner = *u.get_partitioner();
     const unsigned int                   n           = fe.n_dofs_per_cell();
     std::vector<types::global_dof_index> indices(n);
-    for (const auto &coords : scene.receivers.points)
+    // The scene check's tolerance (simulation.cc), so that every receiver
+    // it accepted is found.
+    const double abs_tol = 1e-9 * (domain.upper() - domain.lower()).norm();
+    for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
       {
         Point<dim> p;
         for (unsigned int d = 0; d < dim; ++d)
-          p[d] = coords[d];
+          p[d] = scene.receivers.points[r][d];
         receiver_points.push_back(p);
         typename DoFHandler<dim>::active_cell_iterator found;
         Point<dim>                                     xi;
-        const bool                                     have =
-          find_owned_cell(dof_handler, mapping, p, 1e-9, found, xi);
+        const bool         have = find_owned_cell(dof_handler,
+                                          mapping,
+                                          p,
+                                          1e-9,
+                                          abs_tol,
+                                          comm,
+                                          found,
+                                          xi);
         const unsigned int owner =
           Utilities::MPI::min(have ? rank : numbers::invalid_unsigned_int,
                               comm);
-        AssertThrow(owner != numbers::invalid_unsigned_int,
-                    ExcMessage("FEM: receiver " + format_point(&p[0], dim) +
-                               " lies in no cell of the mesh"));
+        if (owner == numbers::invalid_unsigned_int)
+          scene.fail("Receivers",
+                     "Points",
+                     "receiver " + std::to_string(r) + " at " +
+                       format_point(&p[0], dim) +
+                       " lies in no cell of the FEM mesh (tolerance " +
+                       format_number(abs_tol) + ").");
         Stencil stencil;
         if (owner == rank)
           {
@@ -984,6 +1211,12 @@ namespace elastosph
                  dealii::Utilities::MPI::max(spring_eigenvalue_bound, comm);
     bound         = 2. / std::sqrt(lambda_max);
     const auto &t = scene.time;
+    // A pulse shorter than a step or two is sampled at zero or not at all
+    // (a silent all-zero run): with a surface load the step is at most a
+    // quarter of the pulse.
+    const double pulse_step = scene.surface_load.active()
+                                ? scene.surface_load.pulse_duration / 4
+                                : std::numeric_limits<double>::infinity();
     if (t.time_step > 0)
       {
         if (t.time_step > bound && !t.force_time_step)
@@ -996,6 +1229,17 @@ namespace elastosph
                        format_number(lambda_max) +
                        "); use a smaller step, or set Force time step = true "
                        "to run anyway.");
+        if (t.time_step > pulse_step && !t.force_time_step)
+          scene.fail("Time",
+                     "Time step",
+                     format_number(t.time_step) +
+                       " is longer than a quarter of Surface load/Pulse "
+                       "duration " +
+                       format_number(scene.surface_load.pulse_duration) +
+                       " (the pulse needs a few steps to be felt); use a "
+                       "step of at most " +
+                       format_number(pulse_step) +
+                       ", or set Force time step = true to run anyway.");
         // Land exactly on the end time, as the SPH solver does: the given
         // step is shortened to End time / ceil(End time / Time step).
         n_steps = std::max(1UL,
@@ -1005,9 +1249,9 @@ namespace elastosph
       }
     else
       {
-        n_steps = static_cast<unsigned long>(
-          std::ceil(t.end_time / (t.safety_factor * bound) - 1e-9));
-        dt = t.end_time / n_steps;
+        n_steps = static_cast<unsigned long>(std::ceil(
+          t.end_time / std::min(t.safety_factor * bound, pulse_step) - 1e-9));
+        dt      = t.end_time / n_steps;
       }
     summary.lambda_max      = lambda_max;
     summary.stability_bound = bound;
@@ -1096,18 +1340,34 @@ namespace elastosph
                              DataOut<dim>::type_dof_data,
                              vector_field);
     data_out.build_patches(mapping, degree);
-    const std::string name =
-      data_out.write_vtu_with_pvtu_record(output_dir + "/",
-                                          "solution",
-                                          snapshots.size(),
-                                          comm,
-                                          4);
-    snapshots.emplace_back(t, name);
-    if (rank == 0)
+    std::exception_ptr error;
+    try
       {
-        std::ofstream pvd(output_dir + "/solution.pvd");
-        DataOutBase::write_pvd_record(pvd, snapshots);
+        const std::string name =
+          data_out.write_vtu_with_pvtu_record(output_dir + "/",
+                                              "solution",
+                                              snapshots.size(),
+                                              comm,
+                                              4);
+        snapshots.emplace_back(t, name);
       }
+    catch (...)
+      {
+        error = std::current_exception();
+      }
+    if (rank == 0 && !error)
+      try
+        {
+          const std::string path = output_dir + "/solution.pvd";
+          std::ofstream     pvd(path);
+          DataOutBase::write_pvd_record(pvd, snapshots);
+          close_checked(pvd, path);
+        }
+      catch (...)
+        {
+          error = std::current_exception();
+        }
+    agree(comm, error);
   }
 
   template <int dim>
@@ -1155,6 +1415,34 @@ namespace elastosph
 
   template <int dim>
   void
+  FEMSolver<dim>::Impl::check_fixed_finite(const double              t,
+                                           const dealii::Point<dim> &x) const
+  {
+    struct
+    {
+      double value;
+      int    rank;
+    } local{t, static_cast<int>(rank)}, global;
+    MPI_Allreduce(&local, &global, 1, MPI_DOUBLE_INT, MPI_MINLOC, comm);
+    if (!std::isfinite(global.value))
+      return;
+    double where[3] = {0, 0, 0};
+    if (static_cast<int>(rank) == global.rank)
+      for (unsigned int d = 0; d < dim; ++d)
+        where[d] = x[d];
+    MPI_Bcast(where, 3, MPI_DOUBLE, global.rank, comm);
+    scene.fail("Boundary conditions",
+               "Fixed displacement",
+               "'" + scene.boundary.fixed_displacement +
+                 "' is not finite at t = " + format_number(global.value) +
+                 ", x = " + format_point(where, dim) +
+                 " (a node of a Fixed face); the FEM needs it from t = 0 to "
+                 "End time + one step (dt = " +
+                 format_number(dt) + ").");
+  }
+
+  template <int dim>
+  void
   FEMSolver<dim>::Impl::run(std::ostream &log)
   {
     using namespace dealii;
@@ -1167,9 +1455,18 @@ namespace elastosph
     if (options.write_output)
       {
         output_dir = scene.output.directory + "/fem";
+        // agree() also stands for the barrier: the others write there next.
+        std::exception_ptr error;
         if (rank == 0)
-          std::filesystem::create_directories(output_dir);
-        MPI_Barrier(comm);
+          try
+            {
+              std::filesystem::create_directories(output_dir);
+            }
+          catch (...)
+            {
+              error = std::current_exception();
+            }
+        agree(comm, error);
       }
 
     const unsigned int  n_owned = u.locally_owned_size();
@@ -1217,8 +1514,14 @@ namespace elastosph
           for (unsigned int b = 0; b < dim; ++b)
             vp[node.dofs[a]] +=
               half_dt / node.mass * node.spring[a][b] * up[node.dofs[b]];
+      // v^{-1/2} = (g(0) - g(-dt)) / dt, as SPH starts; where g(-dt) does
+      // not exist (sqrt(t)) the one-sided u^{-1} = 2 g(0) - g(dt).
       for (const unsigned int i : dirichlet_dofs)
-        vp[i] = (up[i] - fixed_value(i, -dt)) / dt;
+        {
+          const double back = fixed_value(i, -dt);
+          vp[i]             = std::isfinite(back) ? (up[i] - back) / dt
+                                                  : (fixed_value(i, dt) - up[i]) / dt;
+        }
     }
 
     // Damped nodes: (M + dt/2 C)^-1.
@@ -1274,6 +1577,9 @@ namespace elastosph
     std::vector<double> surface_v_old;
     unsigned long       progress_every = 0;
     double              t_loop_start   = 0;
+    // The earliest time with a non-finite Fixed displacement, and where.
+    double     fixed_bad = std::numeric_limits<double>::infinity();
+    Point<dim> fixed_bad_point;
 
     setup_surface();
     out << "FEM: Q" << degree << " " << op->name() << ", " << summary.n_cells
@@ -1397,7 +1703,13 @@ namespace elastosph
         for (const unsigned int i : dirichlet_dofs)
           {
             const double vold = vp[i];
-            const double vnew = (fixed_value(i, t + dt) - up[i]) / dt;
+            const double g    = fixed_value(i, t + dt);
+            if (!std::isfinite(g) && t + dt < fixed_bad)
+              {
+                fixed_bad       = t + dt;
+                fixed_bad_point = support_point[i];
+              }
+            const double vnew = (g - up[i]) / dt;
             const double vbar = 0.5 * (vold + vnew);
             // Loads plus the reaction of the prescribed motion: M a + K u.
             const double f = mp[i] * (vnew - vold) / dt + kup[i];
@@ -1421,9 +1733,14 @@ namespace elastosph
                                             absorbed - absorbed_start -
                                               absorbed_end,
                                             mean_kinetic,
-                                            work_end};
+                                            work_end,
+                                            std::isfinite(fixed_bad) ? 1. : 0.};
             std::vector<double>       global(local.size());
             Utilities::MPI::sum(local, comm, global);
+            // A non-finite Fixed displacement is the scene's fault, not an
+            // instability: say so before the energy check sees the NaN.
+            if (global[6] > 0)
+              check_fixed_finite(fixed_bad, fixed_bad_point);
             const double energy = global[4] + global[1];
             if (n == 0)
               initial_energy = energy;
@@ -1556,15 +1873,26 @@ namespace elastosph
     summary.operator_seconds = Utilities::MPI::max(op_timer.wall_time(), comm);
     output_timer.start();
     gather_surface();
-    if (options.write_output && rank == 0)
-      {
-        if (!surface.empty())
-          surface.write_csv(output_dir + "/surface.csv");
-        receivers.write_csv(output_dir + "/receivers.csv");
-        receivers.write_hdf5(output_dir + "/receivers.h5");
-        if (energy_interval > 0)
-          energies.write_csv(output_dir + "/energy.csv");
-      }
+    {
+      // The timings below are collective: a failed write on rank 0 must
+      // stop the others too.
+      std::exception_ptr error;
+      if (options.write_output && rank == 0)
+        try
+          {
+            if (!surface.empty())
+              surface.write_csv(output_dir + "/surface.csv");
+            receivers.write_csv(output_dir + "/receivers.csv");
+            receivers.write_hdf5(output_dir + "/receivers.h5");
+            if (energy_interval > 0)
+              energies.write_csv(output_dir + "/energy.csv");
+          }
+        catch (...)
+          {
+            error = std::current_exception();
+          }
+      agree(comm, error);
+    }
     output_timer.stop();
     summary.output_seconds =
       Utilities::MPI::max(output_timer.wall_time(), comm);
@@ -1592,25 +1920,28 @@ namespace elastosph
     const auto                          &partitioner = *u.get_partitioner();
     std::vector<types::global_dof_index> face_dofs(fe.n_dofs_per_face());
     std::vector<bool>                    seen(u.locally_owned_size(), false);
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      if (cell->is_locally_owned())
-        for (const auto &face : cell->face_iterators())
-          if (face->at_boundary() &&
-              scene.boundary.kind(face->boundary_id()) == BoundaryKind::free)
-            {
-              face->get_dof_indices(face_dofs);
-              for (const auto g : face_dofs)
-                if (partitioner.in_local_range(g))
-                  {
-                    const unsigned int i = partitioner.global_to_local(g);
-                    if (component[i] == dim - 1 && !seen[i])
-                      {
-                        seen[i] = true;
-                        surface_dofs.push_back(i);
-                        surface.points.push_back(support_point[i]);
-                      }
-                  }
-            }
+    // Ghost cells too, as for the Fixed faces in setup_boundaries(); after
+    // the owned ones, which keeps the order of the points found before.
+    for (const bool owned : {true, false})
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (!cell->is_artificial() && cell->is_locally_owned() == owned)
+          for (const auto &face : cell->face_iterators())
+            if (face->at_boundary() &&
+                scene.boundary.kind(face->boundary_id()) == BoundaryKind::free)
+              {
+                face->get_dof_indices(face_dofs);
+                for (const auto g : face_dofs)
+                  if (partitioner.in_local_range(g))
+                    {
+                      const unsigned int i = partitioner.global_to_local(g);
+                      if (component[i] == dim - 1 && !seen[i])
+                        {
+                          seen[i] = true;
+                          surface_dofs.push_back(i);
+                          surface.points.push_back(support_point[i]);
+                        }
+                    }
+              }
   }
 
   template <int dim>

@@ -51,6 +51,19 @@ namespace elastosph
                          "' as a Gmsh mesh of dimension " +
                          std::to_string(dim) + ": " + info.str());
           }
+        // Both methods work on quadrilaterals / hexahedra only (tensor
+        // product elements, lattice refinement); a simplex mesh would be
+        // accepted here and fail later without a word.
+        if (!mesh->all_reference_cells_are_hyper_cube())
+          scene.fail(
+            "Geometry",
+            "Mesh file",
+            "'" + scene.mesh_path() + "' has " +
+              (dim == 2 ? "triangles" : "tetrahedra, prisms or pyramids") +
+              "; allowed are " + (dim == 2 ? "quadrilaterals" : "hexahedra") +
+              " only: recombine the mesh in Gmsh (Recombine "
+              "Surface, or Mesh.RecombineAll = 1" +
+              (dim == 3 ? " with Mesh.SubdivisionAlgorithm = 2" : "") + ").");
         const auto bbox = dealii::GridTools::compute_bounding_box(*mesh);
         lower_corner    = bbox.get_boundary_points().first;
         upper_corner    = bbox.get_boundary_points().second;

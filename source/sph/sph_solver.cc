@@ -329,9 +329,19 @@ namespace elastosph
           const auto       &x  = disc->particles().position[fixed[k]];
           const std::size_t i  = std::size_t(fixed[k]) * dim + d;
           const double      g0 = fixed_displacement(x, d, 0.0);
-          u[i]                 = g0;
-          v_half[i]            = (g0 - fixed_displacement(x, d, -dt)) / dt;
-          v_now[i]             = v_half[i];
+          const double      g1 = fixed_displacement(x, d, dt);
+          if (!std::isfinite(g0) || !std::isfinite(g1))
+            scene.fail("Boundary conditions",
+                       "Fixed displacement",
+                       "component " + std::to_string(d) + " is not finite at " +
+                         format_point(&x[0], dim) + " at t = " +
+                         (std::isfinite(g0) ? format_number(dt) : "0") + ".");
+          // g(-dt) where g is defined before t = 0, else the forward
+          // difference (sqrt(t), say), as the FEM does.
+          const double gm = fixed_displacement(x, d, -dt);
+          u[i]            = g0;
+          v_half[i]       = std::isfinite(gm) ? (g0 - gm) / dt : (g1 - g0) / dt;
+          v_now[i]        = v_half[i];
         }
     {
       std::vector<bool> loaded_row(n, false);

@@ -19,6 +19,21 @@ if(MPIEXEC_PROGRAM)
   endforeach()
   set_tests_properties(fem_mpi_np1 PROPERTIES FIXTURES_SETUP fem_mpi_reference)
   set_tests_properties(fem_mpi_np2 PROPERTIES FIXTURES_REQUIRED fem_mpi_reference)
+
+  # Fixed faces and free-surface points on the L-shaped Gmsh mesh
+  # (tests/data/l_shape.msh) on 2 and 3 ranks: the corner receivers equal
+  # the prescribed displacement, the surface has all its points; and a
+  # failure on one rank stops the others (a hang before: hence the short
+  # timeout).
+  foreach(np 2 3)
+    add_test(NAME fem_mpi_fixed_np${np}
+      COMMAND ${MPIEXEC_PROGRAM} -np ${np} --oversubscribe
+        $<TARGET_FILE:elastosph_unit_tests>
+        --gtest_filter=FEMParallel.FixedFacesOnEveryRank:FEMParallel.FailureStopsEveryRank)
+    set_tests_properties(fem_mpi_fixed_np${np} PROPERTIES
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
+      LABELS "regression;mpi" TIMEOUT 120)
+  endforeach()
 endif()
 
 # The scene from standard input under mpirun: only rank 0 has the standard

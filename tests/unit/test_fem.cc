@@ -8,6 +8,7 @@
 #include <elastosph/geometry/domain.h>
 #include <elastosph/io/energy_series.h>
 #include <elastosph/io/receiver_series.h>
+#include <elastosph/io/surface_samples.h>
 #include <elastosph/scene/scene.h>
 
 #include <deal.II/base/hdf5.h>
@@ -22,6 +23,7 @@
 #include <functional>
 #include <iomanip>
 #include <limits>
+#include <set>
 #include <sstream>
 
 using namespace elastosph;
@@ -680,6 +682,296 @@ TEST(FEMMesh, GmshMeshIsRefined)
   EXPECT_GT(solver.summary().n_cells, 1u);
 }
 
+namespace
+{
+  // The InputError's message that @p make throws; empty when none.
+  std::string
+  input_error(const std::function<void()> &make)
+  {
+    try
+      {
+        make();
+      }
+    catch (const InputError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+
+  // 2D FEM scene on tests/data/l_shape.msh, the squares [0,1]^2, [1,2]x[0,1]
+  // and [0,1]x[1,2] with ids 1 (y = 0), 2 (x = 2), 3 (the re-entrant faces
+  // y = 1, x in [1, 2] and x = 1, y in [1, 2]), 4 (y = 2), 5 (x = 0); Q1 on
+  // cells of 0.25, all free, no load; @p extra is appended.
+  std::string
+  l_shape(const std::string &extra)
+  {
+    return "set Dimension = 2\n"
+           "set Methods = fem\n"
+           "subsection Geometry\n set Shape = gmsh\n set Mesh file = " +
+           std::string(ELASTOSPH_TEST_DATA) +
+           "/l_shape.msh\nend\n"
+           "subsection FEM\n set Polynomial degree = 1\n"
+           " set Cell size = 0.25\nend\n"
+           "subsection Boundary conditions\n set Free = 1, 2, 3, 4, 5\nend\n"
+           "subsection Surface load\n set Boundary id = -1\nend\n"
+           "subsection Receivers\n set Points =\nend\n"
+           "subsection Time\n set End time = 0.5\nend\n"
+           "subsection Output\n set Directory = " +
+           temp_dir("l_shape") + "\nend\n" + extra;
+  }
+} // namespace
+
+// A triangle mesh is refused by name (it used to pass --validate and then
+// crash).
+TEST(FEMMesh, SimplexMeshIsRefused)
+{
+  const Scene scene = read_scene_from_string(
+    "set Dimension = 2\nset Methods = fem\n"
+    "subsection Geometry\n set Shape = gmsh\n set Mesh file = " +
+      std::string(ELASTOSPH_TEST_DATA) +
+      "/triangles.msh\nend\n"
+      "subsection Boundary conditions\n set Free = 1, 2, 3, 4\nend\n"
+      "subsection Surface load\n set Boundary id = -1\nend\n"
+      "subsection Receivers\n set Points =\nend\n",
+    "triangles");
+  const std::string what = input_error([&]() { const Domain<2> d(scene); });
+  std::cout << "FEM triangle mesh: " << what << "\n";
+  EXPECT_NE(what.find("entry 'Mesh file' in subsection 'Geometry'"),
+            std::string::npos)
+    << what;
+  EXPECT_NE(what.find("triangles"), std::string::npos) << what;
+  EXPECT_NE(what.find("recombine"), std::string::npos) << what;
+}
+
+// The refinement of a Gmsh mesh is predicted and refused before it is
+// allocated: small_box.msh has 2 cells with edges of 1, Cell size 1e-3
+// needs 10 levels, 2 x 8^10 = 2147483648 cells (> 2e7).
+TEST(FEMMesh, RefinementIsCapped)
+{
+  init_mpi();
+  const Scene scene = read_scene_from_string(
+    "set Methods = fem\n"
+    "subsection Geometry\n set Shape = gmsh\n set Mesh file = " +
+      std::string(ELASTOSPH_TEST_DATA) +
+      "/small_box.msh\nend\n"
+      "subsection FEM\n set Polynomial degree = 1\n set Cell size = 1e-3\n"
+      "end\n"
+      "subsection Surface load\n set Boundary id = -1\nend\n"
+      "subsection Receivers\n set Points =\nend\n",
+    "gmsh_fine");
+  const Domain<3>   domain(scene);
+  const std::string what =
+    input_error([&]() { FEMSolver<3> solver(scene, domain, quiet()); });
+  std::cout << "FEM refinement cap: " << what << "\n";
+  EXPECT_NE(what.find("entry 'Cell size' in subsection 'FEM'"),
+            std::string::npos)
+    << what;
+  EXPECT_NE(what.find(" 10 global refinements"), std::string::npos) << what;
+  EXPECT_NE(what.find(std::to_string(2UL << 30)), std::string::npos) << what;
+}
+
+// A receiver the scene check accepts (within 1e-9 of the domain diagonal
+// of the boundary) is found, and reads the boundary point's values; one
+// farther out is refused by name, not with an assertion.
+TEST(FEMInput, ReceiverToleranceIsTheScenes)
+{
+  init_mpi();
+  // Diagonal sqrt(5): the tolerance is 2.24e-9, 6.3 times the old one
+  // (1e-9 of the cell diameter 0.354).
+  const auto make = [](const std::string &points) {
+    return read_scene_from_string(
+      box_2d(2,
+             1,
+             2,
+             0.25,
+             "subsection Surface load\n set Boundary id = 3\n"
+             " set Center = 1, 1\n set Half width = 0.25\nend\n"
+             "subsection Time\n set End time = 1\nend\n"
+             "subsection Receivers\n set Points = " +
+               points + "\nend\n"),
+      "receiver_tolerance");
+  };
+  const Scene        scene = make("1, 1; 1, 1.000000002");
+  const Domain<2>    domain(scene);
+  FEMSolver<2>       solver(scene, domain, quiet());
+  std::ostringstream log;
+  solver.run(log);
+  const auto &rec  = solver.receivers();
+  double      diff = 0, size = 0;
+  for (unsigned int k = 0; k < rec.n_times(); ++k)
+    for (unsigned int c = 0; c < 2; ++c)
+      {
+        diff = std::max(diff,
+                        std::fabs(rec.displacement(1, k)[c] -
+                                  rec.displacement(0, k)[c]));
+        size = std::max(size, std::fabs(rec.displacement(0, k)[c]));
+      }
+  std::cout << "FEM receiver 2e-9 outside: max diff / max to the boundary "
+               "point "
+            << diff / size << " (max |u| " << size << ")\n";
+  EXPECT_GT(size, 1e-3);
+  EXPECT_LE(diff, 1e-12 * size);
+
+  const Scene       far = make("1, 1; 1, 1.000001");
+  const std::string what =
+    input_error([&]() { FEMSolver<2> solver(far, domain, quiet()); });
+  EXPECT_NE(what.find("entry 'Points' in subsection 'Receivers'"),
+            std::string::npos)
+    << what;
+  EXPECT_NE(what.find("receiver 1 at (1, 1.000001)"), std::string::npos)
+    << what;
+}
+
+// On a Gmsh mesh the FEM checks that the load meets the loaded id (the
+// scene checks it for boxes only): a point force or patch off the id's
+// faces is refused; one on it gives the exact total force.
+TEST(FEMLoads, CenterMustBeOnTheLoadedFace)
+{
+  init_mpi();
+  const auto make = [](const std::string &center, const double l) {
+    return read_scene_from_string(
+      l_shape("subsection Surface load\n set Boundary id = 4\n"
+              " set Center = " +
+              center + "\n set Half width = " + number(l) + "\nend\n"),
+      "l_load");
+  };
+  const Scene     probe = make("0.5, 2", 0);
+  const Domain<2> domain(probe);
+  for (const double l : {0., 0.2})
+    {
+      const Scene       off = make("0.5, 1", l);
+      const std::string what =
+        input_error([&]() { FEMSolver<2> solver(off, domain, quiet()); });
+      std::cout << "FEM load off the face (Half width " << l << "): " << what
+                << "\n";
+      EXPECT_NE(what.find("entry 'Center' in subsection 'Surface load'"),
+                std::string::npos)
+        << what;
+      EXPECT_NE(what.find("Boundary id 4"), std::string::npos) << what;
+    }
+  // On the face y = 2: the triangle pulse (Pulse duration 2) peaks at 1.
+  for (const double l : {0., 0.25})
+    {
+      const Scene scene = make("0.5, 2", l);
+      const auto  f     = FEMSolver<2>(scene, domain, quiet()).total_load(1.0);
+      EXPECT_NEAR(f[1], l > 0 ? -2 * l : -1., 1e-12) << l;
+      EXPECT_NEAR(f[0], 0., 1e-14) << l;
+    }
+}
+
+// A Fixed displacement without a value before t = 0 (sqrt(t)) starts with
+// the one-sided u^{-1} = 2 g(0) - g(dt) (it used to give NaN and an
+// 'unstable' run); a non-finite one is named.
+TEST(FEMFixed, DisplacementNeedsNoNegativeTime)
+{
+  init_mpi();
+  const auto make = [](const std::string &g) {
+    return read_scene_from_string(
+      box_2d(2,
+             1,
+             1,
+             0.25,
+             "subsection Boundary conditions\n set Fixed = 0\n"
+             " set Fixed displacement = " +
+               g +
+               "; 0\nend\n"
+               "subsection Receivers\n set Points = 0, 0.5; 1, 0.5\n"
+               " set Interval = 0.1\nend\n"
+               "subsection Time\n set End time = 0.5\nend\n"),
+      "fixed_sqrt");
+  };
+  const Scene     scene = make("0.01*sqrt(t)");
+  const Domain<2> domain(scene);
+  {
+    FEMSolver<2>       solver(scene, domain, quiet());
+    std::ostringstream log;
+    EXPECT_NO_THROW(solver.run(log));
+    const auto &rec   = solver.receivers();
+    double      worst = 0, inside = 0;
+    for (unsigned int k = 0; k < rec.n_times(); ++k)
+      {
+        const double t = rec.times()[k];
+        worst =
+          std::max(worst,
+                   std::fabs(rec.displacement(0, k)[0] - 0.01 * std::sqrt(t)));
+        inside = std::max(inside, std::fabs(rec.displacement(1, k)[0]));
+        EXPECT_TRUE(std::isfinite(rec.velocity(1, k)[0])) << k;
+      }
+    std::cout << "FEM Fixed 0.01 sqrt(t): max |u_x - g| on the face " << worst
+              << ", max |u_x| at (1, 0.5) " << inside << "\n";
+    EXPECT_LE(worst, 1e-15);
+    EXPECT_GT(inside, 1e-4);
+  }
+  // Not finite at t = 0 (set-up), and only from t = 0.15 to 0.35 (run).
+  for (const std::string g : {"1/t", "sqrt(abs(t-0.25)-0.1)"})
+    {
+      const Scene       bad  = make(g);
+      const std::string what = input_error([&]() {
+        FEMSolver<2>       solver(bad, domain, quiet());
+        std::ostringstream log;
+        solver.run(log);
+      });
+      std::cout << "FEM Fixed " << g << ": " << what << "\n";
+      EXPECT_NE(what.find("entry 'Fixed displacement' in subsection 'Boundary "
+                          "conditions'"),
+                std::string::npos)
+        << what;
+      EXPECT_NE(what.find("not finite at t = "), std::string::npos) << what;
+    }
+}
+
+// A pulse shorter than the step: the automatic step is capped at a
+// quarter of it (before, 3 steps of 0.033 missed a pulse of 0.02 and the
+// run was all zeros); a given longer step is refused unless forced.
+TEST(FEMInput, ShortPulseLimitsTheStep)
+{
+  init_mpi();
+  const auto make = [](const std::string &time) {
+    return read_scene_from_string(
+      box_2d(2,
+             1,
+             2,
+             0.25,
+             "subsection Surface load\n set Boundary id = 3\n"
+             " set Center = 1, 1\n set Half width = 0.25\n"
+             " set Pulse duration = 0.02\nend\n"
+             "subsection Receivers\n set Points = 1, 1\nend\n"
+             "subsection Time\n set End time = 0.1\n" +
+               time + "end\n"),
+      "short_pulse");
+  };
+  const Scene     scene = make("");
+  const Domain<2> domain(scene);
+  {
+    FEMSolver<2>       solver(scene, domain, quiet());
+    std::ostringstream log;
+    solver.run(log);
+    double peak = 0;
+    for (const double u : solver.receivers().displacement_trace(0, 1))
+      peak = std::max(peak, std::fabs(u));
+    std::cout << "FEM pulse 0.02: dt " << solver.time_step() << " (bound "
+              << solver.summary().stability_bound << "), max |u_y| " << peak
+              << "\n";
+    EXPECT_LE(solver.time_step(), 0.005 * (1 + 1e-12));
+    EXPECT_LT(solver.time_step(), 0.5 * solver.summary().stability_bound);
+    EXPECT_GT(peak, 1e-4);
+  }
+  const Scene       given = make(" set Time step = 0.031\n");
+  const std::string what =
+    input_error([&]() { FEMSolver<2> solver(given, domain, quiet()); });
+  std::cout << "FEM Time step 0.031, pulse 0.02: " << what << "\n";
+  EXPECT_NE(what.find("entry 'Time step' in subsection 'Time'"),
+            std::string::npos)
+    << what;
+  EXPECT_NE(what.find("Pulse duration"), std::string::npos) << what;
+  const Scene forced =
+    make(" set Time step = 0.031\n set Force time step = true\n");
+  EXPECT_NEAR(FEMSolver<2>(forced, domain, quiet()).time_step(),
+              0.1 / 4,
+              1e-15);
+}
+
 // receivers.csv / .h5, energy.csv and the .pvd series are written and the
 // CSV reads back bit for bit.
 TEST(FEMOutput, FilesAreWritten)
@@ -846,6 +1138,94 @@ TEST(FEMParallel, RankInvariance)
                     << ": max diff / max " << diff / size << "\n";
         EXPECT_LE(diff, 1e-10 * size);
       }
+}
+
+// Dirichlet DoFs and free-surface points found on every rank count (run
+// by ctest on 2 and 3 ranks too, fem_mpi_fixed_np*): an owned DoF at the
+// L's re-entrant corner touches a Fixed face only through a cell another
+// rank may own (2 ranks used to give u_x = 0.00986 at (1, 1) instead of
+// the prescribed 0.01, and 48 surface points instead of 49).
+TEST(FEMParallel, FixedFacesOnEveryRank)
+{
+  init_mpi();
+  const unsigned int rank =
+    dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+  const std::string q2 = "subsection FEM\n set Polynomial degree = 2\nend\n"
+                         "subsection Time\n set End time = 0.5\nend\n";
+  {
+    const Scene scene = read_scene_from_string(
+      l_shape(q2 + "subsection Boundary conditions\n set Fixed = 3\n"
+                   " set Fixed displacement = 0.01; 0\n set Free = 1, 2, 4, 5\n"
+                   "end\n"
+                   "subsection Receivers\n set Points = 1, 1; 1.5, 1; 1, 1.5\n"
+                   " set Interval = 0.1\nend\n"),
+      "l_fixed_corner");
+    const Domain<2>    domain(scene);
+    FEMSolver<2>       solver(scene, domain, quiet());
+    std::ostringstream log;
+    solver.run(log);
+    const auto &rec   = solver.receivers();
+    double      worst = 0;
+    for (unsigned int r = 0; r < 3; ++r)
+      for (unsigned int k = 0; k < rec.n_times(); ++k)
+        worst = std::max({worst,
+                          std::fabs(rec.displacement(r, k)[0] - 0.01),
+                          std::fabs(rec.displacement(r, k)[1]),
+                          std::fabs(rec.velocity(r, k)[0]),
+                          std::fabs(rec.velocity(r, k)[1])});
+    if (rank == 0)
+      std::cout << "FEM L-shape, "
+                << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)
+                << " ranks: max |u - (0.01, 0)|, |v| on the Fixed faces "
+                << worst << " (" << rec.n_times() << " samples)\n";
+    EXPECT_LE(worst, 1e-15);
+  }
+  {
+    // Free faces of length 6 with Q2 on cells of 0.25: nodes 0.125 apart
+    // along an open path, 6 / 0.125 + 1 = 49.
+    const Scene scene = read_scene_from_string(
+      l_shape(q2 + "subsection Boundary conditions\n set Fixed = 1\n"
+                   " set Fixed displacement = 0.01; 0\n set Free = 2, 3, 4, 5\n"
+                   "end\n"
+                   "subsection Receivers\n set Surface times = 0.5\nend\n"),
+      "l_surface");
+    const Domain<2>    domain(scene);
+    FEMSolver<2>       solver(scene, domain, quiet());
+    std::ostringstream log;
+    solver.run(log);
+    if (rank == 0)
+      {
+        const auto &points = solver.surface_samples().points;
+        std::set<std::pair<double, double>> distinct;
+        for (const auto &p : points)
+          distinct.emplace(p[0], p[1]);
+        std::cout << "FEM L-shape surface points: " << points.size() << " ("
+                  << distinct.size() << " distinct)\n";
+        EXPECT_EQ(points.size(), 49u);
+        EXPECT_EQ(distinct.size(), 49u);
+      }
+  }
+}
+
+// A failure on one rank stops all of them (ctest fem_mpi_fixed_np*; it used
+// to leave the others waiting in MPI_Barrier): here rank 0 cannot create
+// the output folder.
+TEST(FEMParallel, FailureStopsEveryRank)
+{
+  init_mpi();
+  const Scene scene = read_scene_from_string(
+    box_2d(1,
+           1,
+           1,
+           0.25,
+           "subsection Output\n set Directory = /dev/null/elastosph\nend\n"),
+    "no_output");
+  const Domain<2> domain(scene);
+  FEMOptions      options;
+  options.write_output = true;
+  FEMSolver<2>       solver(scene, domain, options);
+  std::ostringstream log;
+  EXPECT_THROW(solver.run(log), std::exception);
 }
 
 namespace

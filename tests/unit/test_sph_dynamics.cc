@@ -2,6 +2,7 @@
 // measured against the spectrum), the filter's effect, transmitting
 // boundaries (reflection of plane waves), and the Lamb scene end to end.
 #include <elastosph/analysis/lamb_reference.h>
+#include <elastosph/base/exceptions.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/sph/sph_solver.h>
 
@@ -184,5 +185,62 @@ TEST(SPHDynamics, AutomaticStepSamplesTheLoadPulse)
       EXPECT_GT(0.9 * solver.time_step_bound(), cap);
       EXPECT_LE(solver.time_step(), cap * (1 + 1e-12));
       EXPECT_GT(solver.time_step(), 0.9 * cap);
+    }
+}
+
+TEST(SPHDynamics, PrescribedMotionDefinedFromTimeZeroOnly)
+{
+  // Fixed displacement g = 0.01 sqrt(t): g(-dt) does not exist, so the
+  // start takes the forward difference; the face must follow g exactly.
+  // g = 1 / t is not finite at t = 0 and is refused naming the entry.
+  const auto scene = [](const std::string &g) {
+    return read_scene_from_string(
+      "set Dimension = 2\nsubsection Geometry\n set Lower corner = 0, 0\n"
+      " set Upper corner = 2, 2\nend\n"
+      "subsection Boundary conditions\n set Fixed = 0\n"
+      " set Fixed displacement = " +
+        g +
+        "; 0\n set Free = 1, 2, 3\n set Transmitting =\nend\n"
+        "subsection Surface load\n set Boundary id = -1\nend\n"
+        "subsection Receivers\n set Points =\nend\n"
+        "subsection SPH\n set Scheme = weak form\n set Particle spacing = "
+        "0.25\n set Smoothing length = 0.25\nend\n"
+        "subsection Time\n set End time = 1\nend\n",
+      "sqrt.prm");
+  };
+  const Scene     s = scene("0.01 * sqrt(t)");
+  const Domain<2> domain(s);
+  SPHSolver<2>    solver(s, domain);
+  const auto     &x     = solver.discretization().particles().position;
+  double          worst = 0, scale = 0;
+  for (unsigned int k = 0; k < 20; ++k)
+    {
+      solver.advance(false);
+      const double g = 0.01 * std::sqrt(solver.current_time());
+      for (unsigned int a = 0; a < solver.discretization().n_particles(); ++a)
+        if (x[a][0] < 1e-12)
+          worst = std::max(worst, std::abs(solver.displacement()[2 * a] - g));
+      scale = g;
+    }
+  std::cout << "[measured] sqrt(t) on the fixed face: largest deviation "
+            << worst << " (g = " << scale << " at the end)\n";
+  EXPECT_GT(scale, 1e-3);
+  EXPECT_LT(worst, 1e-15);
+  for (const auto &v : solver.displacement())
+    EXPECT_TRUE(std::isfinite(v));
+
+  const Scene bad = scene("0.01 / t");
+  try
+    {
+      const Domain<2>    d(bad);
+      const SPHSolver<2> never(bad, d);
+      FAIL() << "1 / t was accepted";
+    }
+  catch (const InputError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("Fixed displacement"),
+                std::string::npos)
+        << e.what();
+      EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos);
     }
 }
