@@ -310,7 +310,7 @@ namespace
   }
 } // namespace
 
-// SPH, Scheme = consistent (the default), spacing = h = 0.1 (13 particles
+// SPH, Scheme = consistent, spacing = h = 0.1 (13 particles
 // per dominant P wavelength), the default layer (a = 6, p = 2) of width
 // 1.5, a bit more than one dominant P wavelength. Measured (doc/theory.md):
 // 0.214 -> 0.017 at normal incidence, 0.095 -> 0.018 at 45 degrees.
@@ -319,6 +319,11 @@ TEST(DampingLayer, SPHReflectionAtNormalAnd45Degrees)
   const auto [bare, layer] = compare("sph", {1.5, 6, 2});
   EXPECT_LT(layer.normal, bare.normal / 8);
   EXPECT_LT(layer.oblique, bare.oblique / 4);
+  // Absolute: the layer reflects at most 3 % (the measure sees the bare
+  // dashpots' reflection, the positive control).
+  EXPECT_LT(layer.normal, 0.03);
+  EXPECT_LT(layer.oblique, 0.03);
+  EXPECT_GT(bare.normal, 0.1);
 }
 
 // The default scheme (summation by parts) on the same lattice, with its
@@ -352,6 +357,9 @@ TEST(DampingLayer, FEMReflectionAtNormalAnd45Degrees)
   const auto [bare, layer] = compare("fem", {2, 3, 2});
   EXPECT_LT(layer.normal, bare.normal / 2);
   EXPECT_LT(layer.oblique, bare.oblique / 8);
+  EXPECT_LT(layer.normal, 0.005);
+  EXPECT_LT(layer.oblique, 0.012);
+  EXPECT_GT(bare.oblique, 0.05);
 }
 
 // A closed box [-3, 3]^2, every face transmitting, a layer of width 1, the

@@ -63,13 +63,21 @@ TEST(ErrorMeasures, KnownShift)
       const auto c = pulse(t, d, 0.7);
       EXPECT_NEAR(time_shift(t, r, c, 0, 5), d, 5e-4) << d;
     }
-  // a small shift lowers the zero-lag correlation below 1 and the L2 error
-  // matches its analytic size: r' dt-ish, just check ordering
+  // A small shift d lowers the zero-lag correlation below 1, and the L2
+  // error is d |r'| / |r| to first order: for g(x) = (1 - 2 x^2) e^{-x^2},
+  // x = (t - 2) / 0.25, the Gaussian moments give int g^2 = 3/4 sqrt(pi/2)
+  // and int g'^2 = 15/4 sqrt(pi/2), so |r'| / |r| = sqrt(5) / 0.25 (the
+  // d^2 term is orthogonal to r': second order).
   const auto c1 = pulse(t, 0.01, 1), c2 = pulse(t, 0.05, 1);
   EXPECT_GT(correlation_coefficient(t, r, c1, 0, 5),
             correlation_coefficient(t, r, c2, 0, 5));
-  EXPECT_LT(relative_l2_error(t, r, c1, 0, 5),
-            relative_l2_error(t, r, c2, 0, 5));
+  const double slope = std::sqrt(5.0) / 0.25;
+  EXPECT_NEAR(relative_l2_error(t, r, c1, 0, 5),
+              0.01 * slope,
+              0.01 * 0.01 * slope);
+  EXPECT_NEAR(relative_l2_error(t, r, c2, 0, 5),
+              0.05 * slope,
+              0.2 * 0.05 * slope);
 }
 
 TEST(ErrorMeasures, WindowAndTrapezoid)

@@ -262,10 +262,37 @@ TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)
   // Every row, boundary rows included, is exact for quadratic fields:
   // (L u)_a + sum_p W_ab A_p sigma(u)(x_b) n_p = div sigma(u), i.e. a
   // quadratic field loaded by its own body force and traction stays at rest.
+  // On the lattice, with jittered particles (the scheme exists for them),
+  // with lambda != mu, and on a Gmsh mesh (tests/data/small_box.msh, 2 x 1
+  // x 1, every face free).
+  std::vector<std::pair<unsigned int, Scene>> cases;
   for (const unsigned int dim : {2u, 3u})
+    for (const double jitter : {0.0, 0.3})
+      {
+        Scene scene =
+          elastosph_test::free_box(dim, 6, " set Scheme = consistent\n", 0.5);
+        scene.geometry.jitter = jitter;
+        if (jitter > 0)
+          {
+            scene.material.lame_lambda = 1.9;
+            scene.material.lame_mu     = 0.7;
+          }
+        cases.emplace_back(dim, scene);
+      }
+  cases.emplace_back(
+    3,
+    read_scene_from_string(
+      "set Dimension = 3\nsubsection Geometry\n set Shape = gmsh\n"
+      " set Mesh file = " ELASTOSPH_TEST_DATA "/small_box.msh\nend\n"
+      "subsection Boundary conditions\n set Free = 1, 2, 3, 4, 5, 6\n"
+      " set Transmitting =\nend\n"
+      "subsection Surface load\n set Boundary id = -1\nend\n"
+      "subsection Receivers\n set Points =\nend\n"
+      "subsection SPH\n set Scheme = consistent\n set Particle spacing = "
+      "0.25\n set Smoothing length = 0.25\nend\n",
+      "mesh.prm"));
+  for (const auto &[dim, scene] : cases)
     {
-      const Scene scene =
-        elastosph_test::free_box(dim, 6, " set Scheme = consistent\n", 0.5);
       const double lambda = scene.material.lame_lambda,
                    mu     = scene.material.lame_mu;
       const auto run      = [&](auto dim_tag) {
@@ -309,8 +336,20 @@ TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)
               }
             worst = std::max(worst, (r - div_sigma).norm());
           }
-        std::cout << "[measured] consistent scheme, " << d
-                  << "D: largest quadratic patch-test residual " << worst
+        double off_lattice = 0;
+        for (unsigned int a = 0; a < disc.n_particles(); ++a)
+          for (int i = 0; i < d; ++i)
+            off_lattice =
+              std::max(off_lattice,
+                       std::abs(x[a][i] / 0.5 - std::round(x[a][i] / 0.5)));
+        if (scene.geometry.jitter > 0)
+          EXPECT_GT(off_lattice, 0.1);
+        std::cout << "[measured] consistent scheme, " << d << "D, "
+                  << (scene.geometry.shape == Shape::gmsh
+                             ? "Gmsh mesh"
+                             : "jitter " + std::to_string(scene.geometry.jitter))
+                  << ", lambda " << lambda << ", mu " << mu
+                  << ": largest quadratic patch-test residual " << worst
                   << " (|div sigma| " << div_sigma.norm() << ")\n";
         EXPECT_LT(worst, 1e-10 * div_sigma.norm());
       };
@@ -318,5 +357,93 @@ TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)
         run(std::integral_constant<int, 2>());
       else
         run(std::integral_constant<int, 3>());
+    }
+}
+
+TEST(SPHOperator, PointForceTotal)
+{
+  // Half width = 0 makes the load a point force of magnitude Amplitude: its
+  // patch quadrature delivers exactly -A f(t) e_z in every scheme, at a
+  // lattice point and between particles (x = 0.3). At t = 0.7 the triangle
+  // pulse (T = 2) is 0.7.
+  for (const char *scheme :
+       {"paper", "consistent", "weak form", "summation by parts"})
+    for (const char *center : {"0, 0, 0", "0.3, 0.1, 0"})
+      {
+        const Scene s = elastosph_test::paper_scene(
+          std::string("subsection SPH\n set Scheme = ") + scheme +
+          "\nend\nsubsection Surface load\n set Half width = 0\n"
+          " set Amplitude = 2.5\n set Center = " +
+          center + "\nend\nsubsection Receivers\n set Points = 1, 1, 0\nend\n");
+        const Domain<3>      domain(s);
+        SPHDiscretization<3> disc(s.sph,
+                                  s.boundary,
+                                  domain,
+                                  generate_particles(s, domain));
+        const SurfaceLoad<3> load(s, disc);
+        const auto           patch = load.total_patch_force(0.7);
+        std::cout << "[measured] point force, " << scheme << ", centre ("
+                  << center << "): sum A_p T_p = (" << patch[0] << ", "
+                  << patch[1] << ", " << patch[2] << ")\n";
+        EXPECT_NEAR(patch[2], -2.5 * 0.7, 1e-12);
+        EXPECT_NEAR(patch[0], 0.0, 1e-12);
+        EXPECT_NEAR(patch[1], 0.0, 1e-12);
+      }
+}
+
+TEST(SPHOperator, PaperCorrectionsAgainstLatticeSums)
+{
+  // The paper's corrections, each switched off (the ablations of the
+  // benchmark), at the face particle (0, 0, 0), 3.5 from every edge, spacing
+  // = h = 0.5: the Shepard volume s^3 / sum_b W_ab over the lattice with
+  // the virtual layers completing the support is s^3 / sum_full; the volume
+  // correction (eq. 24-25) halves it (half the support inside); without
+  // virtual layers the sum holds the face layer and the two below, (sum_0 +
+  // sum_full) / 2. The traction quadrature's momentum share sum_0 /
+  // sum_full (SurfaceLoadTotalForce) halves without the kernel correction
+  // alpha = 1 / sum_b W_ab V_b, which is 2 at a face particle.
+  const auto [sum_0, sum_full] = layer_and_full_kernel_sums();
+  const double s3              = 0.125;
+  struct Case
+  {
+    std::string name, lines;
+    double      volume, share;
+  };
+  const std::vector<Case> cases = {
+    {"all corrections", "", s3 / (2 * sum_full), sum_0 / sum_full},
+    {"no volume correction",
+     " set Volume correction = false\n",
+     s3 / sum_full,
+     -1},
+    {"no volume correction, no virtual layers",
+     " set Volume correction = false\n set Virtual layers = 0\n",
+     s3 / (0.5 * (sum_0 + sum_full)),
+     -1},
+    {"no kernel correction",
+     " set Kernel correction = false\n",
+     s3 / (2 * sum_full),
+     0.5 * sum_0 / sum_full}};
+  for (const auto &c : cases)
+    {
+      const Scene s = elastosph_test::paper_scene(
+        "subsection SPH\n set Area rule = geometric\n" + c.lines + "end\n");
+      const Domain<3>      domain(s);
+      SPHDiscretization<3> disc(s.sph,
+                                s.boundary,
+                                domain,
+                                generate_particles(s, domain));
+      const auto          &x = disc.particles().position;
+      unsigned int         a = 0;
+      while (x[a].norm() > 1e-12)
+        ++a;
+      const SurfaceLoad<3> load(s, disc);
+      const double         share =
+        -load.total_particle_force(1.0)[2] / -load.total_patch_force(1.0)[2];
+      std::cout << "[measured] paper's scheme, " << c.name
+                << ": V(0, 0, 0) = " << disc.volume()[a] << " (lattice sums "
+                << c.volume << "), momentum share " << share << "\n";
+      EXPECT_NEAR(disc.volume()[a], c.volume, 1e-12 * c.volume);
+      if (c.share > 0)
+        EXPECT_NEAR(share, c.share, 1e-9);
     }
 }
