@@ -46,6 +46,38 @@ namespace
     return rate;
   }
 
+  // Largest growth rate of the whole step, filter and dashpots included:
+  // the step maps (u^n, v^{n-1/2}) linearly to (u^{n+1}, v^{n+1/2}) with
+  // v^{n+1/2} = (u^{n+1} - u^n) / dt (leapfrog; the velocity filter acts
+  // before u moves on), so its matrix is the image of the unit states
+  // (dense); the rate is ln max|z| / dt over its eigenvalues z.
+  template <int dim>
+  double
+  step_growth_rate(SPHSolver<dim> &solver)
+  {
+    const double        dt = solver.time_step();
+    const unsigned int  N  = solver.discretization().n_particles() * dim;
+    Eigen::MatrixXd     S(2 * N, 2 * N);
+    std::vector<double> u(N), v(N);
+    for (unsigned int j = 0; j < 2 * N; ++j)
+      {
+        std::fill(u.begin(), u.end(), 0.0);
+        std::fill(v.begin(), v.end(), 0.0);
+        (j < N ? u[j] : v[j - N]) = 1.0;
+        solver.set_state(u, v);
+        solver.advance(false);
+        const auto &next = solver.displacement();
+        for (unsigned int i = 0; i < N; ++i)
+          {
+            S(i, j)     = next[i];
+            S(N + i, j) = (next[i] - u[i]) / dt;
+          }
+      }
+    const Eigen::VectorXcd z =
+      Eigen::EigenSolver<Eigen::MatrixXd>(S, false).eigenvalues();
+    return std::log(z.cwiseAbs().maxCoeff()) / dt;
+  }
+
   // Run from a random displacement; return the energy growth rate
   // d(ln E)/dt fitted over the second half of the run.
   template <int dim>
@@ -103,17 +135,26 @@ TEST(SPHDynamics, FreeBoxEnergyGrowsAtTheSpectralRate)
 
 TEST(SPHDynamics, FilterSlowsTheGrowth)
 {
-  // The paper's filter 0.1 on the velocity: growth measured and pinned.
+  // The paper's filter 0.1 on the velocity: the energy grows at twice the
+  // growth rate of the filtered step's matrix (an independent computation
+  // from the step itself), slower than without the filter.
   const Scene     scene = elastosph_test::free_box(3, 4);
   const Domain<3> domain(scene);
   SPHSolver<3>    solver(scene, domain);
-  const double    rate = energy_growth(solver, 10000);
+  const double    gamma = step_growth_rate(solver);
+  const double    rate  = energy_growth(solver, 10000);
   std::cout << "[measured] free 5^3 box, filter 0.1: energy growth rate "
-            << rate << " per unit time\n";
+            << rate << " per unit time, 2 x the step's growth rate "
+            << 2 * gamma << "\n";
+  EXPECT_NEAR(rate, 2 * gamma, 0.05 * 2 * gamma);
   const Scene plain =
     elastosph_test::free_box(3, 4, " set Filter coefficient = 0\n");
   const Domain<3> plain_domain(plain);
   SPHSolver<3>    unfiltered(plain, plain_domain);
+  // Without the filter the step's rate is the operator's spectral one.
+  EXPECT_NEAR(step_growth_rate(unfiltered),
+              spectral_growth_rate(unfiltered),
+              1e-8 * spectral_growth_rate(unfiltered));
   EXPECT_LT(rate, 0.9 * energy_growth(unfiltered, 10000));
 }
 
@@ -130,6 +171,19 @@ TEST(SPHDynamics, TransmittingBoxWithFilterDecays)
   std::cout << "[measured] transmitting 7^3 box, filter 0.1: energy rate "
             << rate << " per unit time\n";
   EXPECT_LT(rate, 0.0);
+  // Is it the dashpots? Without the filter, the 5^3 box's step (dashpots
+  // included) has no growing mode either, and the energy follows its
+  // slowest decay.
+  Scene small = elastosph_test::free_box(3, 4, " set Filter coefficient = 0\n");
+  small.boundary.transmitting_ids = {0, 1, 2, 3, 4, 5};
+  const Domain<3> small_domain(small);
+  SPHSolver<3>    unfiltered(small, small_domain);
+  const double    gamma = step_growth_rate(unfiltered);
+  const double    decay = energy_growth(unfiltered, 2000);
+  std::cout << "[measured] transmitting 5^3 box, no filter: step growth rate "
+            << gamma << ", energy rate " << decay << "\n";
+  EXPECT_LT(gamma, 0.0);
+  EXPECT_NEAR(decay, 2 * gamma, 0.1 * std::abs(2 * gamma));
 }
 
 TEST(SPHDynamics, ConsistentSchemeSpectrum)
