@@ -6,6 +6,7 @@
 #include <elastosph/boundary/surface_load.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/scene/scene.h>
+#include <elastosph/sph/kernel.h>
 #include <elastosph/sph/sph_solver.h>
 #include <elastosph/time/stable_time_step.h>
 
@@ -280,6 +281,32 @@ TEST(Stability, LongWavePhaseVelocity)
                 << " %: the k = 0 restoring force of the paper's scheme)\n";
       EXPECT_NEAR(c_sim, c_sym, 1e-4 * c_sym);
     }
+  // An independent anchor for the symbol itself: at k -> 0 both branches
+  // are the k = 0 restoring force, minus the lattice sum of the kernel
+  // Hessians, mu tr H + (lambda + mu) H_xx, times the Shepard volume
+  // (cubic symmetry: the same for P and S), computed here from the kernel.
+  const double    s = symbol.spacing, h = scene.sph.h();
+  const Kernel<3> kernel(scene.sph.kernel, h);
+  double          hessians = 0, shepard = 0;
+  const int       reach = int(std::ceil(kernel.support_radius() / s));
+  for (int i = -reach; i <= reach; ++i)
+    for (int j = -reach; j <= reach; ++j)
+      for (int l = -reach; l <= reach; ++l)
+        {
+          const dealii::Tensor<1, 3> r({i * s, j * s, l * s});
+          const auto                 H = kernel.hessian(r);
+          hessians +=
+            scene.material.lame_mu * trace(H) +
+            (scene.material.lame_lambda + scene.material.lame_mu) * H[0][0];
+          shepard += kernel.value(r.norm());
+        }
+  const double omega2_zero = -hessians / shepard / scene.material.density;
+  const auto   at_zero     = symbol.acoustic_branches({{1e-8, 0, 0}});
+  std::cout << "[measured] omega^2 at k -> 0: " << at_zero[0] << " (P), "
+            << at_zero[1] << " (S), lattice sum " << omega2_zero << "\n";
+  EXPECT_GT(omega2_zero, 0.01);
+  EXPECT_NEAR(at_zero[0], omega2_zero, 1e-9 * omega2_zero);
+  EXPECT_NEAR(at_zero[1], omega2_zero, 1e-9 * omega2_zero);
 }
 
 TEST(Stability, ZeroEnergyModes)
