@@ -10,6 +10,12 @@ target_compile_definitions(elastosph_unit_tests PRIVATE
   ELASTOSPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   ELASTOSPH_BINARY="$<TARGET_FILE:elastosph>")
 add_dependencies(elastosph_unit_tests elastosph)
+# Lamb3D.LambProgramPrintsTheTraces runs the analytic program.
+if(TARGET elastosph-lamb)
+  add_dependencies(elastosph_unit_tests elastosph-lamb)
+  target_compile_definitions(elastosph_unit_tests PRIVATE
+    ELASTOSPH_LAMB_BINARY="$<TARGET_FILE:elastosph-lamb>")
+endif()
 deal_ii_setup_target(elastosph_unit_tests)
 gtest_discover_tests(elastosph_unit_tests
   DISCOVERY_TIMEOUT 60

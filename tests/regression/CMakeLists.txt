@@ -38,12 +38,25 @@ endif()
 
 # The scene from standard input under mpirun: only rank 0 has the standard
 # input, so it hands the text to the others (before, they parsed an empty
-# scene, left, and rank 0 waited for them in the FEM forever).
+# scene, left, and rank 0 waited for them in the FEM forever). The same
+# scene is run from a file first (fixture), on as many ranks, and
+# FEMParallel.StdinMatchesFile compares the receiver traces (1e-10 of their
+# largest value). Each run first removes its old output, so a run that
+# writes nothing cannot pass on a previous one's files.
 if(MPIEXEC_PROGRAM)
   set(STDIN_DIR ${CMAKE_BINARY_DIR}/tests/fem_mpi_stdin)
+  set(STDIN_SCENE "cat '${CMAKE_SOURCE_DIR}/prm/lamb_3d_fem.prm'; printf 'subsection FEM\\n set Cell size = 1\\nend\\nsubsection Time\\n set End time = 1\\nend\\nsubsection Output\\n set Plot = false\\n set Directory = ${STDIN_DIR}/'")
+  set(STDIN_ENV
+    OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    ELASTOSPH_FEM_STDIN_DIR=${STDIN_DIR})
+  add_test(NAME fem_mpi_stdin_file
+    COMMAND sh -c "rm -rf '${STDIN_DIR}' && mkdir -p '${STDIN_DIR}' && { ${STDIN_SCENE}; printf 'file\\nend\\n'; } > '${STDIN_DIR}/scene.prm' && '${MPIEXEC_PROGRAM}' -np 2 --oversubscribe '$<TARGET_FILE:elastosph>' '${STDIN_DIR}/scene.prm'")
   add_test(NAME fem_mpi_stdin
-    COMMAND sh -c "{ cat '${CMAKE_SOURCE_DIR}/prm/lamb_3d_fem.prm'; printf 'subsection FEM\\n set Cell size = 1\\nend\\nsubsection Time\\n set End time = 1\\nend\\nsubsection Output\\n set Directory = ${STDIN_DIR}\\n set Plot = false\\nend\\n'; } | '${MPIEXEC_PROGRAM}' -np 2 --oversubscribe '$<TARGET_FILE:elastosph>' - && test -s '${STDIN_DIR}/fem/receivers.csv'")
+    COMMAND sh -c "rm -rf '${STDIN_DIR}/stdin' && { ${STDIN_SCENE}; printf 'stdin\\nend\\n'; } | '${MPIEXEC_PROGRAM}' -np 2 --oversubscribe '$<TARGET_FILE:elastosph>' - && '$<TARGET_FILE:elastosph_unit_tests>' --gtest_filter=FEMParallel.StdinMatchesFile")
+  set_tests_properties(fem_mpi_stdin_file fem_mpi_stdin PROPERTIES
+    ENVIRONMENT "${STDIN_ENV}" TIMEOUT 120 LABELS "regression;mpi")
+  set_tests_properties(fem_mpi_stdin_file PROPERTIES
+    FIXTURES_SETUP fem_mpi_stdin_reference)
   set_tests_properties(fem_mpi_stdin PROPERTIES
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
-    TIMEOUT 120 LABELS "regression;mpi")
+    FIXTURES_REQUIRED fem_mpi_stdin_reference)
 endif()

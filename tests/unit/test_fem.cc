@@ -163,17 +163,32 @@ namespace
     }
   };
 
-  double
-  plane_wave_error(const unsigned int degree, const double h)
+  // The scene's Material section for @p w's constants.
+  std::string
+  material(const PlaneWaves &w)
   {
-    const PlaneWaves  w;
+    return "subsection Material\n set Density = " + number(w.rho) +
+           "\n set Lame lambda = " + number(w.lambda) +
+           "\n set Lame mu = " + number(w.mu) + "\nend\n";
+  }
+
+  // L2 error at t = 0.2 of the FEM run of @p w on [0, 1]^2 with
+  // Dirichlet (exact values) on three sides and the exact traction on the
+  // fourth, Q@p degree on cells of @p h, time step @p dt.
+  double
+  plane_wave_error(const PlaneWaves  &w,
+                   const unsigned int degree,
+                   const double       h,
+                   const double       dt)
+  {
     const std::string text  = box_2d(1,
                                     1,
                                     degree,
                                     h,
-                                    "subsection Boundary conditions\n"
-                                     "  set Fixed = 0, 1, 2\n"
-                                     "  set Fixed displacement = " +
+                                    material(w) +
+                                      "subsection Boundary conditions\n"
+                                       "  set Fixed = 0, 1, 2\n"
+                                       "  set Fixed displacement = " +
                                       w.displacement_expression() +
                                       "\n"
                                        "end\n"
@@ -185,7 +200,9 @@ namespace
                                        "end\n"
                                        "subsection Time\n"
                                        "  set End time = 0.2\n"
-                                       "  set Time step = 2.5e-4\n"
+                                       "  set Time step = " +
+                                      number(dt) +
+                                      "\n"
                                        "end\n");
     const Scene       scene = read_scene_from_string(text, "plane_wave");
     const Domain<2>   domain(scene);
@@ -205,32 +222,71 @@ namespace
         return w.value(x, c, t);
       });
   }
+
+  // L2 errors of @p w at Q@p p on the cell sizes @p hs (halving), printed
+  // with the observed orders; returns the order between the last two.
+  double
+  observed_order(const PlaneWaves          &w,
+                 const unsigned int         p,
+                 const std::vector<double> &hs,
+                 const double               dt)
+  {
+    std::vector<double> errors;
+    for (const double h : hs)
+      errors.push_back(plane_wave_error(w, p, h, dt));
+    std::cout << "FEM convergence Q" << p << ", rho " << w.rho << ", lambda "
+              << w.lambda << ", mu " << w.mu << ", dt " << dt
+              << ": h, L2 error, order\n";
+    for (unsigned int i = 0; i < errors.size(); ++i)
+      {
+        std::cout << "  " << std::setw(8) << hs[i] << "  " << std::setw(12)
+                  << errors[i];
+        if (i > 0)
+          std::cout << "  " << std::log2(errors[i - 1] / errors[i]);
+        std::cout << "\n";
+      }
+    return std::log2(errors[errors.size() - 2] / errors.back());
+  }
 } // namespace
 
 // Observed L2 order on h = 1/4, 1/8, 1/16 with Dirichlet (exact values) on
 // three sides and the exact traction on the fourth; dt = 2.5e-4 keeps the
-// O(dt^2) error below the spatial one.
+// O(dt^2) error below the spatial one. Also for a material with rho, lambda
+// and mu all != 1 (c_p = 1.20, c_s = 0.55): a solver that dropped rho or
+// mixed up the moduli would be O(1) off the exact wave by t = 0.2.
 TEST(FEMConvergence, PlaneWavesOrderIsPPlusOne)
 {
   init_mpi();
-  for (const unsigned int p : {1u, 2u})
-    {
-      std::vector<double> errors;
-      for (const double h : {0.25, 0.125, 0.0625})
-        errors.push_back(plane_wave_error(p, h));
-      std::cout << "FEM convergence Q" << p << ": h, L2 error, order\n";
-      for (unsigned int i = 0; i < errors.size(); ++i)
-        {
-          std::cout << "  " << std::setw(8) << 0.25 / (1 << i) << "  "
-                    << std::setw(12) << errors[i];
-          if (i > 0)
-            std::cout << "  " << std::log2(errors[i - 1] / errors[i]);
-          std::cout << "\n";
-        }
-      const double order = std::log2(errors[1] / errors[2]);
-      EXPECT_GT(order, p + 1 - 0.25) << "Q" << p;
-      EXPECT_LT(order, p + 1 + 0.5) << "Q" << p;
-    }
+  for (const PlaneWaves &w : {PlaneWaves(), PlaneWaves{1.9, 0.7, 2.3}})
+    for (const unsigned int p : {1u, 2u})
+      {
+        const double order =
+          observed_order(w, p, {0.25, 0.125, 0.0625}, 2.5e-4);
+        EXPECT_GT(order, p + 1 - 0.25) << "Q" << p << ", rho " << w.rho;
+        EXPECT_LT(order, p + 1 + 0.5) << "Q" << p << ", rho " << w.rho;
+      }
+}
+
+// Degrees 3-6 on coarser meshes, with steps that leave the spatial error
+// dominant on the finest mesh: runs at a quarter of the step (Q3, Q4) or
+// four times it (Q5, Q6) put the O(dt^2) part at < 0.2 % (Q3, Q4), 6 % (Q5)
+// and 1 % (Q6) of it. Q6 stops at h = 1/4 (error 1.7e-7), below which the
+// time error of any affordable step would dominate.
+TEST(FEMConvergence, HighDegreesOrderIsPPlusOne)
+{
+  init_mpi();
+  const PlaneWaves w;
+  struct Case
+  {
+    unsigned int        p;
+    std::vector<double> hs;
+    double              dt;
+  };
+  for (const Case &c : {Case{3, {0.5, 0.25, 0.125}, 1e-4},
+                        Case{4, {0.5, 0.25, 0.125}, 1e-4},
+                        Case{5, {0.5, 0.25, 0.125}, 2.5e-5},
+                        Case{6, {0.5, 0.25}, 2.5e-5}})
+    EXPECT_GE(observed_order(w, c.p, c.hs, c.dt), c.p + 1 - 0.5) << "Q" << c.p;
 }
 
 namespace
@@ -360,10 +416,11 @@ TEST(FEMEnergy, FreeBoxIsBounded)
   // kinetic is the leap-frog 1/2 v^{n+1/2} M v^{n-1/2}: kinetic + strain is
   // then conserved exactly (to round-off) without damping and loads.
   const double e0 = rows.front().total();
-  double       lo = e0, hi = e0, hi_first = 0, hi_second = 0;
+  double       lo = e0, hi = e0, hi_first = 0, hi_second = 0, kinetic = 0;
   for (unsigned int i = 0; i < rows.size(); ++i)
     {
       const auto &row = rows[i];
+      kinetic         = std::max(kinetic, row.kinetic / row.total());
       lo              = std::min(lo, row.total());
       hi              = std::max(hi, row.total());
       (2 * i < rows.size() ? hi_first : hi_second) =
@@ -375,7 +432,11 @@ TEST(FEMEnergy, FreeBoxIsBounded)
             << " steps at 0.9 of the bound: energy " << e0
             << ", relative range " << (hi - lo) / e0
             << ", max second half / max first half " << hi_second / hi_first
-            << "\n";
+            << ", max kinetic / total " << kinetic << "\n";
+  // Conservation alone holds for a state that never moves too: from rest
+  // with strain only, the energy must pass into kinetic (equipartition
+  // gives about 1/2 on average).
+  EXPECT_GT(kinetic, 0.2);
   EXPECT_LT((hi - lo) / e0, 1e-10);
   EXPECT_LT(hi_second / hi_first, 1 + 1e-10);
 }
@@ -454,6 +515,38 @@ TEST(FEMStability, BoundIsSharp)
     }
 }
 
+// K is linear in (lambda, mu) and M in rho: two materials with the same
+// Poisson ratio give M^-1 K up to a factor, the same Lanczos sequence (the
+// start vector depends on the mesh only) scaled, so the bound 2 /
+// sqrt(lambda_max(M^-1 K)) scales exactly as sqrt(rho / (lambda + 2 mu))
+// (measured to 2e-16).
+TEST(FEMStability, BoundScalesWithTheWaveSpeed)
+{
+  init_mpi();
+  // lambda / mu = 19 / 7 in both; expected ratio sqrt(2.3 / 3.3 * 6.6 / 1).
+  const PlaneWaves a{1.9, 0.7, 2.3}, b{3.8, 1.4, 1.0};
+  const double     expected =
+    std::sqrt(a.rho / (a.lambda + 2 * a.mu) * (b.lambda + 2 * b.mu) / b.rho);
+  for (const unsigned int p : {1u, 3u, 6u})
+    {
+      double bound[2];
+      for (const unsigned int i : {0u, 1u})
+        {
+          const Scene scene = read_scene_from_string(
+            box_2d(2, 1, p, 0.25, material(i == 0 ? a : b)),
+            "bound_scaling");
+          const Domain<2> domain(scene);
+          bound[i] =
+            FEMSolver<2>(scene, domain, quiet()).summary().stability_bound;
+        }
+      std::cout << "FEM stability bound Q" << p << ": " << bound[0] << " / "
+                << bound[1] << " = " << bound[0] / bound[1] << ", expected "
+                << expected << ", relative difference "
+                << bound[0] / bound[1] / expected - 1 << "\n";
+      EXPECT_NEAR(bound[0] / bound[1] / expected, 1., 1e-10) << "Q" << p;
+    }
+}
+
 namespace
 {
   // The largest difference of the receivers' velocity traces between a run
@@ -492,26 +585,32 @@ namespace
   }
 } // namespace
 
-// Both operators give the same run (to round-off).
+// Both operators give the same run (to round-off), for Q2 and the highest
+// degrees of the matrix-free kernels, Q5 and Q6.
 TEST(FEMOperators, AssembledMatchesMatrixFree)
 {
-  const auto [diff, size] = operator_difference<2>(
-    read_scene_from_string(
-      box_2d(2,
-             1,
-             2,
-             0.25,
-             "subsection Boundary conditions\n set Transmitting = 0, 2\n"
-             " set Fixed = 1\n set Fixed displacement = 0; 0\nend\n"
-             "subsection Receivers\n set Points = 0.3, 0.7; 2, 1\nend\n"
-             "subsection Time\n set End time = 2\nend\n"),
-      "operators"),
-    [](FEMSolver<2> &solver) {
-      solver.set_initial_condition(smooth_field, {});
-    });
-  std::cout << "FEM operators: max |matrix-free - assembled| / max |v| = "
-            << diff / size << "\n";
-  EXPECT_LT(diff, 1e-10 * size);
+  for (const unsigned int p : {2u, 5u, 6u})
+    {
+      const auto [diff, size] = operator_difference<2>(
+        read_scene_from_string(
+          box_2d(2,
+                 1,
+                 p,
+                 0.25,
+                 "subsection Boundary conditions\n set Transmitting = 0, 2\n"
+                 " set Fixed = 1\n set Fixed displacement = 0; 0\nend\n"
+                 "subsection Receivers\n set Points = 0.3, 0.7; 2, 1\nend\n"
+                 "subsection Time\n set End time = 2\nend\n"),
+          "operators"),
+        [](FEMSolver<2> &solver) {
+          solver.set_initial_condition(smooth_field, {});
+        });
+      std::cout << "FEM operators, Q" << p
+                << ": max |matrix-free - assembled| / max |v| = " << diff / size
+                << " (max |v| " << size << ")\n";
+      EXPECT_GT(size, 1e-3) << "Q" << p;
+      EXPECT_LT(diff, 1e-10 * size) << "Q" << p;
+    }
 }
 
 // The same in 3D with Q4, where the matrix-free operator runs on SIMD
@@ -1138,6 +1237,55 @@ TEST(FEMParallel, RankInvariance)
                     << ": max diff / max " << diff / size << "\n";
         EXPECT_LE(diff, 1e-10 * size);
       }
+}
+
+// Run by ctest (fem_mpi_stdin, tests/regression) with
+// ELASTOSPH_FEM_STDIN_DIR set, after the program ran prm/lamb_3d_fem.prm
+// (coarsened) on 2 ranks once from a file (file/) and once from standard
+// input (stdin/): the traces must agree, so every rank ran the scene that
+// rank 0 read. Skipped in the plain unit-test run.
+TEST(FEMParallel, StdinMatchesFile)
+{
+  const char *env = std::getenv("ELASTOSPH_FEM_STDIN_DIR");
+  if (!env)
+    GTEST_SKIP() << "run by the ctest case fem_mpi_stdin";
+  const std::string dir = env;
+  const auto        file =
+    ReceiverSeries<3>::read_csv(dir + "/file/fem/receivers.csv");
+  const auto stdin_run =
+    ReceiverSeries<3>::read_csv(dir + "/stdin/fem/receivers.csv");
+  // The scene's two receivers, sampled from t = 0 to the end time 1.
+  ASSERT_EQ(file.n_receivers(), 2u);
+  ASSERT_EQ(stdin_run.n_receivers(), 2u);
+  ASSERT_EQ(stdin_run.n_times(), file.n_times());
+  ASSERT_GE(file.n_times(), 3u);
+  EXPECT_NEAR(file.times().back(), 1., 1e-12);
+  double diff = 0, size = 0;
+  for (unsigned int r = 0; r < 2; ++r)
+    {
+      EXPECT_EQ(stdin_run.positions()[r], file.positions()[r]) << r;
+      for (unsigned int k = 0; k < file.n_times(); ++k)
+        {
+          EXPECT_EQ(stdin_run.times()[k], file.times()[k]) << k;
+          for (const bool velocity : {false, true})
+            {
+              const auto a = velocity ? stdin_run.velocity(r, k)
+                                      : stdin_run.displacement(r, k);
+              const auto b =
+                velocity ? file.velocity(r, k) : file.displacement(r, k);
+              for (unsigned int c = 0; c < 3; ++c)
+                {
+                  diff = std::max(diff, std::fabs(a[c] - b[c]));
+                  size = std::max(size, std::fabs(b[c]));
+                }
+            }
+        }
+    }
+  std::cout << "FEM scene from stdin vs file, 2 ranks: max |diff| " << diff
+            << ", max |value| " << size << "\n";
+  // Nonzero traces: two runs that stayed at rest cannot agree trivially.
+  EXPECT_GT(size, 1e-3);
+  EXPECT_LE(diff, 1e-10 * size);
 }
 
 // Dirichlet DoFs and free-surface points found on every rank count (run

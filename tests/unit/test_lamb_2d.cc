@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 using namespace elastosph::analytic;
@@ -21,6 +23,35 @@ namespace
     m.mu     = 1.4;
     m.lambda = 2 * nu * m.mu / (1 - 2 * nu);
     return m;
+  }
+
+  // int_0^b g(s) G(t - s) ds by adaptive quadrature, split at @p breaks
+  // (kinks of g, arrivals of G at t - s = d / c) so that every singularity
+  // sits at an end of a piece, where the clustering substitution of
+  // integrate_adaptive absorbs it.
+  double
+  convolve(const std::function<double(double)> &g,
+           const std::function<double(double)> &G,
+           const double                         t,
+           const double                         b,
+           std::vector<double>                  breaks)
+  {
+    breaks.erase(std::remove_if(breaks.begin(),
+                                breaks.end(),
+                                [&](double s) { return !(s > 0 && s < b); }),
+                 breaks.end());
+    breaks.push_back(0.0);
+    breaks.push_back(b);
+    std::sort(breaks.begin(), breaks.end());
+    double sum = 0;
+    for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
+      sum +=
+        internal::integrate_adaptive([&](double s) { return g(s) * G(t - s); },
+                                     breaks[i],
+                                     breaks[i + 1],
+                                     1e-14,
+                                     1e-12);
+    return sum;
   }
 } // namespace
 
@@ -158,7 +189,8 @@ TEST(Lamb2D, StripPlaneWaveAndTwoWays)
 TEST(Lamb2D, TracesAreConsistent)
 {
   // v = du/dt for every time function on the strip (central difference,
-  // 1e-5 relative at smooth times), and the line-load triangle trace.
+  // 1e-5 relative at smooth times). The values themselves are checked in
+  // TracesAreConvolutionsOfTheStepResponse.
   for (TimeFunction f :
        {TimeFunction::triangle, TimeFunction::c6_bump, TimeFunction::ricker})
     {
@@ -175,4 +207,109 @@ TEST(Lamb2D, TracesAreConsistent)
             << to_string(f) << " t=" << s;
         }
     }
+}
+
+TEST(Lamb2D, TracesAreConvolutionsOfTheStepResponse)
+{
+  // The load A f(t) H(t) is A [f(0) H(t) + int_0^t f'(s) H(t - s) ds] in
+  // steps, so u(t) = A [f(0) G(t) + int_0^t f'(s) G(t - s) ds] with G the
+  // Heaviside response (heaviside_strip, heaviside_line_z), and, moving the
+  // derivative onto f, v(t) = A [f(0) G'(t) + f'(0) G(t) + int f''(s)
+  // G(t - s) ds]. Both integrals by adaptive quadrature (1e-12 relative),
+  // independent of the traces' closed-form ramps (triangle), tabulated
+  // Hermite ramps (strip, smooth pulses) and 24-point Gauss ramp
+  // convolutions (line, smooth pulses). T = 1.6 and A = 1.3 so that the
+  // factors 2/T and A are seen. Tolerances, of the trace's peak over the
+  // pulse and after (the peak asserted, so a zero trace fails): 1e-9 for the
+  // triangle and 1e-8 for smooth pulses on the line (both sides exact up to
+  // the quadratures; measured 1e-14 and 4e-10); 1e-5 for smooth pulses on
+  // the strip (measured 2e-6, Ricker outside), whose cubic Hermite ramp on
+  // cells h = T/200 errs by h^4/384 max|G'''| where G is smooth, but by
+  // O(h^2) in the cells at the arrivals, where G' has logarithmic cusps:
+  // O(h^3 max|f''|) after the convolution.
+  const Material m = material_with_nu(0.3);
+  for (const bool line : {false, true})
+    for (TimeFunction fn :
+         {TimeFunction::triangle, TimeFunction::c6_bump, TimeFunction::ricker})
+      {
+        SurfaceLoad ld;
+        ld.centre        = {{0.3, 0.0}};
+        ld.half_width    = line ? 0.0 : 0.5;
+        ld.amplitude     = 1.3;
+        ld.duration      = 1.6;
+        ld.time_function = fn;
+        const Lamb2D      L(m, ld);
+        const TimeHistory f(fn, ld.duration);
+        const double      A      = ld.amplitude;
+        const bool        smooth = fn != TimeFunction::triangle;
+        const double      tol    = !smooth ? 1e-9 : line ? 1e-8 : 1e-5;
+        for (const double x : {0.4, 1.7})
+          {
+            if (line && x < 1)
+              continue; // one line receiver suffices
+            const std::string what = std::string(line ? "line " : "strip ") +
+                                     to_string(fn) + " at " + std::to_string(x);
+            std::vector<double> d = {std::abs(x - ld.centre[0])};
+            if (!line)
+              d = {std::abs(x - ld.centre[0] + ld.half_width),
+                   std::abs(x - ld.centre[0] - ld.half_width)};
+            auto G = [&](double s) {
+              return line ? L.heaviside_line_z(d[0], s)
+                          : L.heaviside_strip(x, s).heaviside;
+            };
+            auto dG = [&](double s) {
+              return line ? L.impulse_line_z(d[0], s)
+                          : L.heaviside_strip(x, s).rate;
+            };
+            std::vector<double> times; // the pulse and after, so the peak
+            for (int k = 1; k <= 16; ++k)
+              times.push_back(0.25 * k);
+            const Trace tr     = L.trace(x, times);
+            double      u_peak = 0, v_peak = 0, u_err = 0, v_err = 0;
+            for (std::size_t i = 0; i < times.size(); ++i)
+              {
+                const double        t      = times[i];
+                std::vector<double> breaks = f.kinks();
+                for (double dd : d)
+                  for (double c :
+                       {m.p_wave_speed(), m.s_wave_speed(), L.rayleigh_speed()})
+                    breaks.push_back(t - dd / c);
+                const double b = std::min(t, f.support_end());
+                const double u =
+                  A * (f.value(0) * G(t) +
+                       convolve([&](double s) { return f.first_derivative(s); },
+                                G,
+                                t,
+                                b,
+                                breaks));
+                u_peak = std::max(u_peak, std::abs(u));
+                u_err  = std::max(u_err, std::abs(tr.displacement_z[i] - u));
+                if (!smooth)
+                  continue; // v is G's differences: TracesAreConsistent
+                const double v =
+                  A *
+                  (f.value(0) * dG(t) + f.first_derivative(0) * G(t) +
+                   convolve([&](double s) { return f.second_derivative(s); },
+                            G,
+                            t,
+                            b,
+                            breaks));
+                v_peak = std::max(v_peak, std::abs(v));
+                v_err  = std::max(v_err, std::abs(tr.velocity_z[i] - v));
+              }
+            std::cout << "[measured] " << what << ": u peak " << u_peak
+                      << ", error " << u_err / u_peak;
+            if (smooth)
+              std::cout << "; v peak " << v_peak << ", error "
+                        << v_err / v_peak;
+            std::cout << "\n";
+            EXPECT_GT(u_peak, 0.01) << what;
+            EXPECT_LT(u_err, tol * u_peak) << what;
+            if (smooth)
+              {
+                EXPECT_GT(v_peak, 0.01) << what;
+                EXPECT_LT(v_err, tol * v_peak) << what;
+              }
+          }
+      }
 }

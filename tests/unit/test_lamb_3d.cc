@@ -3,15 +3,23 @@
 // and two independent patch integrations. Each check states its tolerance
 // and the value measured when it was written.
 #include <elastosph/analysis/lamb_reference.h>
+#include <elastosph/analytic/lamb_2d.h>
 #include <elastosph/analytic/lamb_3d.h>
 #include <elastosph/analytic/lamb_function.h>
 #include <elastosph/io/receiver_series.h>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <sstream>
+#include <string>
 #include <vector>
 
 using namespace elastosph::analytic;
@@ -34,6 +42,104 @@ namespace
     SurfaceLoad l; // square |x|,|y| <= 0.5 at the origin, amplitude 1, T = 2
     l.time_function = f;
     return l;
+  }
+
+  // int_0^b g(s) G(t - s) ds by adaptive quadrature, split at @p breaks
+  // (kinks of g, arrivals of G at t - s = d / c) so that every singularity
+  // sits at an end of a piece, where the clustering substitution of
+  // integrate_adaptive absorbs it. A point load's G ~ (t_R - tau)^(-1/2)
+  // just before the Rayleigh arrival @p t_R (ignored if <= 0) and is static
+  // after it: that piece uses tau = t - s = t_R - w^2, which makes the
+  // integrand 2 w g G smooth in w, and 64-point Gauss-Legendre, whose
+  // nodes keep t_R - tau >= 1e-7 (t_R - tau)_max; adaptive quadrature
+  // would evaluate G within an ulp of t_R, where tau rounds to t_R and G
+  // is static, losing 2 sqrt(ulp) of the singular part (2e-9 of 0.03
+  // here).
+  double
+  convolve(const std::function<double(double)> &g,
+           const std::function<double(double)> &G,
+           const double                         t,
+           const double                         b,
+           std::vector<double>                  breaks,
+           const double                         t_R)
+  {
+    const double s_R = t - t_R;
+    if (t_R > 0)
+      breaks.push_back(s_R);
+    breaks.erase(std::remove_if(breaks.begin(),
+                                breaks.end(),
+                                [&](double s) { return !(s > 0 && s < b); }),
+                 breaks.end());
+    breaks.push_back(0.0);
+    breaks.push_back(b);
+    std::sort(breaks.begin(), breaks.end());
+    double sum = 0;
+    for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
+      {
+        if (t_R > 0 && breaks[i] == s_R)
+          {
+            const double W = std::sqrt(breaks[i + 1] - s_R);
+            for (const auto &q : internal::gauss_legendre_01(64))
+              {
+                const double w = W * q[0];
+                sum += q[1] * W * 2 * w * g(s_R + w * w) * G(t_R - w * w);
+              }
+            continue;
+          }
+        const auto integrand = [&](double s) { return g(s) * G(t - s); };
+        sum += internal::integrate_adaptive(integrand,
+                                            breaks[i],
+                                            breaks[i + 1],
+                                            1e-14,
+                                            1e-12);
+      }
+    return sum;
+  }
+
+  struct LambRun
+  {
+    int                                status;
+    std::string                        output; ///< stdout and stderr
+    std::vector<std::array<double, 3>> rows;   ///< t, uz, vz
+  };
+
+  // Run elastosph-lamb with @p args. It is built next to elastosph (both
+  // at the build root) unless the build names it.
+  LambRun
+  run_lamb(const std::string &args)
+  {
+#ifdef ELASTOSPH_LAMB_BINARY
+    const std::filesystem::path binary = ELASTOSPH_LAMB_BINARY;
+#else
+    const std::filesystem::path binary =
+      std::filesystem::path(ELASTOSPH_BINARY).parent_path() / "elastosph-lamb";
+#endif
+    LambRun run{-1, "", {}};
+    if (!std::filesystem::exists(binary))
+      {
+        run.output = "no " + binary.string() + " (build target elastosph-lamb)";
+        return run;
+      }
+    FILE *pipe = popen((binary.string() + " " + args + " 2>&1").c_str(), "r");
+    if (pipe == nullptr)
+      {
+        run.output = "popen failed";
+        return run;
+      }
+    std::array<char, 4096> buffer;
+    while (fgets(buffer.data(), buffer.size(), pipe))
+      run.output += buffer.data();
+    run.status = WEXITSTATUS(pclose(pipe));
+    std::istringstream in(run.output);
+    std::string        line;
+    std::getline(in, line); // header
+    while (std::getline(in, line))
+      {
+        std::array<double, 3> r;
+        if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &r[0], &r[1], &r[2]) == 3)
+          run.rows.push_back(r);
+      }
+    return run;
   }
 } // namespace
 
@@ -256,8 +362,9 @@ TEST(Lamb3D, TriangleTraceAndBenchmark)
 {
   // The paper's scene: velocity = (2/T)[G_H(t) - 2 G_H(t - T/2) + G_H(t - T)],
   // displacement from the ramp. Checks: v = du/dt (central difference,
-  // tolerance 1e-6 at smooth times). The cost of the 1000-sample trace is
-  // printed here and measured in tests/benchmarks (lamb_patch_trace), never
+  // tolerance 1e-6 at smooth times); the values, with T != 2, in
+  // TraceIsTheConvolutionOfTheStepResponse. The cost of the 1000-sample trace
+  // is printed here and measured in tests/benchmarks (lamb_patch_trace), never
   // asserted as a wall-clock bound.
   const Lamb3D        L(Material{}, paper_load());
   std::vector<double> t(1000);
@@ -305,7 +412,8 @@ TEST(Lamb3D, SmoothPulseConvolution)
         1e-10);
       EXPECT_NEAR(tr.displacement_z[i], u, 2e-6 * 0.04) << t;
     }
-  // point load, Ricker: v = du/dt (difference, tolerance 1e-5 relative)
+  // point load, Ricker: v = du/dt (difference, tolerance 1e-5 relative;
+  // the values in TraceIsTheConvolutionOfTheStepResponse)
   SurfaceLoad pl = paper_load(TimeFunction::ricker);
   pl.half_width  = 0.0;
   const Lamb3D Lp(Material{}, pl);
@@ -317,6 +425,239 @@ TEST(Lamb3D, SmoothPulseConvolution)
                   (w.displacement_z[2] - w.displacement_z[0]) / (2 * h),
                   1e-5 * std::max(1.0, std::abs(w.velocity_z[1])));
     }
+}
+
+TEST(Lamb3D, TraceIsTheConvolutionOfTheStepResponse)
+{
+  // The load A f(t) H(t) is A [f(0) H(t) + int_0^t f'(s) H(t - s) ds] in
+  // steps, so u(t) = A [f(0) G_H(t) + int_0^t f'(s) G_H(t - s) ds], and,
+  // moving the derivative onto f, v(t) = A [f(0) G_H'(t) + f'(0) G_H(t) +
+  // int f''(s) G_H(t - s) ds]: quadrature of the step responses
+  // heaviside_patch and heaviside_point_z, independent of the traces'
+  // closed-form ramps (triangle: A (2/T) [R(t) - 2 R(t - T/2) + R(t - T)])
+  // and 24-point Gauss ramp convolutions (point load, smooth pulses).
+  // T = 3 and A = 1.7 so that the factors 2/T and A are seen (the paper's
+  // T = 2 makes 2/T = 1). Tolerance 1e-10 of the trace's peak (both sides
+  // exact up to quadratures of 1e-12; measured <= 2e-12), with the peak
+  // asserted, so a zero trace fails.
+  const Material m = material_with_nu(0.3);
+  for (const bool point : {false, true})
+    for (TimeFunction fn :
+         {TimeFunction::triangle, TimeFunction::c6_bump, TimeFunction::ricker})
+      {
+        if (!point && fn != TimeFunction::triangle)
+          continue; // the patch's smooth pulses: SmoothPulseConvolution
+        SurfaceLoad ld;
+        ld.centre        = {{0.1, -0.2}};
+        ld.half_width    = point ? 0.0 : 0.5;
+        ld.amplitude     = 1.7;
+        ld.duration      = 3.0;
+        ld.time_function = fn;
+        const Lamb3D      L(m, ld);
+        const TimeHistory f(fn, ld.duration);
+        const double      A      = ld.amplitude;
+        const bool        smooth = fn != TimeFunction::triangle;
+        for (const auto &p :
+             std::vector<std::array<double, 2>>{{{0.25, -0.1}}, {{1.4, 0.2}}})
+          {
+            if (point && p[0] < 1)
+              continue; // one point-load receiver suffices
+            const std::string what = std::string(point ? "point " : "patch ") +
+                                     to_string(fn) + " at " +
+                                     std::to_string(p[0]);
+            const double r =
+              std::hypot(p[0] - ld.centre[0], p[1] - ld.centre[1]);
+            const double tR = L.rayleigh_arrival(r);
+            auto         G  = [&](double s) {
+              return point ? L.heaviside_point_z(r, s)
+                                    : L.heaviside_patch(p[0], p[1], s).heaviside;
+            };
+            const std::vector<double> times = {1.1, 2.4, 3.3, 4.5};
+            const Trace               tr    = L.trace(p[0], p[1], times);
+            std::vector<double>       u(times.size()), v(times.size());
+            for (std::size_t i = 0; i < times.size(); ++i)
+              {
+                const double        t      = times[i];
+                std::vector<double> breaks = f.kinks();
+                // the arrivals: from the point load; on the patch where a
+                // front touches an edge line or passes a corner
+                std::vector<double> d = {r};
+                if (!point)
+                  {
+                    const double l = ld.half_width;
+                    d              = {};
+                    for (double X :
+                         {ld.centre[0] - l - p[0], ld.centre[0] + l - p[0]})
+                      for (double Y :
+                           {ld.centre[1] - l - p[1], ld.centre[1] + l - p[1]})
+                        d.insert(d.end(),
+                                 {std::abs(X), std::abs(Y), std::hypot(X, Y)});
+                  }
+                for (double dd : d)
+                  for (double c :
+                       {m.p_wave_speed(), m.s_wave_speed(), L.rayleigh_speed()})
+                    breaks.push_back(t - dd / c);
+                const double b = std::min(t, f.support_end());
+                u[i] =
+                  A * (f.value(0) * G(t) +
+                       convolve([&](double s) { return f.first_derivative(s); },
+                                G,
+                                t,
+                                b,
+                                breaks,
+                                point ? tR : -1.0));
+                // v for the smooth pulses (here point loads only); the
+                // triangle's v is G_H's differences
+                if (smooth)
+                  v[i] =
+                    A *
+                    (f.value(0) * L.impulse_point_z(r, t) +
+                     f.first_derivative(0) * G(t) +
+                     convolve([&](double s) { return f.second_derivative(s); },
+                              G,
+                              t,
+                              b,
+                              breaks,
+                              point ? tR : -1.0));
+              }
+            double u_peak = 0, v_peak = 0, u_err = 0, v_err = 0;
+            for (std::size_t i = 0; i < times.size(); ++i)
+              {
+                u_peak = std::max(u_peak, std::abs(u[i]));
+                v_peak = std::max(v_peak, std::abs(v[i]));
+                u_err  = std::max(u_err, std::abs(tr.displacement_z[i] - u[i]));
+                v_err  = std::max(v_err, std::abs(tr.velocity_z[i] - v[i]));
+              }
+            std::cout << "[measured] " << what << ": u peak " << u_peak
+                      << ", error " << u_err / u_peak;
+            if (smooth)
+              std::cout << "; v peak " << v_peak << ", error "
+                        << v_err / v_peak;
+            std::cout << "\n";
+            EXPECT_GT(u_peak, 0.05) << what;
+            EXPECT_LT(u_err, 1e-10 * u_peak) << what;
+            if (smooth)
+              {
+                EXPECT_GT(v_peak, 0.05) << what;
+                EXPECT_LT(v_err, 1e-10 * v_peak) << what;
+              }
+          }
+      }
+}
+
+TEST(Lamb3D, LambProgramPrintsTheTraces)
+{
+  // elastosph-lamb's CSV against Lamb3D/Lamb2D::trace with the same,
+  // non-default, options (each option changes the trace): 1e-10 relative
+  // (it prints 12 digits), and at the uniform times t0 + (t1 - t0) i/(n - 1).
+  Material m;
+  m.lambda = 2.0;
+  m.mu     = 1.0;
+  m.rho    = 1.5;
+  SurfaceLoad ld;
+  ld.centre     = {{0.3, -0.2}};
+  ld.half_width = 0.8;
+  ld.amplitude  = 1.7;
+  ld.duration   = 3.0;
+  const std::string common =
+    "--lambda 2 --mu 1 --rho 1.5 --amplitude 1.7 --duration 3 ";
+  const double t0 = 0.5, t1 = 6.0;
+  const long   n     = 12;
+  auto         check = [&](const LambRun     &run,
+                   const Trace       &ref,
+                   const std::string &what) {
+    ASSERT_EQ(run.status, 0) << what << ": " << run.output;
+    ASSERT_EQ(run.rows.size(), ref.time.size()) << what << ": " << run.output;
+    double peak = 0, worst = 0;
+    for (std::size_t i = 0; i < ref.time.size(); ++i)
+      {
+        EXPECT_NEAR(run.rows[i][0], ref.time[i], 1e-11 * ref.time[i]) << what;
+        EXPECT_NEAR(run.rows[i][1],
+                    ref.displacement_z[i],
+                    1e-10 * std::abs(ref.displacement_z[i]))
+          << what << " t=" << ref.time[i];
+        EXPECT_NEAR(run.rows[i][2],
+                    ref.velocity_z[i],
+                    1e-10 * std::abs(ref.velocity_z[i]))
+          << what << " t=" << ref.time[i];
+        peak = std::max(peak, std::abs(ref.displacement_z[i]));
+        for (unsigned int c : {1u, 2u})
+          {
+            const double e = c == 1 ? ref.displacement_z[i] : ref.velocity_z[i];
+            if (e != 0)
+              worst =
+                std::max(worst, std::abs(run.rows[i][c] - e) / std::abs(e));
+          }
+      }
+    std::cout << "[measured] elastosph-lamb " << what << ": peak |u| " << peak
+              << ", largest relative difference " << worst << "\n";
+    EXPECT_GT(peak, 1e-3) << what; // not a trivial (zero) trace
+  };
+  std::vector<double> times(n);
+  for (long i = 0; i < n; ++i)
+    times[i] = t0 + (t1 - t0) * i / (n - 1);
+  const std::string sampling = " --t0 0.5 --t1 6 --n 12";
+
+  SurfaceLoad patch   = ld;
+  patch.time_function = TimeFunction::c6_bump;
+  check(run_lamb(common +
+                 "--half-width 0.8 --center 0.3,-0.2 --time-function c6_bump "
+                 "--receiver 1.9,0.7" +
+                 sampling),
+        Lamb3D(m, patch).trace(1.9, 0.7, times),
+        "3D patch c6_bump");
+  SurfaceLoad point   = ld;
+  point.half_width    = 0.0;
+  point.time_function = TimeFunction::ricker;
+  check(run_lamb(common +
+                 "--point --center 0.3,-0.2 --time-function ricker "
+                 "--receiver 1.9,0.7" +
+                 sampling),
+        Lamb3D(m, point).trace(1.9, 0.7, times),
+        "3D point ricker");
+  SurfaceLoad strip = ld;
+  strip.centre      = {{0.3, 0.0}};
+  check(run_lamb(common +
+                 "--dim 2 --half-width 0.8 --center 0.3 "
+                 "--receiver 1.9" +
+                 sampling),
+        Lamb2D(m, strip).trace(1.9, times),
+        "2D strip triangle");
+
+  // Under the square before the first edge signal (nearest edge d = 0.7
+  // from the receiver, arriving at d / c_p = 0.43) the surface moves as a
+  // plane P wave: u_z = g(t + z/c_p) in z <= 0 and the free-surface
+  // condition sigma_zz = (lambda + 2 mu) du_z/dz = rho c_p v_z = -A f(t)
+  // give v_z = -A f(t) / (rho c_p); on the triangle's rise f = 2t/T
+  // (t <= T/2 = 1.5): u_z = -A t^2 / (rho c_p T), v_z = -2 A t / (rho c_p T).
+  const auto plane =
+    run_lamb(common + "--half-width 0.8 --center 0.3,-0.2 --receiver 0.4,-0.1 "
+                      "--t0 0 --t1 0.4 --n 5");
+  ASSERT_EQ(plane.status, 0) << plane.output;
+  ASSERT_EQ(plane.rows.size(), 5u) << plane.output;
+  const double rc = m.rho * m.p_wave_speed(), T = 3.0, A = 1.7;
+  EXPECT_EQ(plane.rows[0][1], 0.0);
+  EXPECT_EQ(plane.rows[0][2], 0.0);
+  double worst = 0;
+  for (std::size_t i = 1; i < 5; ++i)
+    {
+      const double t = 0.4 * i / 4, u = -A * t * t / (rc * T),
+                   v = -2 * A * t / (rc * T);
+      EXPECT_NEAR(plane.rows[i][1], u, 1e-10 * std::abs(u)) << "t=" << t;
+      EXPECT_NEAR(plane.rows[i][2], v, 1e-10 * std::abs(v)) << "t=" << t;
+      worst = std::max({worst,
+                        std::abs(plane.rows[i][1] / u - 1),
+                        std::abs(plane.rows[i][2] / v - 1)});
+    }
+  std::cout << "[measured] elastosph-lamb plane wave: largest relative "
+               "difference "
+            << worst << "\n";
+
+  // A missing receiver is an error (status 2) that names the option.
+  const auto bad = run_lamb("--dim 3");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("--receiver is required"), std::string::npos)
+    << bad.output;
 }
 
 TEST(Lamb3D, InvalidInputThrows)
