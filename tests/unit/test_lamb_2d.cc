@@ -4,6 +4,7 @@
 // arrivals; plane-wave limit; strip integral two ways.
 #include <elastosph/analytic/lamb_2d.h>
 
+#include "convolution_test_tools.h"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +13,8 @@
 #include <vector>
 
 using namespace elastosph::analytic;
+
+using elastosph_test::convolve;
 
 namespace
 {
@@ -23,35 +26,6 @@ namespace
     m.mu     = 1.4;
     m.lambda = 2 * nu * m.mu / (1 - 2 * nu);
     return m;
-  }
-
-  // int_0^b g(s) G(t - s) ds by adaptive quadrature, split at @p breaks
-  // (kinks of g, arrivals of G at t - s = d / c) so that every singularity
-  // sits at an end of a piece, where the clustering substitution of
-  // integrate_adaptive absorbs it.
-  double
-  convolve(const std::function<double(double)> &g,
-           const std::function<double(double)> &G,
-           const double                         t,
-           const double                         b,
-           std::vector<double>                  breaks)
-  {
-    breaks.erase(std::remove_if(breaks.begin(),
-                                breaks.end(),
-                                [&](double s) { return !(s > 0 && s < b); }),
-                 breaks.end());
-    breaks.push_back(0.0);
-    breaks.push_back(b);
-    std::sort(breaks.begin(), breaks.end());
-    double sum = 0;
-    for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
-      sum +=
-        internal::integrate_adaptive([&](double s) { return g(s) * G(t - s); },
-                                     breaks[i],
-                                     breaks[i + 1],
-                                     1e-14,
-                                     1e-12);
-    return sum;
   }
 } // namespace
 

@@ -8,6 +8,7 @@
 #include <elastosph/analytic/lamb_function.h>
 #include <elastosph/io/receiver_series.h>
 
+#include "convolution_test_tools.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -23,6 +24,8 @@
 #include <vector>
 
 using namespace elastosph::analytic;
+
+using elastosph_test::convolve;
 
 namespace
 {
@@ -42,58 +45,6 @@ namespace
     SurfaceLoad l; // square |x|,|y| <= 0.5 at the origin, amplitude 1, T = 2
     l.time_function = f;
     return l;
-  }
-
-  // int_0^b g(s) G(t - s) ds by adaptive quadrature, split at @p breaks
-  // (kinks of g, arrivals of G at t - s = d / c) so that every singularity
-  // sits at an end of a piece, where the clustering substitution of
-  // integrate_adaptive absorbs it. A point load's G ~ (t_R - tau)^(-1/2)
-  // just before the Rayleigh arrival @p t_R (ignored if <= 0) and is static
-  // after it: that piece uses tau = t - s = t_R - w^2, which makes the
-  // integrand 2 w g G smooth in w, and 64-point Gauss-Legendre, whose
-  // nodes keep t_R - tau >= 1e-7 (t_R - tau)_max; adaptive quadrature
-  // would evaluate G within an ulp of t_R, where tau rounds to t_R and G
-  // is static, losing 2 sqrt(ulp) of the singular part (2e-9 of 0.03
-  // here).
-  double
-  convolve(const std::function<double(double)> &g,
-           const std::function<double(double)> &G,
-           const double                         t,
-           const double                         b,
-           std::vector<double>                  breaks,
-           const double                         t_R)
-  {
-    const double s_R = t - t_R;
-    if (t_R > 0)
-      breaks.push_back(s_R);
-    breaks.erase(std::remove_if(breaks.begin(),
-                                breaks.end(),
-                                [&](double s) { return !(s > 0 && s < b); }),
-                 breaks.end());
-    breaks.push_back(0.0);
-    breaks.push_back(b);
-    std::sort(breaks.begin(), breaks.end());
-    double sum = 0;
-    for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
-      {
-        if (t_R > 0 && breaks[i] == s_R)
-          {
-            const double W = std::sqrt(breaks[i + 1] - s_R);
-            for (const auto &q : internal::gauss_legendre_01(64))
-              {
-                const double w = W * q[0];
-                sum += q[1] * W * 2 * w * g(s_R + w * w) * G(t_R - w * w);
-              }
-            continue;
-          }
-        const auto integrand = [&](double s) { return g(s) * G(t - s); };
-        sum += internal::integrate_adaptive(integrand,
-                                            breaks[i],
-                                            breaks[i + 1],
-                                            1e-14,
-                                            1e-12);
-      }
-    return sum;
   }
 
   struct LambRun
