@@ -9,6 +9,7 @@
 #include <elastosph/sph/sph_parameters.h>
 
 #include <algorithm>
+#include <cmath>
 #include <ostream>
 
 namespace elastosph
@@ -54,6 +55,20 @@ namespace elastosph
                    "), so the kernel sums have no neighbours. Use a "
                    "Smoothing length with a support radius above the "
                    "spacing (h = spacing is the paper's choice).");
+    // The consistent scheme's quadratic moments need the diagonal
+    // neighbours (its moment matrix is singular without them).
+    if (const double R = Kernel<3>(sph.kernel, sph.h()).support_radius();
+        sph.scheme == Scheme::consistent &&
+        R <= std::sqrt(2.0) * sph.particle_spacing * (1 + 1e-12))
+      scene.fail("SPH",
+                 "Smoothing length",
+                 format_number(sph.h()) + ": with Scheme = consistent the " +
+                   to_string(sph.kernel) + " kernel's support radius " +
+                   format_number(R) +
+                   " must reach the diagonal neighbours (sqrt(2) x Particle "
+                   "spacing = " +
+                   format_number(std::sqrt(2.0) * sph.particle_spacing) +
+                   "): fewer stencil points than quadratic monomials.");
     const bool spline = sph.kernel == KernelType::cubic_spline ||
                         sph.kernel == KernelType::quintic_spline;
 

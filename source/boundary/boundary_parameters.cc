@@ -183,6 +183,8 @@ namespace elastosph
       {
         // The defaults describe the 3D Lamb load: a 2D scene without a
         // Surface load section meets them here.
+        if (prm.get("Center") != "0, 0, 0")
+          throw;
         throw InputError(
           std::string(e.what()) +
           " Set Surface load/Boundary id = -1 for no surface load.");

@@ -1209,14 +1209,9 @@ namespace elastosph
     // (explicit, like K): bound their share.
     lambda_max = largest_eigenvalue() +
                  dealii::Utilities::MPI::max(spring_eigenvalue_bound, comm);
-    bound         = 2. / std::sqrt(lambda_max);
-    const auto &t = scene.time;
-    // A pulse shorter than a step or two is sampled at zero or not at all
-    // (a silent all-zero run): with a surface load the step is at most a
-    // quarter of the pulse.
-    const double pulse_step = scene.surface_load.active()
-                                ? scene.surface_load.pulse_duration / 4
-                                : std::numeric_limits<double>::infinity();
+    bound                   = 2. / std::sqrt(lambda_max);
+    const auto  &t          = scene.time;
+    const double pulse_step = scene.pulse_step_limit();
     if (t.time_step > 0)
       {
         if (t.time_step > bound && !t.force_time_step)
@@ -1229,17 +1224,6 @@ namespace elastosph
                        format_number(lambda_max) +
                        "); use a smaller step, or set Force time step = true "
                        "to run anyway.");
-        if (t.time_step > pulse_step && !t.force_time_step)
-          scene.fail("Time",
-                     "Time step",
-                     format_number(t.time_step) +
-                       " is longer than a quarter of Surface load/Pulse "
-                       "duration " +
-                       format_number(scene.surface_load.pulse_duration) +
-                       " (the pulse needs a few steps to be felt); use a "
-                       "step of at most " +
-                       format_number(pulse_step) +
-                       ", or set Force time step = true to run anyway.");
         // Land exactly on the end time, as the SPH solver does: the given
         // step is shortened to End time / ceil(End time / Time step).
         n_steps = std::max(1UL,
@@ -1367,6 +1351,8 @@ namespace elastosph
         {
           error = std::current_exception();
         }
+    // Covers the .pvd and errors thrown before deal.II's collective VTU
+    // writing; a rank failing inside that writer leaves the others in it.
     agree(comm, error);
   }
 

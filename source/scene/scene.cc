@@ -9,6 +9,7 @@
 #include <cctype>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 namespace elastosph
@@ -94,6 +95,26 @@ namespace elastosph
       source.where(subsection, entry) + ": entry '" + entry + "'" +
       (subsection.empty() ? "" : " in subsection '" + subsection + "'") + ": " +
       what);
+  }
+
+  double
+  Scene::pulse_step_limit() const
+  {
+    // A pulse shorter than a step or two is sampled at zero or not at all:
+    // a silent all-zero run.
+    if (!surface_load.active())
+      return std::numeric_limits<double>::infinity();
+    const double limit = surface_load.pulse_duration / 4;
+    if (time.time_step > limit && !time.force_time_step)
+      fail("Time",
+           "Time step",
+           format_number(time.time_step) +
+             " is longer than a quarter of Surface load/Pulse duration " +
+             format_number(surface_load.pulse_duration) +
+             ": the load would be sampled at fewer than four steps. Use at "
+             "most " +
+             format_number(limit) + ", or set Force time step = true.");
+    return limit;
   }
 
   namespace

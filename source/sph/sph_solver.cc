@@ -63,11 +63,20 @@ namespace elastosph
                       split_list(scene.boundary.fixed_displacement, ';'),
                       {},
                       true);
+        // Before t = 0 (the start's u^{-1}, the fourth-order g_tt at t = 0)
+        // a g that is not defined there, sqrt(t) say, continues linearly:
+        // g(-t) = 2 g(0) - g(t).
         fixed_displacement = [g](const dealii::Point<dim> &x,
                                  const unsigned int        d,
                                  const double              t) {
           g->set_time(t);
-          return g->value(x, d);
+          const double value = g->value(x, d);
+          if (t >= 0 || std::isfinite(value))
+            return value;
+          g->set_time(0);
+          const double at_zero = g->value(x, d);
+          g->set_time(-t);
+          return 2 * at_zero - g->value(x, d);
         };
       }
 
@@ -146,12 +155,8 @@ namespace elastosph
         damping_rate = scene.sph.stabilization * scene.material.p_wave_speed() /
                        scene.sph.h() * r_max;
       }
-    const double bound = time_step_bound();
-    // A step longer than a quarter of the load's pulse samples it at a
-    // handful of points or not at all.
-    const double pulse_step = scene.surface_load.active()
-                                ? scene.surface_load.pulse_duration / 4
-                                : HUGE_VAL;
+    const double bound      = time_step_bound();
+    const double pulse_step = scene.pulse_step_limit();
     if (scene.time.time_step > 0)
       {
         if (scene.time.time_step > bound && !scene.time.force_time_step)
@@ -160,29 +165,18 @@ namespace elastosph
                      format_number(scene.time.time_step) +
                        " exceeds the stability bound " + format_number(bound) +
                        " of the " +
-                       (fourth_order ? "fourth-order integrator (2 sqrt(3) / "
-                                       "sqrt(lambda_max)"
-                                     : "leapfrog (2 / sqrt(lambda_max)") +
                        (damping_rate > 0
-                          ? " times 2 omega / (mu + sqrt(mu^2 + 4 omega^2)), "
-                            "mu = " +
-                              format_number(damping_rate) +
-                              " from the Stabilization"
-                          : std::string()) +
+                          ? std::string(fourth_order ? "fourth-order integrator"
+                                                     : "leapfrog") +
+                              " with the Stabilization's damping (4 / (mu + "
+                              "sqrt(mu^2 + 4 omega^2)), mu = " +
+                              format_number(damping_rate)
+                        : fourth_order ? "fourth-order integrator (2 sqrt(3) / "
+                                         "sqrt(lambda_max)"
+                                       : "leapfrog (2 / sqrt(lambda_max)") +
                        ", lambda_max = omega^2 = " + format_number(lambda_max) +
                        ") for this operator; use at most the bound, or set "
                        "Force time step = true.");
-        if (scene.time.time_step > pulse_step && !scene.time.force_time_step)
-          scene.fail("Time",
-                     "Time step",
-                     format_number(scene.time.time_step) +
-                       " is longer than a quarter of Surface load/Pulse "
-                       "duration " +
-                       format_number(scene.surface_load.pulse_duration) +
-                       ": the load would be sampled at fewer than four "
-                       "steps. Use at most " +
-                       format_number(pulse_step) +
-                       ", or set Force time step = true.");
         dt = scene.time.time_step;
       }
     else
@@ -336,12 +330,11 @@ namespace elastosph
                        "component " + std::to_string(d) + " is not finite at " +
                          format_point(&x[0], dim) + " at t = " +
                          (std::isfinite(g0) ? format_number(dt) : "0") + ".");
-          // g(-dt) where g is defined before t = 0, else the forward
-          // difference (sqrt(t), say), as the FEM does.
-          const double gm = fixed_displacement(x, d, -dt);
-          u[i]            = g0;
-          v_half[i]       = std::isfinite(gm) ? (g0 - gm) / dt : (g1 - g0) / dt;
-          v_now[i]        = v_half[i];
+          // g(-dt), or where g is not defined before t = 0 the forward
+          // difference (fixed_displacement's continuation), as the FEM does.
+          u[i]      = g0;
+          v_half[i] = (g0 - fixed_displacement(x, d, -dt)) / dt;
+          v_now[i]  = v_half[i];
         }
     {
       std::vector<bool> loaded_row(n, false);
@@ -382,12 +375,14 @@ namespace elastosph
     // An explicit damping of rate mu (u_tt = -omega^2 u - mu u_t, the
     // velocity lagged by half a step) is stable with leapfrog while
     // dt^2 omega^2 + 2 dt mu <= 4, i.e. dt <= 4 / (mu + sqrt(mu^2 + 4
-    // omega^2)); the same factor scales the fourth-order bound.
+    // omega^2)). The fourth-order step needs b + 2 dt mu <= 4 with b = x (1
+    // - x / 12), x = dt^2 omega^2, for every omega up to the largest; b
+    // peaks at 3 inside its undamped range, so with damping it keeps
+    // leapfrog's bound (b <= x), not its sqrt(3).
     if (damping_rate <= 0)
       return undamped;
     const double mu = damping_rate;
-    return undamped * 4 / (mu + std::sqrt(mu * mu + 4 * lambda_max)) *
-           std::sqrt(lambda_max) / 2;
+    return 4 / (mu + std::sqrt(mu * mu + 4 * lambda_max));
   }
 
   template <int dim>
@@ -1008,7 +1003,23 @@ namespace elastosph
       msg << (d ? ", " : "") << x[d];
     msg << ")" << (disc->on_boundary(worst) ? ", on the boundary" : "")
         << ". Likely cause: ";
-    if (dt > time_step_bound())
+    // A prescribed motion that is not a number at some time of the run.
+    std::string undefined_motion;
+    for (std::size_t k = 0; k < fixed.size() && undefined_motion.empty(); ++k)
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          const auto &p = disc->particles().position[fixed[k]];
+          for (const double t : {time, time + dt})
+            if (undefined_motion.empty() &&
+                !std::isfinite(fixed_displacement(p, d, t)))
+              undefined_motion = "Boundary conditions/Fixed displacement "
+                                 "is not finite at t = " +
+                                 format_number(t) + " at " +
+                                 format_point(&p[0], dim) + ".";
+        }
+    if (!undefined_motion.empty())
+      msg << undefined_motion;
+    else if (dt > time_step_bound())
       msg << "the time step " << dt << " exceeds the stability bound "
           << time_step_bound() << ".";
     else if (scene.sph.stabilization > 0)

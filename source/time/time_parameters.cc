@@ -13,20 +13,22 @@ namespace elastosph
                       "8",
                       Patterns::Double(0.0),
                       "Simulated time span (time), > 0.");
-    prm.declare_entry("Time step",
-                      "0",
-                      Patterns::Double(0.0),
-                      "Time step dt (time); 0 chooses Safety factor times the "
-                      "stability bound of the Integrator (leapfrog: 2 / "
-                      "sqrt(largest eigenvalue of the operator), fourth "
-                      "order: sqrt(3) times that; with SPH/Stabilization "
-                      "less), and with a surface load at most Pulse duration "
-                      "/ 4 (SPH's fourth-order integrator: / 16). A larger "
-                      "value is refused unless Force time step is true. Both "
-                      "methods shorten the step, if needed, to End time / n "
-                      "for the smallest whole n that keeps it at most this "
-                      "value, so that the last step ends exactly at End "
-                      "time.");
+    prm.declare_entry(
+      "Time step",
+      "0",
+      Patterns::Double(0.0),
+      "Time step dt (time); 0 chooses Safety factor times the "
+      "stability bound of the Integrator (leapfrog: 2 / "
+      "sqrt(largest eigenvalue of the operator), fourth "
+      "order: sqrt(3) times that; with SPH/Stabilization "
+      "less), and with a surface load at most Pulse duration "
+      "/ 4 (SPH's fourth-order integrator: / 16). A given "
+      "value above the stability bound or above Pulse "
+      "duration / 4 is refused unless Force time step is "
+      "true. Both methods shorten the step, if needed, to End time / n "
+      "for the smallest whole n that keeps it at most this "
+      "value, so that the last step ends exactly at End "
+      "time.");
     prm.declare_entry("Safety factor",
                       "0.9",
                       Patterns::Double(0.0, 1.0),

@@ -166,16 +166,18 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Points", "(0.25, 0, 0)", "no particle", "Smoothing length"});
   // Kernel sums without neighbours (support 0.4 < spacing 0.5), and the
   // consistent scheme's moment matrix with fewer stencil points than the
-  // 10 quadratic monomials (support 0.6 < diagonal 0.71).
+  // 10 quadratic monomials (support 0.6 < diagonal 0.71), both found by
+  // --validate.
   expect_error("subsection SPH\n set Scheme = paper\n set Smoothing length = "
                "0.2\nend\n",
                {"Smoothing length", "0.2", "support radius 0.4", "spacing"});
   expect_error("subsection SPH\n set Scheme = consistent\n set Smoothing "
                "length = 0.3\nend\n",
-               {"Scheme = consistent",
-                "singular",
-                "10 quadratic monomials",
-                "Smoothing length"});
+               {"Smoothing length",
+                "0.3",
+                "Scheme = consistent",
+                "diagonal neighbours",
+                "quadratic monomials"});
   // A step that would skip most of the load's pulse.
   expect_error("subsection Surface load\n set Pulse duration = 0.1\nend\n"
                "subsection Time\n set Time step = 0.05\nend\n",

@@ -245,9 +245,11 @@ TEST(SPHDynamics, AutomaticStepSamplesTheLoadPulse)
 TEST(SPHDynamics, PrescribedMotionDefinedFromTimeZeroOnly)
 {
   // Fixed displacement g = 0.01 sqrt(t): g(-dt) does not exist, so the
-  // start takes the forward difference; the face must follow g exactly.
+  // start (and the fourth-order integrator's g_tt at t = 0) continues g
+  // linearly before 0; the face must follow g exactly, with leapfrog (weak
+  // form) and with the fourth-order integrator (summation by parts, auto).
   // g = 1 / t is not finite at t = 0 and is refused naming the entry.
-  const auto scene = [](const std::string &g) {
+  const auto scene = [](const std::string &g, const std::string &scheme) {
     return read_scene_from_string(
       "set Dimension = 2\nsubsection Geometry\n set Lower corner = 0, 0\n"
       " set Upper corner = 2, 2\nend\n"
@@ -257,33 +259,43 @@ TEST(SPHDynamics, PrescribedMotionDefinedFromTimeZeroOnly)
         "; 0\n set Free = 1, 2, 3\n set Transmitting =\nend\n"
         "subsection Surface load\n set Boundary id = -1\nend\n"
         "subsection Receivers\n set Points =\nend\n"
-        "subsection SPH\n set Scheme = weak form\n set Particle spacing = "
+        "subsection SPH\n set Scheme = " +
+        scheme +
+        "\n set Summation by parts order = 4\n set Particle spacing = "
         "0.25\n set Smoothing length = 0.25\nend\n"
         "subsection Time\n set End time = 1\nend\n",
       "sqrt.prm");
   };
-  const Scene     s = scene("0.01 * sqrt(t)");
-  const Domain<2> domain(s);
-  SPHSolver<2>    solver(s, domain);
-  const auto     &x     = solver.discretization().particles().position;
-  double          worst = 0, scale = 0;
-  for (unsigned int k = 0; k < 20; ++k)
+  for (const std::string scheme : {"weak form", "summation by parts"})
     {
-      solver.advance(false);
-      const double g = 0.01 * std::sqrt(solver.current_time());
-      for (unsigned int a = 0; a < solver.discretization().n_particles(); ++a)
-        if (x[a][0] < 1e-12)
-          worst = std::max(worst, std::abs(solver.displacement()[2 * a] - g));
-      scale = g;
+      const Scene     s = scene("0.01 * sqrt(t)", scheme);
+      const Domain<2> domain(s);
+      SPHSolver<2>    solver(s, domain);
+      const auto     &x     = solver.discretization().particles().position;
+      double          worst = 0, scale = 0;
+      for (unsigned int k = 0; k < 20; ++k)
+        {
+          solver.advance(false);
+          const double g = 0.01 * std::sqrt(solver.current_time());
+          for (unsigned int a = 0; a < solver.discretization().n_particles();
+               ++a)
+            if (x[a][0] < 1e-12)
+              worst =
+                std::max(worst, std::abs(solver.displacement()[2 * a] - g));
+          scale = g;
+        }
+      std::cout << "[measured] sqrt(t) on the fixed face, " << scheme
+                << ": largest deviation " << worst << " (g = " << scale
+                << " at the end)\n";
+      EXPECT_GT(scale, 1e-3);
+      EXPECT_LT(worst, 1e-15);
+      for (const auto &v : solver.displacement())
+        EXPECT_TRUE(std::isfinite(v)) << scheme;
+      for (const auto &v : solver.velocity())
+        EXPECT_TRUE(std::isfinite(v)) << scheme;
     }
-  std::cout << "[measured] sqrt(t) on the fixed face: largest deviation "
-            << worst << " (g = " << scale << " at the end)\n";
-  EXPECT_GT(scale, 1e-3);
-  EXPECT_LT(worst, 1e-15);
-  for (const auto &v : solver.displacement())
-    EXPECT_TRUE(std::isfinite(v));
 
-  const Scene bad = scene("0.01 / t");
+  const Scene bad = scene("0.01 / t", "weak form");
   try
     {
       const Domain<2>    d(bad);

@@ -229,9 +229,9 @@ TEST(SummationByParts, QuadraticPatchTestAtEveryParticle)
         scene.material.density     = 2.3;
         scene.material.lame_lambda = 1.9;
         scene.material.lame_mu     = 0.7;
-        const double lambda = scene.material.lame_lambda,
-                     mu     = scene.material.lame_mu;
-        const auto run      = [&](auto dim_tag) {
+        const double lambda        = scene.material.lame_lambda,
+                     mu            = scene.material.lame_mu;
+        const auto run             = [&](auto dim_tag) {
           constexpr int                           d = decltype(dim_tag)::value;
           const OperatorSetup<d>                  s(scene);
           const elastosph_test::QuadraticField<d> field;

@@ -675,5 +675,19 @@ TEST(Stability, ResidualDampingEntersTheStepBound)
       // grows linearly (about 1e3 here).
       EXPECT_LT(at_bound, 1e4);
       EXPECT_GT(beyond, 1e8);
+
+      // The fourth-order integrator keeps leapfrog's damped bound: its
+      // x (1 - x / 12) reaches 3 below its undamped limit, so scaling that
+      // limit instead blows up at beta = 1 (dt 0.333 at step 30).
+      Scene fourth              = box;
+      fourth.time.integrator    = Integrator::fourth_order;
+      fourth.sph.allow_unstable = true;
+      const Domain<2> same(fourth);
+      SPHSolver<2>    probe4(fourth, same);
+      EXPECT_DOUBLE_EQ(probe4.time_step_bound(), bound);
+      const double fourth_at_bound = peak(fourth, bound);
+      std::cout << "[measured] fourth order, Stabilization " << beta
+                << ": max|u| " << fourth_at_bound << " at the bound\n";
+      EXPECT_LT(fourth_at_bound, 1e4);
     }
 }

@@ -99,7 +99,7 @@ TEST(StableTimeStep, LanczosBoundsTheLargestEigenvalueOfAWeightedOperator)
       EXPECT_LE(lanczos.residual, 1e-2 * lanczos.ritz);
       EXPECT_LE(lanczos.iterations, 300u);
       // Power iteration approaches from below; in 200 iterations it gets
-      // within a few per cent of the maximum (measured above).
+      // within 10 % of the maximum (measured above).
       EXPECT_LE(power, exact * (1 + 1e-12));
       EXPECT_GE(power, 0.9 * exact);
     }

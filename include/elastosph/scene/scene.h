@@ -92,6 +92,15 @@ namespace elastosph
     fail(const std::string &subsection,
          const std::string &entry,
          const std::string &what) const;
+
+    /**
+     * The longest time step that still samples the surface load's pulse:
+     * Pulse duration / 4 (infinity without a load). Both methods cap their
+     * automatic step there; an explicit Time step above it is refused here
+     * unless Force time step is set.
+     */
+    double
+    pulse_step_limit() const;
   };
 
   /**

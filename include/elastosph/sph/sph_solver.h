@@ -126,10 +126,9 @@ namespace elastosph
       return lambda_max;
     }
     /// The integrator's stable step: 2 / sqrt(largest_eigenvalue())
-    /// (leapfrog), 2 sqrt(3) / sqrt(largest_eigenvalue()) (fourth order),
-    /// both times 2 omega / (mu + sqrt(mu^2 + 4 omega^2)) with the
-    /// Stabilization's largest damping rate mu (omega^2 =
-    /// largest_eigenvalue()).
+    /// (leapfrog), 2 sqrt(3) / sqrt(largest_eigenvalue()) (fourth order);
+    /// with the Stabilization's largest damping rate mu > 0, 4 / (mu +
+    /// sqrt(mu^2 + 4 omega^2)) for both (omega^2 = largest_eigenvalue()).
     double
     time_step_bound() const;
     double
