@@ -809,7 +809,7 @@ namespace elastosph
         const double l = load.half_width, A = load.amplitude;
         // The scene checks that the centre is on the loaded face of a box
         // only (simulation.cc); for a mesh the set-up finds out here.
-        const double abs_tol = 1e-9 * (domain.upper() - domain.lower()).norm();
+        const double      abs_tol = domain.tolerance();
         const std::string where =
           format_point(&c[0], dim) + " with Half width " + format_number(l);
         if (l > 0)
@@ -1082,7 +1082,7 @@ namespace elastosph
     std::vector<types::global_dof_index> indices(n);
     // The scene check's tolerance (simulation.cc), so that every receiver
     // it accepted is found.
-    const double abs_tol = 1e-9 * (domain.upper() - domain.lower()).norm();
+    const double abs_tol = domain.tolerance();
     for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
       {
         Point<dim> p;

@@ -83,7 +83,7 @@ namespace elastosph
           dealii::Point<dim> c;
           for (unsigned int d = 0; d < dim; ++d)
             c[d] = scene.surface_load.center[d];
-          const double tol = 1e-9 * (domain.upper() - domain.lower()).norm();
+          const double tol = domain.tolerance();
           if (!domain.contains(c, tol))
             scene.fail("Surface load",
                        "Center",
@@ -112,7 +112,7 @@ namespace elastosph
           dealii::Point<dim> p;
           for (unsigned int d = 0; d < dim; ++d)
             p[d] = scene.receivers.points[r][d];
-          const double tol = 1e-9 * (domain.upper() - domain.lower()).norm();
+          const double tol = domain.tolerance();
           if (!domain.contains(p, tol))
             scene.fail("Receivers",
                        "Points",

@@ -47,6 +47,13 @@ namespace elastosph
     {
       return upper_corner;
     }
+    /// Distance below which a point counts as on the domain or a face:
+    /// 1e-9 of the bounding box's diagonal (scene checks and both methods).
+    double
+    tolerance() const
+    {
+      return 1e-9 * (upper_corner - lower_corner).norm();
+    }
 
     /// The coarse mesh (box: one cell).
     const dealii::Triangulation<dim, dim> &
