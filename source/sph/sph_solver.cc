@@ -144,13 +144,13 @@ namespace elastosph
         double      r_max     = 0;
         for (unsigned int a = 0; a < n; ++a)
           {
-            double row = 1, self = 0;
+            double off_diagonal = 0, self = 0;
             for (unsigned int k = row_start[a]; k < row_start[a + 1]; ++k)
               if (col[k] == a)
                 self += phi[k];
               else
-                row += std::abs(phi[k]);
-            r_max = std::max(r_max, row - 1 + std::abs(self - 1));
+                off_diagonal += std::abs(phi[k]);
+            r_max = std::max(r_max, off_diagonal + std::abs(self - 1));
           }
         damping_rate = scene.sph.stabilization * scene.material.p_wave_speed() /
                        scene.sph.h() * r_max;
