@@ -1473,8 +1473,8 @@ namespace elastosph
       return fixed_displacement->value(support_point[i], component[i]);
     };
 
-    // Initial state: u^0 and v^{-1/2} = v^0 - dt/2 M^-1 (F^0 - K u^0), the
-    // layer's face springs included in K.
+    // Initial state: u^0 and v^{-1/2} = v^0 - dt/2 M^-1 (F^0 - K u^0 - C v^0),
+    // the layer's face springs included in K, C the dashpots.
     u = 0;
     v = 0;
     for (unsigned int i = 0; i < n_owned; ++i)
@@ -1491,15 +1491,23 @@ namespace elastosph
     if (traction)
       assemble_traction(0.);
     {
+      // The dashpots read v^0, before the loop below changes it.
+      for (const auto &node : damped_nodes)
+        {
+          Tensor<1, dim> v0, x0;
+          for (unsigned int a = 0; a < dim; ++a)
+            {
+              v0[a] = vp[node.dofs[a]];
+              x0[a] = up[node.dofs[a]];
+            }
+          const Tensor<1, dim> f = node.spring * x0 + node.damping * v0;
+          for (unsigned int a = 0; a < dim; ++a)
+            vp[node.dofs[a]] += half_dt / node.mass * f[a];
+        }
       const double s = load_scale(0.);
       for (unsigned int i = 0; i < n_owned; ++i)
         vp[i] -=
           half_dt * imp[i] * (s * pp[i] + (traction ? tp[i] : 0.) - kup[i]);
-      for (const auto &node : damped_nodes)
-        for (unsigned int a = 0; a < dim; ++a)
-          for (unsigned int b = 0; b < dim; ++b)
-            vp[node.dofs[a]] +=
-              half_dt / node.mass * node.spring[a][b] * up[node.dofs[b]];
       // v^{-1/2} = (g(0) - g(-dt)) / dt, as SPH starts; where g(-dt) does
       // not exist (sqrt(t)) the one-sided u^{-1} = 2 g(0) - g(dt).
       for (const unsigned int i : dirichlet_dofs)

@@ -382,6 +382,68 @@ TEST(FEMAbsorbing, NormalIncidenceReflection)
 
 namespace
 {
+  // Displacement at t = 0.5 of receiver (0.3, 0.7), component 0, of a box
+  // with dashpots on every face, starting undeformed with a smooth
+  // velocity, time step @p dt.
+  double
+  damped_box_end_displacement(const double dt)
+  {
+    const Scene scene =
+      read_scene_from_string(box_2d(1,
+                                    1,
+                                    2,
+                                    0.25,
+                                    "subsection Boundary conditions\n"
+                                    "  set Transmitting = 0, 1, 2, 3\n"
+                                    "end\n"
+                                    "subsection Receivers\n"
+                                    "  set Points = 0.3, 0.7\n"
+                                    "  set Interval = 0\n"
+                                    "end\n"
+                                    "subsection Time\n"
+                                    "  set End time = 0.5\n"
+                                    "  set Time step = " +
+                                      number(dt) +
+                                      "\n"
+                                      "end\n"),
+                             "damped_start");
+    const Domain<2> domain(scene);
+    FEMSolver<2>    solver(scene, domain, quiet());
+    solver.set_initial_condition(
+      [](const dealii::Point<2> &, unsigned int) { return 0.; },
+      [](const dealii::Point<2> &x, unsigned int c) {
+        return c == 0 ? std::cos(1.3 * x[0] + 0.2) * std::sin(x[1] + 0.5)
+                      : std::sin(0.9 * x[0]) * std::cos(1.7 * x[1] - 0.4);
+      });
+    std::ostringstream log;
+    solver.run(log);
+    const auto &series = solver.receivers();
+    EXPECT_NEAR(series.times().back(), 0.5, 1e-12);
+    return series.displacement(0, series.n_times() - 1)[0];
+  }
+} // namespace
+
+// The leapfrog start v^{-1/2} = v^0 - dt/2 M^-1 (F - K u^0 - C v^0) keeps
+// the scheme second order in time when the initial velocity reaches the
+// dashpots (without the C v^0 term the start is off by O(dt) there).
+TEST(FEMAbsorbing, StartWithVelocityAtTheDashpotsIsSecondOrder)
+{
+  init_mpi();
+  const double        reference = damped_box_end_displacement(0.5 / 800);
+  std::vector<double> errors;
+  for (const double dt : {0.5 / 25, 0.5 / 50, 0.5 / 100})
+    errors.push_back(std::abs(damped_box_end_displacement(dt) - reference));
+  std::cout << "FEM damped box, start with velocity: u_x(0.3, 0.7, 0.5) "
+            << reference << ", errors at dt 0.02, 0.01, 0.005: " << errors[0]
+            << ", " << errors[1] << ", " << errors[2] << "; orders "
+            << std::log2(errors[0] / errors[1]) << ", "
+            << std::log2(errors[1] / errors[2]) << "\n";
+  EXPECT_GT(std::log2(errors[0] / errors[1]), 1.8);
+  EXPECT_GT(std::log2(errors[1] / errors[2]), 1.8);
+}
+
+namespace
+{
   // A smooth initial displacement of a free 2D box (no dashpots, no loads).
   double
   smooth_field(const dealii::Point<2> &x, const unsigned int c)
