@@ -16,9 +16,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -516,9 +518,11 @@ namespace elastosph
 
     // Run @p program on @p scene_file in a child process with its output
     // in @p log, on @p ranks MPI ranks (started with @p launcher when more
-    // than one); returns the exit status and the child's peak memory (with
-    // ranks: the largest rank's, which wait4 reports for the launcher and
-    // the processes it waited for).
+    // than one); returns the exit status and wait4's peak memory (with
+    // ranks: the largest rank's). That peak starts at the driver's own
+    // resident size at the fork, so a run's summary, which reports the
+    // run's own high-water mark summed over its ranks, replaces it
+    // (read_summary); wait4's is kept for runs that write none.
     std::pair<int, double>
     run_child(const std::string &program,
               const std::string &scene_file,
@@ -591,8 +595,17 @@ namespace elastosph
       int           status = 0;
       struct rusage usage
       {};
-      wait4(pid, &status, 0, &usage);
-      const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+      pid_t waited = 0;
+      do
+        waited = wait4(pid, &status, 0, &usage);
+      while (waited < 0 && errno == EINTR);
+      if (waited != pid)
+        throw std::runtime_error("lost the run of '" + args.front() +
+                                 "' (wait4 failed)");
+      // A signal as the shell reports it (137 = SIGKILL, e.g. out of memory).
+      const int rc = WIFEXITED(status)     ? WEXITSTATUS(status)
+                     : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
+                                           : 128;
       return {rc, usage.ru_maxrss / 1024.0};
     }
 
@@ -608,6 +621,7 @@ namespace elastosph
       const auto key = [sph](const char *sph_key, const char *fem_key) {
         return std::string(sph ? sph_key : fem_key);
       };
+      row.peak_mb   = tree.get<double>("peak_memory_mb", row.peak_mb);
       const auto &s = tree.get_child(c.method);
       row.n_points  = s.get<double>(key("particles", "n_dofs"));
       row.n_steps   = s.get<double>(key("steps", "n_steps"));
@@ -691,14 +705,19 @@ namespace elastosph
         for (std::size_t i = 0; i < n_receivers; ++i)
           csv << ",err_receiver_" << i;
         csv << ",wall_s,status\n" << std::setprecision(6);
+        // Counts in full (setprecision(6) wrote 1442897 as 1.4429e+06).
+        const auto count = [](const double x) {
+          return std::isfinite(x) ? std::to_string(std::llround(x))
+                                  : std::string("nan");
+        };
         for (const auto &r : rows)
           {
             csv << r.config.method << "," << r.config.variant << ","
                 << r.config.resolution << "," << r.config.h_over_spacing << ","
-                << r.config.degree << "," << r.n_points << "," << r.n_steps
-                << "," << r.dt << "," << r.setup_s << "," << r.solve_s << ","
-                << r.total_s << "," << r.peak_mb << "," << r.err_centre << ","
-                << r.err_outside << "," << r.err_max;
+                << r.config.degree << "," << count(r.n_points) << ","
+                << count(r.n_steps) << "," << r.dt << "," << r.setup_s << ","
+                << r.solve_s << "," << r.total_s << "," << r.peak_mb << ","
+                << r.err_centre << "," << r.err_outside << "," << r.err_max;
             for (const double t : surface_times)
               csv << "," << surface_value(r, t);
             for (std::size_t i = 0; i < n_receivers; ++i)
@@ -897,8 +916,11 @@ namespace elastosph
               }
           }
         else
-          row.status =
-            rc == 3 ? "unstable" : "failed (exit " + std::to_string(rc) + ")";
+          row.status = rc == 3 ? std::string("unstable")
+                       : rc > 128
+                         ? "failed (signal " + std::to_string(rc - 128) + ": " +
+                             strsignal(rc - 128) + ")"
+                         : "failed (exit " + std::to_string(rc) + ")";
         out << std::setprecision(3) << row.wall_s << " s, " << row.status
             << ", v_z error " << row.err_centre << " / " << row.err_outside
             << (row.status == "ok" ? "" : " (see " + dir + "/log.txt)")

@@ -15,6 +15,7 @@
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/timer.h>
+#include <deal.II/base/utilities.h>
 
 #include <cmath>
 #include <cstdio>
@@ -410,6 +411,17 @@ namespace elastosph
         fem.reset();
       }
 
+    // The run's own peak resident memory (VmHWM), summed over the ranks:
+    // the benchmark driver's figure (wait4's starts at the driver's size).
+    double peak_memory_mb = 0;
+    {
+      dealii::Utilities::System::MemoryStats stats;
+      dealii::Utilities::System::get_memory_stats(stats);
+      peak_memory_mb = stats.VmHWM / 1024.;
+      if (dealii::Utilities::MPI::job_supports_mpi())
+        peak_memory_mb =
+          dealii::Utilities::MPI::sum(peak_memory_mb, MPI_COMM_WORLD);
+    }
     if (!root)
       return;
 
@@ -417,16 +429,19 @@ namespace elastosph
     // SPH against FEM when both ran.
     std::vector<analysis::ErrorRow> errors;
     std::string                     why;
+    // Every comparison on the receivers' uniform sampling grid (the time
+    // shift needs one): the references are evaluated on it, the methods'
+    // traces, sampled at their own steps, are resampled to it.
+    std::vector<double> times;
+    {
+      const double dt_out = scene.receivers.interval > 0
+                              ? scene.receivers.interval
+                              : scene.time.end_time / 400;
+      for (unsigned int k = 0; k * dt_out <= scene.time.end_time + 1e-12; ++k)
+        times.push_back(k * dt_out);
+    }
     if (!results.empty() && lamb_reference_applies(scene, &why))
       {
-        // The reference on the receivers' sampling grid; methods are
-        // resampled to it.
-        std::vector<double> times;
-        const double        dt_out = scene.receivers.interval > 0
-                                       ? scene.receivers.interval
-                                       : scene.time.end_time / 400;
-        for (unsigned int k = 0; k * dt_out <= scene.time.end_time + 1e-12; ++k)
-          times.push_back(k * dt_out);
         const auto reference = lamb_reference<dim>(scene, times);
         std::filesystem::create_directories(scene.output.directory +
                                             "/analytic");
@@ -459,10 +474,11 @@ namespace elastosph
               << ": " << row.relative << " (" << row.n_points << " points)\n";
       }
     if (scene.run_sph && scene.run_fem)
-      for (const auto &row : compare_traces(scene,
-                                            results.back().second,
-                                            results.front().second,
-                                            "sph_vs_fem"))
+      for (const auto &row :
+           compare_traces(scene,
+                          resample(results.back().second, times),
+                          results.front().second,
+                          "sph_vs_fem"))
         errors.push_back(row);
     if (!errors.empty())
       {
@@ -486,7 +502,8 @@ namespace elastosph
     std::ofstream     json(json_path);
     json << std::setprecision(10)
          << "{\n  \"scene\": " << json_string(scene.source.name())
-         << ",\n  \"dimension\": " << dim;
+         << ",\n  \"dimension\": " << dim
+         << ",\n  \"peak_memory_mb\": " << json_number(peak_memory_mb);
     for (const auto &s : summaries)
       {
         json << ",\n  \"" << s.first << "\": {";

@@ -151,8 +151,22 @@ TEST(BenchmarkDriver, QuickSweepWritesTheTable)
     }
   // The counts are those of the lattice and the mesh: 15^3 particles,
   // 3 (7 + 1)^3 Q1 DoFs.
-  EXPECT_EQ(std::stod(rows[0].at("n_particles_or_dofs")), 3375.0);
-  EXPECT_EQ(std::stod(rows[1].at("n_particles_or_dofs")), 1536.0);
+  EXPECT_EQ(rows[0].at("n_particles_or_dofs"), "3375");
+  EXPECT_EQ(rows[1].at("n_particles_or_dofs"), "1536");
+  // The peak memory is the run's own (its summary: VmHWM summed over its
+  // ranks), not wait4's, which starts at the driver's size.
+  const std::vector<std::string> ids = {"sph_paper_0.5", "fem_q1_1"};
+  for (unsigned int i = 0; i < 2; ++i)
+    {
+      std::ifstream     in(dir / "runs" / ids[i] / "summary.json");
+      const std::string text((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      const auto        at = text.find("\"peak_memory_mb\": ");
+      ASSERT_NE(at, std::string::npos) << text.substr(0, 300);
+      EXPECT_NEAR(std::stod(rows[i].at("peak_memory_mb")),
+                  std::stod(text.substr(at + 18)),
+                  1e-4 * std::stod(text.substr(at + 18)));
+    }
   // The table's error is the one the run itself wrote.
   std::ifstream errors(dir / "runs" / "sph_paper_0.5" / "errors.csv");
   ASSERT_TRUE(errors.good());

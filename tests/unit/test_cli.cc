@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace
@@ -415,4 +416,62 @@ TEST(CommandLine, ParameterDumpIsAValidScene)
   const auto r = run("--validate -", dump.output);
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("Scene is valid"), std::string::npos) << r.output;
+}
+
+// SPH against FEM when the FEM samples its receivers unevenly (Interval
+// 0.13 is no multiple of its step): the comparison runs on the uniform
+// grid of the interval (it stopped in the time shift before, after both
+// runs), and its error is bounded through the exact solution:
+// |s - f| <= |s - a| + |f - a| and |f| >= (1 - e_f) |a| give
+// e_sf <= (e_s + e_f) / (1 - e_f).
+TEST(CommandLine, SPHAgainstFEMOnUnevenSamples)
+{
+  const auto out_dir = std::filesystem::temp_directory_path() /
+                       ("elastosph_cli_svf_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out_dir);
+  const auto r = run(
+    "-",
+    "set Dimension = 2\nset Methods = sph, fem\n"
+    "subsection Geometry\n set Lower corner = -2, -2\n"
+    " set Upper corner = 2, 0\nend\n"
+    "subsection SPH\n set Scheme = weak form\n set Particle spacing = 0.25\n"
+    " set Smoothing length = 0.25\nend\n"
+    "subsection FEM\n set Cell size = 0.5\nend\n"
+    "subsection Boundary conditions\n set Free = 3\n"
+    " set Transmitting = 0, 1, 2\nend\n"
+    "subsection Surface load\n set Boundary id = 3\n set Center = 0, 0\n"
+    " set Half width = 0.5\n set Time function = triangle\n"
+    " set Pulse duration = 1\nend\n"
+    "subsection Time\n set End time = 2\nend\n"
+    "subsection Receivers\n set Points = 0, 0; 1, 0\n set Interval = 0.13\n"
+    "end\n"
+    "subsection Output\n set Directory = " +
+      out_dir.string() + "\n set Plot = false\nend\n");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream                 csv(out_dir / "errors.csv");
+  std::string                   line;
+  std::map<std::string, double> e;
+  std::getline(csv, line);
+  while (std::getline(csv, line))
+    {
+      std::stringstream s(line);
+      std::string       method, receiver, component, l2;
+      std::getline(s, method, ',');
+      std::getline(s, receiver, ',');
+      std::getline(s, component, ',');
+      std::getline(s, l2, ',');
+      e[method + receiver + component] = std::stod(l2);
+    }
+  for (const std::string key : {"0uy", "0vy", "1uy", "1vy"})
+    {
+      ASSERT_TRUE(e.count("sph_vs_fem" + key)) << key;
+      const double es = e.at("sph" + key), ef = e.at("fem" + key),
+                   esf = e.at("sph_vs_fem" + key);
+      std::cout << "receiver " << key << ": SPH " << es << ", FEM " << ef
+                << ", SPH vs FEM " << esf << "\n";
+      EXPECT_GT(esf, 0.);
+      // The 1 % covers the resampling of each trace.
+      EXPECT_LE(esf, 1.01 * (es + ef) / (1 - ef)) << key;
+    }
+  std::filesystem::remove_all(out_dir);
 }
