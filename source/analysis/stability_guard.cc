@@ -142,12 +142,19 @@ namespace elastosph
              "transits are unaffected, long runs are stopped by the blow-up "
              "check. Scheme = weak form is stable at any setting.\n";
 
-    const bool free_face =
-      std::count(face_kinds.begin(), face_kinds.end(), BoundaryKind::free) > 0;
-    if (free_face)
-      out << "  Warning: free faces have growing boundary modes in both "
-             "SPH schemes (doc/stability.md: rate about 0.5 c_s / "
-             "spacing on small free boxes); long runs may be stopped by "
-             "the blow-up check.\n";
+    // The free box's modes: with dashpots on the other faces (the Lamb
+    // box) the map finds the paper scheme with its filter decaying, so the
+    // warning is for boxes that are free all round, where it was measured.
+    const bool all_free =
+      !face_kinds.empty() &&
+      std::all_of(face_kinds.begin(), face_kinds.end(), [](const auto kind) {
+        return kind == BoundaryKind::free;
+      });
+    if (all_free)
+      out << "  Warning: a box free on every face has growing boundary modes "
+             "with Scheme = paper and consistent (doc/stability.md: rate "
+             "about 0.5 c_s / spacing on small free boxes); long runs may be "
+             "stopped by the blow-up check. Scheme = summation by parts and "
+             "weak form have none.\n";
   }
 } // namespace elastosph

@@ -127,6 +127,14 @@ main(int argc, char **argv)
         std::cerr << "elastosph: no scene file given.\n" << usage;
       return 2;
     }
+  if (int(validate) + int(analyze) + int(sweep) > 1)
+    {
+      if (root)
+        std::cerr << "elastosph: --validate, --analyze and --benchmark "
+                     "exclude each other; give one.\n"
+                  << usage;
+      return 2;
+    }
 
   if (sweep)
     {

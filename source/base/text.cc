@@ -54,6 +54,10 @@ namespace elastosph
         if (end == piece.c_str() || *end != '\0' || errno == ERANGE)
           throw InputError("Entry '" + entry + "': '" + piece + "' in '" +
                            text + "' is not a number.");
+        // strtod reads "nan" and "inf", which every range check passes.
+        if (!std::isfinite(value))
+          throw InputError("Entry '" + entry + "': '" + piece + "' in '" +
+                           text + "' is not a finite number.");
         values.push_back(value);
       }
     if (expected_size != 0 && values.size() != expected_size)

@@ -1,3 +1,4 @@
+#include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
 #include <elastosph/boundary/surface_load.h>
 #include <elastosph/scene/scene.h>
@@ -212,11 +213,25 @@ namespace elastosph
                            split_list(scene.traction.expression, ';'),
                            {},
                            true);
-        expression = [parser](const dealii::Point<dim> &p, const double t) {
+        // A traction that turns non-finite (1 / (t - 0.5)) stops the run
+        // naming the entry, not as an energy blow-up of unknown cause.
+        const std::string entry =
+          scene.source.where("Traction", "Expression") +
+          ": entry 'Expression' in subsection 'Traction': '" +
+          scene.traction.expression + "'";
+        expression = [parser, entry](const dealii::Point<dim> &p,
+                                     const double              t) {
           parser->set_time(t);
           dealii::Tensor<1, dim> value;
           for (unsigned int d = 0; d < dim; ++d)
-            value[d] = parser->value(p, d);
+            {
+              value[d] = parser->value(p, d);
+              if (!std::isfinite(value[d]))
+                throw InputError(entry + " is not finite at " +
+                                 format_point(&p[0], dim) +
+                                 " at t = " + format_number(t) +
+                                 " (component " + std::to_string(d) + ").");
+            }
           return value;
         };
       }

@@ -290,6 +290,10 @@ namespace elastosph
     /// infinite where none).
     void
     check_fixed_finite(double t, const dealii::Point<dim> &x) const;
+    /// Collective: the earliest non-finite value over the ranks (@p t
+    /// infinite where none) and where it was; infinite t when none.
+    std::pair<double, dealii::Point<dim>>
+    earliest_non_finite(double t, const dealii::Point<dim> &x) const;
 
     const Scene       &scene;
     const Domain<dim> &domain;
@@ -1251,6 +1255,8 @@ namespace elastosph
     traction->set_time(t);
     dealii::Vector<double> value(dim);
     std::vector<double>    T;
+    double                 bad = std::numeric_limits<double>::infinity();
+    dealii::Point<dim>     where;
     for (const auto &face : traction_faces)
       {
         const unsigned int n_q = face.points.size();
@@ -1260,6 +1266,11 @@ namespace elastosph
             traction->vector_value(face.points[q], value);
             for (unsigned int d = 0; d < dim; ++d)
               T[q * dim + d] = value[d] * face.JxW[q];
+            if (!std::isfinite(value.l2_norm()) && !std::isfinite(bad))
+              {
+                bad   = t;
+                where = face.points[q];
+              }
           }
         for (unsigned int i = 0; i < face.dofs.size(); ++i)
           {
@@ -1270,6 +1281,21 @@ namespace elastosph
           }
       }
     traction_load.compress(dealii::VectorOperation::add);
+    // Collective, as every rank assembles: a traction that turns
+    // non-finite (1 / (t - 0.5)) stops the run naming the entry, not as an
+    // energy blow-up of unknown cause.
+    const auto [first, point] = earliest_non_finite(bad, where);
+    if (std::isfinite(first))
+      {
+        double x[3] = {0, 0, 0};
+        for (unsigned int d = 0; d < dim; ++d)
+          x[d] = point[d];
+        scene.fail("Traction",
+                   "Expression",
+                   "'" + scene.traction.expression + "' is not finite at " +
+                     format_point(x, dim) + " at t = " + format_number(first) +
+                     " (a quadrature point of a Traction face).");
+      }
   }
 
   template <int dim>
@@ -1400,9 +1426,9 @@ namespace elastosph
   }
 
   template <int dim>
-  void
-  FEMSolver<dim>::Impl::check_fixed_finite(const double              t,
-                                           const dealii::Point<dim> &x) const
+  std::pair<double, dealii::Point<dim>>
+  FEMSolver<dim>::Impl::earliest_non_finite(const double              t,
+                                            const dealii::Point<dim> &x) const
   {
     struct
     {
@@ -1410,17 +1436,34 @@ namespace elastosph
       int    rank;
     } local{t, static_cast<int>(rank)}, global;
     MPI_Allreduce(&local, &global, 1, MPI_DOUBLE_INT, MPI_MINLOC, comm);
+    dealii::Point<dim> where;
     if (!std::isfinite(global.value))
-      return;
-    double where[3] = {0, 0, 0};
+      return {global.value, where};
+    double buffer[3] = {0, 0, 0};
     if (static_cast<int>(rank) == global.rank)
       for (unsigned int d = 0; d < dim; ++d)
-        where[d] = x[d];
-    MPI_Bcast(where, 3, MPI_DOUBLE, global.rank, comm);
+        buffer[d] = x[d];
+    MPI_Bcast(buffer, 3, MPI_DOUBLE, global.rank, comm);
+    for (unsigned int d = 0; d < dim; ++d)
+      where[d] = buffer[d];
+    return {global.value, where};
+  }
+
+  template <int dim>
+  void
+  FEMSolver<dim>::Impl::check_fixed_finite(const double              t,
+                                           const dealii::Point<dim> &x) const
+  {
+    const auto [first, point] = earliest_non_finite(t, x);
+    if (!std::isfinite(first))
+      return;
+    double where[3] = {0, 0, 0};
+    for (unsigned int d = 0; d < dim; ++d)
+      where[d] = point[d];
     scene.fail("Boundary conditions",
                "Fixed displacement",
                "'" + scene.boundary.fixed_displacement +
-                 "' is not finite at t = " + format_number(global.value) +
+                 "' is not finite at t = " + format_number(first) +
                  ", x = " + format_point(where, dim) +
                  " (a node of a Fixed face); the FEM needs it from t = 0 to "
                  "End time + one step (dt = " +

@@ -107,6 +107,17 @@ namespace elastosph
                        format_number(length / std::max(1.0, cells)) + ".");
         n[d] = static_cast<unsigned int>(cells);
       }
+    // Counted in double before anything is allocated: 32-bit counts would
+    // wrap (4.3e9 particles read as 131073 before).
+    double points = 1;
+    for (unsigned int d = 0; d < dim; ++d)
+      points *= n[d] + 1.;
+    if (points > 2e8)
+      scene.fail(section,
+                 entry,
+                 format_number(size) + " gives " + format_number(points) +
+                   " lattice points, more than the 2e8 allowed (tens of GB "
+                   "of memory); use a larger value.");
     return n;
   }
 

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -133,6 +135,7 @@ namespace elastosph
                    "'" + expression + "' has " + std::to_string(parts.size()) +
                      " components separated by ';', but the dimension is " +
                      std::to_string(scene.dimension) + ".");
+      unsigned int non_finite = 0; // component + 1
       try
         {
           const std::string vars = scene.dimension == 2 ? "x,y,t" : "x,y,z,t";
@@ -142,14 +145,16 @@ namespace elastosph
               dealii::FunctionParser<2> f(2);
               f.initialize(vars, parts, {}, true);
               for (unsigned int c = 0; c < 2; ++c)
-                f.value(dealii::Point<2>(), c);
+                if (!std::isfinite(f.value(dealii::Point<2>(), c)))
+                  non_finite = c + 1;
             }
           else
             {
               dealii::FunctionParser<3> f(3);
               f.initialize(vars, parts, {}, true);
               for (unsigned int c = 0; c < 3; ++c)
-                f.value(dealii::Point<3>(), c);
+                if (!std::isfinite(f.value(dealii::Point<3>(), c)))
+                  non_finite = c + 1;
             }
         }
       catch (const dealii::ExceptionBase &e)
@@ -162,6 +167,11 @@ namespace elastosph
                        (scene.dimension == 2 ? "x, y, t" : "x, y, z, t") +
                        ": " + info.str());
         }
+      if (non_finite > 0)
+        scene.fail(subsection,
+                   entry,
+                   "component " + std::to_string(non_finite - 1) + " of '" +
+                     expression + "' is not finite at the origin at t = 0.");
     }
   } // namespace
 
@@ -250,6 +260,13 @@ namespace elastosph
       fail("Time", "End time", "must be > 0, got 0.");
     if (!(time.safety_factor > 0))
       fail("Time", "Safety factor", "must be in (0, 1], got 0.");
+    if (receivers.interval > time.end_time)
+      fail("Receivers",
+           "Interval",
+           format_number(receivers.interval) +
+             " is longer than Time/End time " + format_number(time.end_time) +
+             ": the receivers would be sampled at t = 0 only. Use at most "
+             "End time, or 0 for every step.");
     for (const double t : receivers.surface_times)
       if (!(t >= 0 && t <= time.end_time))
         fail("Receivers",
@@ -436,6 +453,10 @@ namespace elastosph
       text << std::cin.rdbuf();
     else
       {
+        // An ifstream opens a directory and reads nothing from it.
+        if (std::filesystem::is_directory(file_name))
+          throw InputError("Cannot read scene file '" + file_name +
+                           "': it is a directory.");
         std::ifstream in(file_name);
         if (!in)
           throw InputError("Cannot open scene file '" + file_name + "'.");

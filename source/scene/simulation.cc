@@ -147,6 +147,30 @@ namespace elastosph
     // files (a run must not end with its results lost), and what an
     // earlier run left there that this one would not rewrite goes: its
     // errors, plot and summary, and the folders of the methods that run.
+    // What a run of @p scene writes into its output directory (an earlier
+    // run's files of the same methods, or a failed run's), and the
+    // directory itself when nothing else is left in it.
+    void
+    remove_results(const Scene &scene)
+    {
+      namespace fs          = std::filesystem;
+      const std::string dir = scene.output.directory.empty()
+                                ? std::string(".")
+                                : scene.output.directory;
+      std::error_code   ec;
+      for (const char *f : {"errors.csv",
+                            "surface_errors.csv",
+                            "comparison.png",
+                            "summary.json",
+                            "analytic/receivers.csv"})
+        fs::remove(dir + "/" + f, ec);
+      fs::remove(dir + "/analytic", ec); // only if empty
+      if (scene.run_sph)
+        fs::remove_all(dir + "/sph", ec);
+      if (scene.run_fem)
+        fs::remove_all(dir + "/fem", ec);
+    }
+
     void
     prepare_output_directory(const Scene &scene)
     {
@@ -171,17 +195,7 @@ namespace elastosph
                    "Directory",
                    "'" + dir + "' cannot be created or written to" +
                      (ec ? " (" + ec.message() + ")" : std::string()) + ".");
-      for (const char *f : {"errors.csv",
-                            "surface_errors.csv",
-                            "comparison.png",
-                            "summary.json",
-                            "analytic/receivers.csv"})
-        fs::remove(dir + "/" + f, ec);
-      fs::remove(dir + "/analytic", ec); // only if empty
-      if (scene.run_sph)
-        fs::remove_all(dir + "/sph", ec);
-      if (scene.run_fem)
-        fs::remove_all(dir + "/fem", ec);
+      remove_results(scene);
     }
 
     // Overlay the traces with doc/plot_traces.py when python3-matplotlib is
@@ -212,6 +226,9 @@ namespace elastosph
   {
     domain = std::make_unique<Domain<dim>>(scene);
     check_against_domain(scene, *domain);
+    // A given Time step against the pulse (the stability bound needs the
+    // operator: the solvers check it when the run starts).
+    scene.pulse_step_limit();
     out << "Scene " << scene.source.name() << ": dimension " << dim
         << ", methods" << (scene.run_sph ? " sph" : "")
         << (scene.run_fem ? " fem" : "") << "\n"
@@ -383,169 +400,194 @@ namespace elastosph
           }
       agree(error);
     }
-    {
-      std::exception_ptr error;
-      if (sph)
-        try
-          {
-            sph->run(out);
-            results.emplace_back("sph", sph->traces(scene.sph.deconvolution));
-            if (scene.sph.deconvolution)
-              results.emplace_back("sph_raw", sph->traces(false));
-            summaries.emplace_back("sph", numbers(sph->summary()));
-            surfaces.emplace_back("sph", sph->surface_samples());
-            sph.reset();
-          }
-        catch (...)
-          {
-            error = std::current_exception();
-          }
-      agree(error);
-    }
-    if (fem)
+    // From here on a failure (an unstable run, a write error) takes what
+    // the run wrote with it: no half result stays behind.
+    try
       {
-        fem->run(out);
-        results.emplace_back("fem", fem->receivers());
-        summaries.emplace_back("fem", fem->summary().entries());
-        surfaces.emplace_back("fem", fem->surface_samples());
-        fem.reset();
-      }
+        {
+          std::exception_ptr error;
+          if (sph)
+            try
+              {
+                sph->run(out);
+                results.emplace_back("sph",
+                                     sph->traces(scene.sph.deconvolution));
+                if (scene.sph.deconvolution)
+                  results.emplace_back("sph_raw", sph->traces(false));
+                summaries.emplace_back("sph", numbers(sph->summary()));
+                surfaces.emplace_back("sph", sph->surface_samples());
+                sph.reset();
+              }
+            catch (...)
+              {
+                error = std::current_exception();
+              }
+          agree(error);
+        }
+        if (fem)
+          {
+            fem->run(out);
+            results.emplace_back("fem", fem->receivers());
+            summaries.emplace_back("fem", fem->summary().entries());
+            surfaces.emplace_back("fem", fem->surface_samples());
+            fem.reset();
+          }
 
-    // The run's own peak resident memory (VmHWM), summed over the ranks:
-    // the benchmark driver's figure (wait4's starts at the driver's size).
-    double peak_memory_mb = 0;
-    {
-      dealii::Utilities::System::MemoryStats stats;
-      dealii::Utilities::System::get_memory_stats(stats);
-      peak_memory_mb = stats.VmHWM / 1024.;
-      if (dealii::Utilities::MPI::job_supports_mpi())
-        peak_memory_mb =
-          dealii::Utilities::MPI::sum(peak_memory_mb, MPI_COMM_WORLD);
-    }
-    if (!root)
-      return;
+        // The run's own peak resident memory (VmHWM), summed over the ranks:
+        // the benchmark driver's figure (wait4's starts at the driver's size).
+        double peak_memory_mb = 0;
+        {
+          dealii::Utilities::System::MemoryStats stats;
+          dealii::Utilities::System::get_memory_stats(stats);
+          peak_memory_mb = stats.VmHWM / 1024.;
+          if (dealii::Utilities::MPI::job_supports_mpi())
+            peak_memory_mb =
+              dealii::Utilities::MPI::sum(peak_memory_mb, MPI_COMM_WORLD);
+        }
+        if (!root)
+          return;
 
-    // Errors against the exact solution, when the scene has one, and of
-    // SPH against FEM when both ran.
-    std::vector<analysis::ErrorRow> errors;
-    std::string                     why;
-    // Every comparison on the receivers' uniform sampling grid (the time
-    // shift needs one): the references are evaluated on it, the methods'
-    // traces, sampled at their own steps, are resampled to it.
-    std::vector<double> times;
-    {
-      const double dt_out = scene.receivers.interval > 0
-                              ? scene.receivers.interval
-                              : scene.time.end_time / 400;
-      for (unsigned int k = 0; k * dt_out <= scene.time.end_time + 1e-12; ++k)
-        times.push_back(k * dt_out);
-    }
-    if (!results.empty() && lamb_reference_applies(scene, &why))
-      {
-        const auto reference = lamb_reference<dim>(scene, times);
-        std::filesystem::create_directories(scene.output.directory +
-                                            "/analytic");
-        reference.write_csv(scene.output.directory + "/analytic/receivers.csv");
-        for (const auto &r : results)
+        // Errors against the exact solution, when the scene has one, and of
+        // SPH against FEM when both ran.
+        std::vector<analysis::ErrorRow> errors;
+        std::string                     why;
+        // Every comparison on the receivers' uniform sampling grid (the time
+        // shift needs one): the references are evaluated on it, the methods'
+        // traces, sampled at their own steps, are resampled to it.
+        std::vector<double> times;
+        {
+          const double dt_out = scene.receivers.interval > 0
+                                  ? scene.receivers.interval
+                                  : scene.time.end_time / 400;
+          for (unsigned int k = 0; k * dt_out <= scene.time.end_time + 1e-12;
+               ++k)
+            times.push_back(k * dt_out);
+        }
+        if (!results.empty() && lamb_reference_applies(scene, &why))
+          {
+            const auto reference = lamb_reference<dim>(scene, times);
+            std::filesystem::create_directories(scene.output.directory +
+                                                "/analytic");
+            reference.write_csv(scene.output.directory +
+                                "/analytic/receivers.csv");
+            for (const auto &r : results)
+              for (const auto &row :
+                   compare_traces(scene, reference, r.second, r.first))
+                errors.push_back(row);
+          }
+        else if (!results.empty())
+          out << "No analytic reference for this scene: " << why << ".\n";
+        // SW4's surface measure at the requested times.
+        std::vector<SurfaceErrorRow> surface_rows;
+        if (lamb_reference_applies(scene))
+          for (const auto &s : surfaces)
+            if (!s.second.empty())
+              for (const auto &row : surface_errors(scene, s.second, s.first))
+                surface_rows.push_back(row);
+        if (!surface_rows.empty())
+          {
+            std::filesystem::create_directories(scene.output.directory);
+            const std::string path =
+              scene.output.directory + "/surface_errors.csv";
+            std::ofstream csv(path);
+            write_surface_error_csv(csv, surface_rows);
+            close_checked(csv, path);
+            out << "Surface errors (max |u_z error| / max |u_z| over the free "
+                   "surface, SW4's measure):\n";
+            for (const auto &row : surface_rows)
+              out << "  " << std::setw(10) << row.method << " t = " << row.time
+                  << ": " << row.relative << " (" << row.n_points
+                  << " points)\n";
+          }
+        if (scene.run_sph && scene.run_fem)
           for (const auto &row :
-               compare_traces(scene, reference, r.second, r.first))
+               compare_traces(scene,
+                              resample(results.back().second, times),
+                              results.front().second,
+                              "sph_vs_fem"))
             errors.push_back(row);
-      }
-    else if (!results.empty())
-      out << "No analytic reference for this scene: " << why << ".\n";
-    // SW4's surface measure at the requested times.
-    std::vector<SurfaceErrorRow> surface_rows;
-    if (lamb_reference_applies(scene))
-      for (const auto &s : surfaces)
-        if (!s.second.empty())
-          for (const auto &row : surface_errors(scene, s.second, s.first))
-            surface_rows.push_back(row);
-    if (!surface_rows.empty())
-      {
-        std::filesystem::create_directories(scene.output.directory);
-        const std::string path = scene.output.directory + "/surface_errors.csv";
-        std::ofstream     csv(path);
-        write_surface_error_csv(csv, surface_rows);
-        close_checked(csv, path);
-        out << "Surface errors (max |u_z error| / max |u_z| over the free "
-               "surface, SW4's measure):\n";
-        for (const auto &row : surface_rows)
-          out << "  " << std::setw(10) << row.method << " t = " << row.time
-              << ": " << row.relative << " (" << row.n_points << " points)\n";
-      }
-    if (scene.run_sph && scene.run_fem)
-      for (const auto &row :
-           compare_traces(scene,
-                          resample(results.back().second, times),
-                          results.front().second,
-                          "sph_vs_fem"))
-        errors.push_back(row);
-    if (!errors.empty())
-      {
-        std::filesystem::create_directories(scene.output.directory);
-        const std::string path = scene.output.directory + "/errors.csv";
-        std::ofstream     csv(path);
-        analysis::write_error_csv(csv, errors);
-        close_checked(csv, path);
-        out << "Errors (relative L2 over [0, window end]):\n";
-        for (const auto &row : errors)
-          out << "  " << std::setw(10) << row.method << " receiver "
-              << row.receiver << " " << row.component << ": " << row.rel_l2
-              << " (max " << row.rel_max << ", shift " << row.time_shift
-              << ", window end " << row.window_end << ")\n";
-      }
-    if (scene.output.plot && !results.empty())
-      plot_comparison(scene, out);
-
-    std::filesystem::create_directories(scene.output.directory);
-    const std::string json_path = scene.output.directory + "/summary.json";
-    std::ofstream     json(json_path);
-    json << std::setprecision(10)
-         << "{\n  \"scene\": " << json_string(scene.source.name())
-         << ",\n  \"dimension\": " << dim
-         << ",\n  \"peak_memory_mb\": " << json_number(peak_memory_mb);
-    for (const auto &s : summaries)
-      {
-        json << ",\n  \"" << s.first << "\": {";
-        for (unsigned int i = 0; i < s.second.size(); ++i)
+        if (!errors.empty())
           {
-            // Numbers stay numbers; anything else becomes a JSON string.
-            const std::string &v      = s.second[i].second;
-            char              *end    = nullptr;
-            const double       x      = std::strtod(v.c_str(), &end);
-            const bool         number = !v.empty() && end && *end == '\0';
-            json << (i ? ", " : "") << json_string(s.second[i].first) << ": "
-                 << (number ? (std::isfinite(x) ? v : "null") : json_string(v));
+            std::filesystem::create_directories(scene.output.directory);
+            const std::string path = scene.output.directory + "/errors.csv";
+            std::ofstream     csv(path);
+            analysis::write_error_csv(csv, errors);
+            close_checked(csv, path);
+            out << "Errors (relative L2 over [0, window end]):\n";
+            for (const auto &row : errors)
+              out << "  " << std::setw(10) << row.method << " receiver "
+                  << row.receiver << " " << row.component << ": " << row.rel_l2
+                  << " (max " << row.rel_max << ", shift " << row.time_shift
+                  << ", window end " << row.window_end << ")\n";
           }
-        json << "}";
+        if (scene.output.plot && !results.empty())
+          plot_comparison(scene, out);
+
+        std::filesystem::create_directories(scene.output.directory);
+        const std::string json_path = scene.output.directory + "/summary.json";
+        std::ofstream     json(json_path);
+        json << std::setprecision(10)
+             << "{\n  \"scene\": " << json_string(scene.source.name())
+             << ",\n  \"dimension\": " << dim
+             << ",\n  \"peak_memory_mb\": " << json_number(peak_memory_mb);
+        for (const auto &s : summaries)
+          {
+            json << ",\n  \"" << s.first << "\": {";
+            for (unsigned int i = 0; i < s.second.size(); ++i)
+              {
+                // Numbers stay numbers; anything else becomes a JSON string.
+                const std::string &v      = s.second[i].second;
+                char              *end    = nullptr;
+                const double       x      = std::strtod(v.c_str(), &end);
+                const bool         number = !v.empty() && end && *end == '\0';
+                json << (i ? ", " : "") << json_string(s.second[i].first)
+                     << ": "
+                     << (number ? (std::isfinite(x) ? v : "null")
+                                : json_string(v));
+              }
+            json << "}";
+          }
+        json << ",\n  \"errors\": [";
+        for (unsigned int i = 0; i < errors.size(); ++i)
+          json << (i ? "," : "")
+               << "\n    {\"method\": " << json_string(errors[i].method)
+               << ", \"receiver\": " << errors[i].receiver
+               << ", \"component\": " << json_string(errors[i].component)
+               << ", \"rel_l2\": " << json_number(errors[i].rel_l2)
+               << ", \"rel_max\": " << json_number(errors[i].rel_max)
+               << ", \"time_shift\": " << json_number(errors[i].time_shift)
+               << ", \"correlation\": " << json_number(errors[i].correlation)
+               << ", \"window_end\": " << json_number(errors[i].window_end)
+               << "}";
+        json << "\n  ],\n  \"surface_errors\": [";
+        for (unsigned int i = 0; i < surface_rows.size(); ++i)
+          json << (i ? "," : "")
+               << "\n    {\"method\": " << json_string(surface_rows[i].method)
+               << ", \"time\": " << json_number(surface_rows[i].time)
+               << ", \"points\": " << surface_rows[i].n_points
+               << ", \"err_inf\": " << json_number(surface_rows[i].err_inf)
+               << ", \"sol_inf\": " << json_number(surface_rows[i].sol_inf)
+               << ", \"relative\": "
+               << (std::isfinite(surface_rows[i].relative)
+                     ? format_number(surface_rows[i].relative)
+                     : std::string("null"))
+               << "}";
+        json << "\n  ]\n}\n";
+        close_checked(json, json_path);
+        out << "Summary in " << scene.output.directory << "/summary.json\n";
       }
-    json << ",\n  \"errors\": [";
-    for (unsigned int i = 0; i < errors.size(); ++i)
-      json << (i ? "," : "")
-           << "\n    {\"method\": " << json_string(errors[i].method)
-           << ", \"receiver\": " << errors[i].receiver
-           << ", \"component\": " << json_string(errors[i].component)
-           << ", \"rel_l2\": " << json_number(errors[i].rel_l2)
-           << ", \"rel_max\": " << json_number(errors[i].rel_max)
-           << ", \"time_shift\": " << json_number(errors[i].time_shift)
-           << ", \"correlation\": " << json_number(errors[i].correlation)
-           << ", \"window_end\": " << json_number(errors[i].window_end) << "}";
-    json << "\n  ],\n  \"surface_errors\": [";
-    for (unsigned int i = 0; i < surface_rows.size(); ++i)
-      json << (i ? "," : "")
-           << "\n    {\"method\": " << json_string(surface_rows[i].method)
-           << ", \"time\": " << json_number(surface_rows[i].time)
-           << ", \"points\": " << surface_rows[i].n_points
-           << ", \"err_inf\": " << json_number(surface_rows[i].err_inf)
-           << ", \"sol_inf\": " << json_number(surface_rows[i].sol_inf)
-           << ", \"relative\": "
-           << (std::isfinite(surface_rows[i].relative)
-                 ? format_number(surface_rows[i].relative)
-                 : std::string("null"))
-           << "}";
-    json << "\n  ]\n}\n";
-    close_checked(json, json_path);
-    out << "Summary in " << scene.output.directory << "/summary.json\n";
+    catch (...)
+      {
+        if (root)
+          {
+            remove_results(scene);
+            out << "The run failed: its incomplete results are removed from "
+                << scene.output.directory << ".\n";
+            std::error_code ec;
+            std::filesystem::remove(scene.output.directory, ec); // if empty
+          }
+        throw;
+      }
   }
 
   void

@@ -183,6 +183,32 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Surface load\n set Pulse duration = 0.1\nend\n"
                "subsection Time\n set Time step = 0.05\nend\n",
                {"Time step", "0.05", "Pulse duration 0.1", "0.025"});
+  // --validate finds it too (it called such scenes valid).
+  const auto pulse =
+    run("--validate -",
+        scene_with("subsection Surface load\n set Pulse duration = 0.1\nend\n"
+                   "subsection Time\n set Time step = 0.05\nend\n"));
+  EXPECT_EQ(pulse.status, 1) << pulse.output;
+  EXPECT_NE(pulse.output.find("Pulse duration 0.1"), std::string::npos)
+    << pulse.output;
+  // strtod reads nan and inf, which every range check passes.
+  expect_error("subsection Surface load\n set Center = 0, 0, nan\nend\n",
+               {"Center", "nan", "not a finite number"});
+  expect_error("subsection Receivers\n set Interval = 9\nend\n",
+               {"Interval", "9", "End time 8", "t = 0 only"});
+  expect_error("subsection Traction\n set Boundary ids = 5\n"
+               " set Expression = 0; 0; sqrt(-1-t)\nend\n",
+               {"Expression", "component 2", "not finite"});
+  // Non-finite only at t = 0.5 (a step of the run): found while stepping,
+  // and the run's outputs go with the failure.
+  expect_error("subsection Traction\n set Boundary ids = 5\n"
+               " set Expression = 0; 0; 1/(t-0.5)\nend\n"
+               "subsection Time\n set End time = 1\nend\n",
+               {"Expression", "1/(t-0.5)", "not finite", "t = 0.5"});
+  // 1793^2 x 897 points: a 32-bit count wrapped before.
+  expect_error("subsection SPH\n set Particle spacing = 0.00390625\n"
+               " set Smoothing length = 0.00390625\nend\n",
+               {"Particle spacing", "0.00390625", "2e8"});
   expect_error("subsection Output\n set Directory = " +
                  std::string(ELASTOSPH_SOURCE_DIR) +
                  "/README.md/out\nend\nsubsection Time\n set End time = "
@@ -325,6 +351,10 @@ TEST(CommandLine, SPHRunNeedsNoMPIRuntime)
 TEST(CommandLine, UnknownOptionAndMissingFile)
 {
   EXPECT_EQ(run("--frobnicate").status, 2);
+  const auto both = run("--validate --analyze -");
+  EXPECT_EQ(both.status, 2);
+  EXPECT_NE(both.output.find("exclude each other"), std::string::npos)
+    << both.output;
   const auto version = run("--version");
   EXPECT_EQ(version.status, 0);
   EXPECT_EQ(version.output.rfind("ElastoSPH ", 0), 0u) << version.output;
@@ -333,6 +363,11 @@ TEST(CommandLine, UnknownOptionAndMissingFile)
   const auto r = run("/nonexistent/scene.prm");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("/nonexistent/scene.prm"), std::string::npos);
+  // An ifstream opens a directory and reads nothing: it ran the default
+  // scene before.
+  const auto d = run("--validate " + std::string(ELASTOSPH_SOURCE_DIR));
+  EXPECT_EQ(d.status, 1);
+  EXPECT_NE(d.output.find("is a directory"), std::string::npos) << d.output;
 }
 
 TEST(CommandLine, BenchmarkParameterReferenceIsCurrent)
@@ -474,4 +509,31 @@ TEST(CommandLine, SPHAgainstFEMOnUnevenSamples)
       EXPECT_LE(esf, 1.01 * (es + ef) / (1 - ef)) << key;
     }
   std::filesystem::remove_all(out_dir);
+}
+
+// A run that fails after it started writing (here: unstable, a step three
+// times the bound forced) takes its results with it: no snapshots, traces
+// or summary stay, the user's own files in the folder do.
+TEST(CommandLine, FailedRunLeavesNoHalfResult)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_failed_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "notes.txt") << "mine\n";
+  const auto r =
+    run("-",
+        scene_with("subsection Time\n set Integrator = leapfrog\n"
+                   " set Time step = 0.5\n set Force time step = true\n"
+                   " set End time = 30\nend\n"
+                   "subsection Output\n set Directory = " +
+                   dir.string() + "\n set Snapshot interval = 1\nend\n"));
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("unstable"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("incomplete results are removed"), std::string::npos)
+    << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "notes.txt"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "sph")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
+  std::filesystem::remove_all(dir);
 }

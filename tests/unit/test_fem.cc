@@ -1064,11 +1064,12 @@ TEST(FEMFixed, DisplacementNeedsNoNegativeTime)
     EXPECT_LE(worst, 1e-15);
     EXPECT_GT(inside, 1e-4);
   }
-  // Not finite at t = 0 (set-up), and only from t = 0.15 to 0.35 (run).
+  // Not finite at t = 0 (the scene parser: at the origin; the set-up: at
+  // the nodes), and only from t = 0.15 to 0.35 (run).
   for (const std::string g : {"1/t", "sqrt(abs(t-0.25)-0.1)"})
     {
-      const Scene       bad  = make(g);
       const std::string what = input_error([&]() {
+        const Scene        bad = make(g);
         FEMSolver<2>       solver(bad, domain, quiet());
         std::ostringstream log;
         solver.run(log);
@@ -1078,7 +1079,8 @@ TEST(FEMFixed, DisplacementNeedsNoNegativeTime)
                           "conditions'"),
                 std::string::npos)
         << what;
-      EXPECT_NE(what.find("not finite at t = "), std::string::npos) << what;
+      EXPECT_NE(what.find("not finite at "), std::string::npos) << what;
+      EXPECT_NE(what.find("t = 0"), std::string::npos) << what;
     }
 }
 

@@ -48,9 +48,12 @@ namespace elastosph
    * Error rows of @p computed against @p reference (same receivers; the
    * computed series is resampled to the reference times) for the vertical
    * displacement and velocity of each receiver, over the window [0, t_end]
-   * with t_end the scene's `Error window end` or, when 0, the earliest
-   * arrival of a P wave reflected from a non-free face (capped at the end
-   * time).
+   * with t_end the scene's `Error window end` or, when 0, the arrival of
+   * a P wave from the load's centre reflected once at a non-free face
+   * (capped at the end time). From the nearest edge of a patch load the
+   * reflection arrives up to half width x sqrt(2) / c_p earlier; the
+   * window may hold that much reflected P (doc/benchmarks.md: 0.29 at
+   * (2, 0, 0) on the Lamb scene).
    */
   template <int dim>
   std::vector<analysis::ErrorRow>
