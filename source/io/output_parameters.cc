@@ -19,7 +19,12 @@ namespace elastosph
     prm.declare_entry("Interval",
                       "0.02",
                       Patterns::Double(0.0),
-                      "Time between receiver samples (time); 0: every step.");
+                      "Time between receiver samples (time), at most End "
+                      "time; 0: every step. Each sample is taken at the first "
+                      "step at or after a multiple of it, at that step's own "
+                      "time, so that it is uniform only when it is a multiple "
+                      "of the step; the error measures resample every trace "
+                      "to its uniform grid.");
     prm.declare_entry("Error window end",
                       "0",
                       Patterns::Double(0.0),
