@@ -1560,3 +1560,36 @@ TEST(FEMThroughput, DISABLED_PaperScene)
                   << " MDoF steps/s overall\n";
       }
 }
+
+// A traction that is finite at t = 0 but not from t = 0.03 to 0.07 stops
+// the run naming the entry and the time, on every rank (the check is
+// collective), not as an energy blow-up of unknown cause.
+TEST(FEMInput, TractionThatTurnsNonFinite)
+{
+  init_mpi();
+  const Scene scene = read_scene_from_string(
+    box_2d(1,
+           1,
+           1,
+           0.25,
+           "subsection Traction\n set Boundary ids = 3\n"
+           " set Expression = 0; sqrt(abs(t-0.05)-0.02)\nend\n"
+           "subsection Time\n set End time = 0.2\n set Time step = 0.01\n"
+           "end\n"),
+    "traction_nan");
+  const Domain<2>   domain(scene);
+  const std::string what = input_error([&]() {
+    FEMSolver<2>       solver(scene, domain, quiet());
+    std::ostringstream log;
+    solver.run(log);
+  });
+  std::cout << "FEM traction sqrt(|t - 0.05| - 0.02): " << what << "\n";
+  EXPECT_NE(what.find("entry 'Expression' in subsection 'Traction'"),
+            std::string::npos)
+    << what;
+  EXPECT_NE(what.find("not finite"), std::string::npos) << what;
+  const auto   at = what.find(" at t = ");
+  const double t  = std::stod(what.substr(at + 8));
+  EXPECT_GT(t, 0.03);
+  EXPECT_LT(t, 0.07);
+}
