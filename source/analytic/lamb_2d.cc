@@ -338,71 +338,82 @@ namespace elastosph::analytic
   Trace
   Lamb2D::trace(const double x, const std::vector<double> &times) const
   {
-    Trace out;
-    out.time = times;
-    out.displacement_z.assign(times.size(), 0.0);
-    out.velocity_z.assign(times.size(), 0.0);
-    const double       A = ld.amplitude, T = ld.duration;
-    const TimeHistory &f     = history;
-    const bool         point = ld.is_point_load();
-    const double       r     = std::abs(x - ld.centre[0]);
-    if (point && !(r > 0.0))
-      throw std::invalid_argument("Lamb2D: receiver at the line load");
-    auto H = [&](double t) {
-      return point ? heaviside_line_z(r, t) : heaviside_strip(x, t).heaviside;
-    };
-    auto Rm = [&](double t) {
-      return point ? ramp_line_z(r, t) : heaviside_strip(x, t).ramp;
-    };
-    auto Rt = [&](double t) {
-      return point ? impulse_line_z(r, t) : heaviside_strip(x, t).rate;
-    };
-    std::vector<double> brk;
-    {
-      std::vector<double> d = {r};
-      if (!point)
-        d = {std::abs(ld.centre[0] - ld.half_width - x),
-             std::abs(ld.centre[0] + ld.half_width - x)};
-      for (double dd : d)
-        for (double c : {cp, cs, cr})
-          brk.push_back(dd / c);
-    }
-    if (!point && ld.time_function != TimeFunction::triangle)
-      return internal::smooth_pulse_trace(f, A, times, [this, x](double t) {
-        return heaviside_strip(x, t);
-      });
-    for (std::size_t i = 0; i < times.size(); ++i)
+    // Nothing reaches the receiver before a P wave from the load's nearest
+    // point: the traces are exactly zero there (the quadratures leave
+    // round-off of 1e-17, which relative error measures would divide by).
+    const double first_arrival =
+      std::max(0.0, std::abs(x - ld.centre[0]) - ld.half_width) / cp;
+    Trace result = [&]() -> Trace {
+      Trace out;
+      out.time = times;
+      out.displacement_z.assign(times.size(), 0.0);
+      out.velocity_z.assign(times.size(), 0.0);
+      const double       A = ld.amplitude, T = ld.duration;
+      const TimeHistory &f     = history;
+      const bool         point = ld.is_point_load();
+      const double       r     = std::abs(x - ld.centre[0]);
+      if (point && !(r > 0.0))
+        throw std::invalid_argument("Lamb2D: receiver at the line load");
+      auto H = [&](double t) {
+        return point ? heaviside_line_z(r, t) : heaviside_strip(x, t).heaviside;
+      };
+      auto Rm = [&](double t) {
+        return point ? ramp_line_z(r, t) : heaviside_strip(x, t).ramp;
+      };
+      auto Rt = [&](double t) {
+        return point ? impulse_line_z(r, t) : heaviside_strip(x, t).rate;
+      };
+      std::vector<double> brk;
       {
-        const double t = times[i];
-        if (ld.time_function == TimeFunction::triangle)
-          {
-            const double c = 2.0 / T;
-            out.displacement_z[i] =
-              A * c * (Rm(t) - 2.0 * Rm(t - 0.5 * T) + Rm(t - T));
-            out.velocity_z[i] =
-              A * c * (H(t) - 2.0 * H(t - 0.5 * T) + H(t - T));
-            continue;
-          }
-        const double u =
-          f.value(0) * H(t) + f.derivative(0, 1) * Rm(t) +
-          internal::convolve_split([&](double s) { return f.derivative(s, 2); },
-                                   Rm,
-                                   t,
-                                   brk,
-                                   f.effective_support_end(),
-                                   24);
-        const double v =
-          f.value(0) * Rt(t) + f.derivative(0, 1) * H(t) +
-          f.derivative(0, 2) * Rm(t) +
-          internal::convolve_split([&](double s) { return f.derivative(s, 3); },
-                                   Rm,
-                                   t,
-                                   brk,
-                                   f.effective_support_end(),
-                                   24);
-        out.displacement_z[i] = A * u;
-        out.velocity_z[i]     = A * v;
+        std::vector<double> d = {r};
+        if (!point)
+          d = {std::abs(ld.centre[0] - ld.half_width - x),
+               std::abs(ld.centre[0] + ld.half_width - x)};
+        for (double dd : d)
+          for (double c : {cp, cs, cr})
+            brk.push_back(dd / c);
       }
-    return out;
+      if (!point && ld.time_function != TimeFunction::triangle)
+        return internal::smooth_pulse_trace(f, A, times, [this, x](double t) {
+          return heaviside_strip(x, t);
+        });
+      for (std::size_t i = 0; i < times.size(); ++i)
+        {
+          const double t = times[i];
+          if (ld.time_function == TimeFunction::triangle)
+            {
+              const double c = 2.0 / T;
+              out.displacement_z[i] =
+                A * c * (Rm(t) - 2.0 * Rm(t - 0.5 * T) + Rm(t - T));
+              out.velocity_z[i] =
+                A * c * (H(t) - 2.0 * H(t - 0.5 * T) + H(t - T));
+              continue;
+            }
+          const double u =
+            f.value(0) * H(t) + f.derivative(0, 1) * Rm(t) +
+            internal::convolve_split([&](
+                                       double s) { return f.derivative(s, 2); },
+                                     Rm,
+                                     t,
+                                     brk,
+                                     f.effective_support_end(),
+                                     24);
+          const double v =
+            f.value(0) * Rt(t) + f.derivative(0, 1) * H(t) +
+            f.derivative(0, 2) * Rm(t) +
+            internal::convolve_split([&](
+                                       double s) { return f.derivative(s, 3); },
+                                     Rm,
+                                     t,
+                                     brk,
+                                     f.effective_support_end(),
+                                     24);
+          out.displacement_z[i] = A * u;
+          out.velocity_z[i]     = A * v;
+        }
+      return out;
+    }();
+    internal::zero_before_first_arrival(result, first_arrival);
+    return result;
   }
 } // namespace elastosph::analytic

@@ -432,6 +432,13 @@ namespace elastosph::analytic
         }
       return out;
     }
+    void
+    zero_before_first_arrival(Trace &trace, const double first_arrival)
+    {
+      for (std::size_t i = 0; i < trace.time.size(); ++i)
+        if (trace.time[i] < first_arrival)
+          trace.displacement_z[i] = trace.velocity_z[i] = 0.0;
+    }
   } // namespace internal
 
   // --------------------------------------------------------------- the terms
@@ -1008,84 +1015,100 @@ namespace elastosph::analytic
                 const double               y,
                 const std::vector<double> &times) const
   {
-    const double       A   = ld.amplitude;
-    const double       T   = ld.duration;
-    const bool         tri = (ld.time_function == TimeFunction::triangle);
-    const TimeHistory &f   = history;
-    if (ld.is_point_load() || tri)
-      {
-        Trace out;
-        out.time = times;
-        out.displacement_z.assign(times.size(), 0.0);
-        out.velocity_z.assign(times.size(), 0.0);
-        if (ld.is_point_load())
-          {
-            const double r = std::hypot(x - ld.centre[0], y - ld.centre[1]);
-            if (!(r > 0.0))
-              throw std::invalid_argument("Lamb3D: receiver at the point load");
-            const std::vector<double> brk = {r / cp, r / cs, r / cr};
-            auto Q = [&](double s) { return ramp_point_z(r, s); };
-            for (std::size_t i = 0; i < times.size(); ++i)
-              {
-                const double t = times[i];
-                if (tri)
-                  {
-                    // f'' = (2/T)[delta(t) - 2 delta(t - T/2) + delta(t - T)]
-                    const double c = 2.0 / T;
-                    out.displacement_z[i] =
-                      A * c *
-                      (ramp_point_z(r, t) - 2.0 * ramp_point_z(r, t - 0.5 * T) +
-                       ramp_point_z(r, t - T));
-                    out.velocity_z[i] =
-                      A * c *
-                      (heaviside_point_z(r, t) -
-                       2.0 * heaviside_point_z(r, t - 0.5 * T) +
-                       heaviside_point_z(r, t - T));
-                    continue;
-                  }
-                const double u = f.value(0) * heaviside_point_z(r, t) +
-                                 f.derivative(0, 1) * ramp_point_z(r, t) +
-                                 internal::convolve_split(
-                                   [&](double s) { return f.derivative(s, 2); },
-                                   Q,
-                                   t,
-                                   brk,
-                                   f.effective_support_end(),
-                                   24);
-                const double v = f.value(0) * impulse_point_z(r, t) +
-                                 f.derivative(0, 1) * heaviside_point_z(r, t) +
-                                 f.derivative(0, 2) * ramp_point_z(r, t) +
-                                 internal::convolve_split(
-                                   [&](double s) { return f.derivative(s, 3); },
-                                   Q,
-                                   t,
-                                   brk,
-                                   f.effective_support_end(),
-                                   24);
-                out.displacement_z[i] = A * u;
-                out.velocity_z[i]     = A * v;
-              }
-            return out;
-          }
-        // triangle on the patch: three patch evaluations per sample
-        const double c = 2.0 / T;
-        for (std::size_t i = 0; i < times.size(); ++i)
-          {
-            const double        t  = times[i];
-            const PatchResponse r0 = heaviside_patch(x, y, t);
-            const PatchResponse r1 = heaviside_patch(x, y, t - 0.5 * T);
-            const PatchResponse r2 = heaviside_patch(x, y, t - T);
-            out.displacement_z[i] = A * c * (r0.ramp - 2.0 * r1.ramp + r2.ramp);
-            out.velocity_z[i] =
-              A * c * (r0.heaviside - 2.0 * r1.heaviside + r2.heaviside);
-          }
-        return out;
-      }
-    return internal::smooth_pulse_trace(history,
-                                        A,
-                                        times,
-                                        [this, x, y](double t) {
-                                          return heaviside_patch(x, y, t);
-                                        });
+    // Nothing reaches the receiver before a P wave from the load's nearest
+    // point: the traces are exactly zero there (the quadratures leave
+    // round-off of 1e-17, which relative error measures would divide by).
+    const double first_arrival =
+      std::hypot(std::max(0.0, std::abs(x - ld.centre[0]) - ld.half_width),
+                 std::max(0.0, std::abs(y - ld.centre[1]) - ld.half_width)) /
+      cp;
+    Trace result = [&]() -> Trace {
+      const double       A   = ld.amplitude;
+      const double       T   = ld.duration;
+      const bool         tri = (ld.time_function == TimeFunction::triangle);
+      const TimeHistory &f   = history;
+      if (ld.is_point_load() || tri)
+        {
+          Trace out;
+          out.time = times;
+          out.displacement_z.assign(times.size(), 0.0);
+          out.velocity_z.assign(times.size(), 0.0);
+          if (ld.is_point_load())
+            {
+              const double r = std::hypot(x - ld.centre[0], y - ld.centre[1]);
+              if (!(r > 0.0))
+                throw std::invalid_argument(
+                  "Lamb3D: receiver at the point load");
+              const std::vector<double> brk = {r / cp, r / cs, r / cr};
+              auto Q = [&](double s) { return ramp_point_z(r, s); };
+              for (std::size_t i = 0; i < times.size(); ++i)
+                {
+                  const double t = times[i];
+                  if (tri)
+                    {
+                      // f'' = (2/T)[delta(t) - 2 delta(t - T/2) + delta(t - T)]
+                      const double c = 2.0 / T;
+                      out.displacement_z[i] =
+                        A * c *
+                        (ramp_point_z(r, t) -
+                         2.0 * ramp_point_z(r, t - 0.5 * T) +
+                         ramp_point_z(r, t - T));
+                      out.velocity_z[i] =
+                        A * c *
+                        (heaviside_point_z(r, t) -
+                         2.0 * heaviside_point_z(r, t - 0.5 * T) +
+                         heaviside_point_z(r, t - T));
+                      continue;
+                    }
+                  const double u =
+                    f.value(0) * heaviside_point_z(r, t) +
+                    f.derivative(0, 1) * ramp_point_z(r, t) +
+                    internal::convolve_split(
+                      [&](double s) { return f.derivative(s, 2); },
+                      Q,
+                      t,
+                      brk,
+                      f.effective_support_end(),
+                      24);
+                  const double v =
+                    f.value(0) * impulse_point_z(r, t) +
+                    f.derivative(0, 1) * heaviside_point_z(r, t) +
+                    f.derivative(0, 2) * ramp_point_z(r, t) +
+                    internal::convolve_split(
+                      [&](double s) { return f.derivative(s, 3); },
+                      Q,
+                      t,
+                      brk,
+                      f.effective_support_end(),
+                      24);
+                  out.displacement_z[i] = A * u;
+                  out.velocity_z[i]     = A * v;
+                }
+              return out;
+            }
+          // triangle on the patch: three patch evaluations per sample
+          const double c = 2.0 / T;
+          for (std::size_t i = 0; i < times.size(); ++i)
+            {
+              const double        t  = times[i];
+              const PatchResponse r0 = heaviside_patch(x, y, t);
+              const PatchResponse r1 = heaviside_patch(x, y, t - 0.5 * T);
+              const PatchResponse r2 = heaviside_patch(x, y, t - T);
+              out.displacement_z[i] =
+                A * c * (r0.ramp - 2.0 * r1.ramp + r2.ramp);
+              out.velocity_z[i] =
+                A * c * (r0.heaviside - 2.0 * r1.heaviside + r2.heaviside);
+            }
+          return out;
+        }
+      return internal::smooth_pulse_trace(history,
+                                          A,
+                                          times,
+                                          [this, x, y](double t) {
+                                            return heaviside_patch(x, y, t);
+                                          });
+    }();
+    internal::zero_before_first_arrival(result, first_arrival);
+    return result;
   }
 } // namespace elastosph::analytic

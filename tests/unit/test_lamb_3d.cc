@@ -686,3 +686,32 @@ TEST(LambReference, ResampleIsExactForCubicsInTime)
   EXPECT_GT(worst_quartic, 1e-7);
   EXPECT_LT(worst_quartic, 3.1e-3);
 }
+
+// Causality: nothing reaches a receiver before the P wave from the load's
+// nearest point, so the traces are exactly zero there (the quadratures
+// left round-off of 1e-17, which relative error measures divided by), and
+// the signal starts right after it; 2D (strip) likewise.
+TEST(Lamb3D, ExactlyZeroBeforeTheFirstArrival)
+{
+  const double cp = std::sqrt(3.);
+  for (const auto f :
+       {TimeFunction::triangle, TimeFunction::c6_bump, TimeFunction::ricker})
+    {
+      const Lamb3D L(Material{}, paper_load(f));
+      // (3, 1): nearest load point (0.5, 0.5), distance hypot(2.5, 0.5).
+      const double t_a = std::hypot(2.5, 0.5) / cp;
+      const auto   tr  = L.trace(3, 1, {0.2, 0.5 * t_a, t_a - 1e-3, t_a + 0.4});
+      for (unsigned int i = 0; i < 3; ++i)
+        {
+          EXPECT_EQ(tr.displacement_z[i], 0.0);
+          EXPECT_EQ(tr.velocity_z[i], 0.0);
+        }
+      EXPECT_GT(std::abs(tr.velocity_z[3]), 1e-8);
+      const Lamb2D L2(Material{}, paper_load(f));
+      const double t2  = 2.5 / cp;
+      const auto   tr2 = L2.trace(3, {0.2, t2 - 1e-3, t2 + 0.4});
+      for (unsigned int i = 0; i < 2; ++i)
+        EXPECT_EQ(tr2.velocity_z[i], 0.0);
+      EXPECT_GT(std::abs(tr2.velocity_z[2]), 1e-8);
+    }
+}

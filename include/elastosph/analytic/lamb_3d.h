@@ -139,6 +139,9 @@ namespace elastosph::analytic
                        double                               abs_tol,
                        double                               rel_tol,
                        unsigned int                         max_depth = 30);
+    /// Zero the samples of @p trace before @p first_arrival (causality).
+    void
+    zero_before_first_arrival(Trace &trace, double first_arrival);
   } // namespace internal
 
   class Lamb3D;
