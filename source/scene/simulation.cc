@@ -495,9 +495,17 @@ namespace elastosph
             out << "Surface errors (max |u_z error| / max |u_z| over the free "
                    "surface, SW4's measure):\n";
             for (const auto &row : surface_rows)
-              out << "  " << std::setw(10) << row.method << " t = " << row.time
-                  << ": " << row.relative << " (" << row.n_points
-                  << " points)\n";
+              {
+                out << "  " << std::setw(10) << row.method
+                    << " t = " << row.time << ": ";
+                if (std::isfinite(row.relative))
+                  out << row.relative;
+                else
+                  out << "undefined (the exact u_z is zero there: no wave "
+                         "has arrived; max |error| "
+                      << row.err_inf << ")";
+                out << " (" << row.n_points << " points)\n";
+              }
           }
         if (scene.run_sph && scene.run_fem)
           for (const auto &row :
@@ -515,10 +523,19 @@ namespace elastosph
             close_checked(csv, path);
             out << "Errors (relative L2 over [0, window end]):\n";
             for (const auto &row : errors)
-              out << "  " << std::setw(10) << row.method << " receiver "
-                  << row.receiver << " " << row.component << ": " << row.rel_l2
-                  << " (max " << row.rel_max << ", shift " << row.time_shift
-                  << ", window end " << row.window_end << ")\n";
+              {
+                out << "  " << std::setw(10) << row.method << " receiver "
+                    << row.receiver << " " << row.component << ": ";
+                if (std::isfinite(row.rel_l2))
+                  out << row.rel_l2 << " (max " << row.rel_max << ", shift "
+                      << row.time_shift << ", window end " << row.window_end
+                      << ")\n";
+                else
+                  out << "undefined (the reference is zero over the window "
+                         "[0, "
+                      << row.window_end
+                      << "]: no wave arrives before it ends)\n";
+              }
           }
         if (scene.output.plot && !results.empty())
           plot_comparison(scene, out);
