@@ -202,7 +202,19 @@ main(int argc, char **argv)
       else if (analyze)
         {
           if (root)
-            elastosph::analyze_scene(scene, std::cout);
+            {
+              // Before the analysis (minutes on a large box), not after it.
+              const std::string dir = scene.output.directory + "/analysis";
+              std::error_code   ec;
+              std::filesystem::create_directories(dir, ec);
+              if (ec || !std::filesystem::is_directory(dir))
+                scene.fail("Output",
+                           "Directory",
+                           "'" + dir + "' cannot be created (" +
+                             (ec ? ec.message() : std::string("not a folder")) +
+                             ").");
+              elastosph::analyze_scene(scene, std::cout);
+            }
         }
       else
         elastosph::run_scene(scene, std::cout);
@@ -215,12 +227,26 @@ main(int argc, char **argv)
     }
   catch (const elastosph::InstabilityError &e)
     {
-      std::cerr << "elastosph: the run went unstable: " << e.what() << "\n";
+      // Found by a collective check (FEM) or on the first rank (SPH): the
+      // first rank reports it once.
+      if (root)
+        std::cerr << "elastosph: the run went unstable: " << e.what() << "\n";
       return 3;
     }
   catch (const std::exception &e)
     {
-      std::cerr << "elastosph: error: " << e.what() << "\n";
+      // Possibly one rank's own failure: each rank says which it is.
+      const bool parallel =
+        dealii::Utilities::MPI::job_supports_mpi() &&
+        dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1;
+      std::cerr << "elastosph: error"
+                << (parallel ? " (rank " +
+                                 std::to_string(
+                                   dealii::Utilities::MPI::this_mpi_process(
+                                     MPI_COMM_WORLD)) +
+                                 ")"
+                             : std::string())
+                << ": " << e.what() << "\n";
       return 4;
     }
   return 0;

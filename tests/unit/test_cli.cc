@@ -351,6 +351,14 @@ TEST(CommandLine, SPHRunNeedsNoMPIRuntime)
 TEST(CommandLine, UnknownOptionAndMissingFile)
 {
   EXPECT_EQ(run("--frobnicate").status, 2);
+  // --analyze checks its output folder before the analysis, not after.
+  const auto analyze =
+    run("--analyze -",
+        scene_with("subsection Output\n set Directory = " +
+                   std::string(ELASTOSPH_SOURCE_DIR) + "/README.md\nend\n"));
+  EXPECT_EQ(analyze.status, 1) << analyze.output;
+  EXPECT_NE(analyze.output.find("entry 'Directory'"), std::string::npos)
+    << analyze.output;
   const auto both = run("--validate --analyze -");
   EXPECT_EQ(both.status, 2);
   EXPECT_NE(both.output.find("exclude each other"), std::string::npos)
