@@ -44,6 +44,11 @@ namespace elastosph
         std::string        keyword;
         if (!(words >> keyword))
           continue;
+        // The ParameterHandler takes the keywords in any case.
+        std::transform(keyword.begin(),
+                       keyword.end(),
+                       keyword.begin(),
+                       [](unsigned char c) { return std::tolower(c); });
         std::string rest;
         std::getline(words, rest);
         const auto pieces = split_list(rest, '=');
@@ -276,12 +281,28 @@ namespace elastosph
     if (geometry.shape == Shape::box)
       for (unsigned int d = 0; d < dimension; ++d)
         if (!(geometry.lower_corner[d] < geometry.upper_corner[d]))
-          fail("Geometry",
-               "Upper corner",
-               "coordinate " + std::to_string(d) + " (" +
-                 format_number(geometry.upper_corner[d]) +
-                 ") must be larger than that of Lower corner (" +
-                 format_number(geometry.lower_corner[d]) + ").");
+          {
+            // Blame the corner the scene sets last (Upper when neither).
+            const auto line = [this](const std::string &entry) {
+              const std::string w = source.where("Geometry", entry);
+              return w.find("(default value)") != std::string::npos
+                       ? 0L
+                       : std::stol(w.substr(w.rfind(':') + 1));
+            };
+            if (line("Lower corner") > line("Upper corner"))
+              fail("Geometry",
+                   "Lower corner",
+                   "coordinate " + std::to_string(d) + " (" +
+                     format_number(geometry.lower_corner[d]) +
+                     ") must be smaller than that of Upper corner (" +
+                     format_number(geometry.upper_corner[d]) + ").");
+            fail("Geometry",
+                 "Upper corner",
+                 "coordinate " + std::to_string(d) + " (" +
+                   format_number(geometry.upper_corner[d]) +
+                   ") must be larger than that of Lower corner (" +
+                   format_number(geometry.lower_corner[d]) + ").");
+          }
     if (geometry.shape == Shape::gmsh)
       {
         if (geometry.mesh_file.empty())

@@ -111,6 +111,13 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Surface load", "Boundary id", "transmitting"});
   expect_error("subsection Geometry\n set Upper corner = -4, 3.5, 0\nend\n",
                {"Upper corner", "-4"});
+  // The corner the scene sets last is the one named, with its line (the
+  // line count follows keywords in any case, as the ParameterHandler takes
+  // them).
+  expect_error("SUBSECTION Geometry\n SET Lower corner = 5, -3.5, -7\nEND\n",
+               {"entry 'Lower corner'", "(5)", "must be smaller"});
+  expect_error("SUBSECTION Material\n SET Density = 0\nEND\n",
+               {"entry 'Density'", "<stdin>:6"});
   expect_error("subsection Geometry\n set Shape = gmsh\n set Mesh file = "
                "nothere.msh\nend\n",
                {"Mesh file", "nothere.msh"});
