@@ -141,6 +141,17 @@ namespace elastosph
                      " components separated by ';', but the dimension is " +
                      std::to_string(scene.dimension) + ".");
       unsigned int non_finite = 0; // component + 1
+      // deal.II's FunctionParser prints muparser's own report of a syntax
+      // error to std::cerr before it throws; the message below says it once.
+      std::ostringstream muparser_report;
+      struct Silence
+      {
+        std::streambuf *saved;
+        ~Silence()
+        {
+          std::cerr.rdbuf(saved);
+        }
+      } silence{std::cerr.rdbuf(muparser_report.rdbuf())};
       try
         {
           const std::string vars = scene.dimension == 2 ? "x,y,t" : "x,y,z,t";
