@@ -342,7 +342,8 @@ namespace elastosph::analytic
     // point: the traces are exactly zero there (the quadratures leave
     // round-off of 1e-17, which relative error measures would divide by).
     const double first_arrival =
-      std::max(0.0, std::abs(x - ld.centre[0]) - ld.half_width) / cp;
+      std::max(0.0, std::abs(x - ld.centre[0]) - std::max(ld.half_width, 0.0)) /
+      cp;
     Trace result = [&]() -> Trace {
       Trace out;
       out.time = times;

@@ -1018,9 +1018,10 @@ namespace elastosph::analytic
     // Nothing reaches the receiver before a P wave from the load's nearest
     // point: the traces are exactly zero there (the quadratures leave
     // round-off of 1e-17, which relative error measures would divide by).
+    const double half_width = std::max(ld.half_width, 0.0); // <= 0: point
     const double first_arrival =
-      std::hypot(std::max(0.0, std::abs(x - ld.centre[0]) - ld.half_width),
-                 std::max(0.0, std::abs(y - ld.centre[1]) - ld.half_width)) /
+      std::hypot(std::max(0.0, std::abs(x - ld.centre[0]) - half_width),
+                 std::max(0.0, std::abs(y - ld.centre[1]) - half_width)) /
       cp;
     Trace result = [&]() -> Trace {
       const double       A   = ld.amplitude;

@@ -714,4 +714,9 @@ TEST(Lamb3D, ExactlyZeroBeforeTheFirstArrival)
         EXPECT_EQ(tr2.velocity_z[i], 0.0);
       EXPECT_GT(std::abs(tr2.velocity_z[2]), 1e-8);
     }
+  // A negative half width is a point load: its P wave arrives at r / c_p.
+  SurfaceLoad point = paper_load(TimeFunction::c6_bump);
+  point.half_width  = -0.5;
+  const auto tr     = Lamb3D(Material{}, point).trace(2, 0, {2 / cp + 0.3});
+  EXPECT_GT(std::abs(tr.velocity_z[0]), 1e-8);
 }
