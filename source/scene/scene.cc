@@ -300,19 +300,18 @@ namespace elastosph
                        ? 0L
                        : std::stol(w.substr(w.rfind(':') + 1));
             };
-            if (line("Lower corner") > line("Upper corner"))
-              fail("Geometry",
-                   "Lower corner",
-                   "coordinate " + std::to_string(d) + " (" +
-                     format_number(geometry.lower_corner[d]) +
-                     ") must be smaller than that of Upper corner (" +
-                     format_number(geometry.upper_corner[d]) + ").");
+            const bool lower = line("Lower corner") > line("Upper corner");
             fail("Geometry",
-                 "Upper corner",
+                 lower ? "Lower corner" : "Upper corner",
                  "coordinate " + std::to_string(d) + " (" +
-                   format_number(geometry.upper_corner[d]) +
-                   ") must be larger than that of Lower corner (" +
-                   format_number(geometry.lower_corner[d]) + ").");
+                   format_number(lower ? geometry.lower_corner[d]
+                                       : geometry.upper_corner[d]) +
+                   ") must be " + (lower ? "smaller" : "larger") +
+                   " than that of " + (lower ? "Upper" : "Lower") +
+                   " corner (" +
+                   format_number(lower ? geometry.upper_corner[d]
+                                       : geometry.lower_corner[d]) +
+                   ").");
           }
     if (geometry.shape == Shape::gmsh)
       {

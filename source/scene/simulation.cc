@@ -143,20 +143,20 @@ namespace elastosph
         }
     }
 
-    // Before any method runs, the output directory must exist and take
-    // files (a run must not end with its results lost), and what an
-    // earlier run left there that this one would not rewrite goes: its
-    // errors, plot and summary, and the folders of the methods that run.
-    // What a run of @p scene writes into its output directory (an earlier
-    // run's files of the same methods, or a failed run's), and the
-    // directory itself when nothing else is left in it.
+    std::string
+    output_directory(const Scene &scene)
+    {
+      return scene.output.directory.empty() ? std::string(".")
+                                            : scene.output.directory;
+    }
+
+    // Remove what a run of @p scene writes into its output directory (an
+    // earlier run's files of the same methods, or a failed run's).
     void
     remove_results(const Scene &scene)
     {
       namespace fs          = std::filesystem;
-      const std::string dir = scene.output.directory.empty()
-                                ? std::string(".")
-                                : scene.output.directory;
+      const std::string dir = output_directory(scene);
       std::error_code   ec;
       for (const char *f : {"errors.csv",
                             "surface_errors.csv",
@@ -171,13 +171,15 @@ namespace elastosph
         fs::remove_all(dir + "/fem", ec);
     }
 
+    // Before any method runs, the output directory must exist and take
+    // files (a run must not end with its results lost), and what an
+    // earlier run left there that this one would not rewrite goes: its
+    // errors, plot and summary, and the folders of the methods that run.
     void
     prepare_output_directory(const Scene &scene)
     {
       namespace fs          = std::filesystem;
-      const std::string dir = scene.output.directory.empty()
-                                ? std::string(".")
-                                : scene.output.directory;
+      const std::string dir = output_directory(scene);
       std::error_code   ec;
       fs::create_directories(dir, ec);
       bool writable = !ec;
@@ -599,9 +601,9 @@ namespace elastosph
           {
             remove_results(scene);
             out << "The run failed: its incomplete results are removed from "
-                << scene.output.directory << ".\n";
+                << output_directory(scene) << ".\n";
             std::error_code ec;
-            std::filesystem::remove(scene.output.directory, ec); // if empty
+            std::filesystem::remove(output_directory(scene), ec); // if empty
           }
         throw;
       }
