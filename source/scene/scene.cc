@@ -140,7 +140,6 @@ namespace elastosph
                    "'" + expression + "' has " + std::to_string(parts.size()) +
                      " components separated by ';', but the dimension is " +
                      std::to_string(scene.dimension) + ".");
-      unsigned int non_finite = 0; // component + 1
       // deal.II's FunctionParser prints muparser's own report of a syntax
       // error to std::cerr before it throws; the message below says it once.
       std::ostringstream muparser_report;
@@ -161,16 +160,14 @@ namespace elastosph
               dealii::FunctionParser<2> f(2);
               f.initialize(vars, parts, {}, true);
               for (unsigned int c = 0; c < 2; ++c)
-                if (!std::isfinite(f.value(dealii::Point<2>(), c)))
-                  non_finite = c + 1;
+                f.value(dealii::Point<2>(), c);
             }
           else
             {
               dealii::FunctionParser<3> f(3);
               f.initialize(vars, parts, {}, true);
               for (unsigned int c = 0; c < 3; ++c)
-                if (!std::isfinite(f.value(dealii::Point<3>(), c)))
-                  non_finite = c + 1;
+                f.value(dealii::Point<3>(), c);
             }
         }
       catch (const dealii::ExceptionBase &e)
@@ -183,11 +180,9 @@ namespace elastosph
                        (scene.dimension == 2 ? "x, y, t" : "x, y, z, t") +
                        ": " + info.str());
         }
-      if (non_finite > 0)
-        scene.fail(subsection,
-                   entry,
-                   "component " + std::to_string(non_finite - 1) + " of '" +
-                     expression + "' is not finite at the origin at t = 0.");
+      // Its values are checked where they are used (at the particles and
+      // quadrature points of the faces, every step): the origin need not
+      // be on the face (log(x) on x = 3.5).
     }
   } // namespace
 

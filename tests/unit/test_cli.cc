@@ -205,7 +205,7 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Interval", "9", "End time 8", "t = 0 only"});
   expect_error("subsection Traction\n set Boundary ids = 5\n"
                " set Expression = 0; 0; sqrt(-1-t)\nend\n",
-               {"Expression", "component 2", "not finite"});
+               {"Expression", "component 2", "not finite", "t = 0"});
   // Non-finite only at t = 0.5 (a step of the run): found while stepping,
   // and the run's outputs go with the failure.
   expect_error("subsection Traction\n set Boundary ids = 5\n"

@@ -1064,8 +1064,7 @@ TEST(FEMFixed, DisplacementNeedsNoNegativeTime)
     EXPECT_LE(worst, 1e-15);
     EXPECT_GT(inside, 1e-4);
   }
-  // Not finite at t = 0 (the scene parser: at the origin; the set-up: at
-  // the nodes), and only from t = 0.15 to 0.35 (run).
+  // Not finite at t = 0 (set-up), and only from t = 0.15 to 0.35 (run).
   for (const std::string g : {"1/t", "sqrt(abs(t-0.25)-0.1)"})
     {
       const std::string what = input_error([&]() {

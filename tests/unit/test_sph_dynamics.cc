@@ -248,9 +248,9 @@ TEST(SPHDynamics, PrescribedMotionDefinedFromTimeZeroOnly)
   // start (and the fourth-order integrator's g_tt at t = 0) continues g
   // linearly before 0; the face must follow g exactly, with leapfrog (weak
   // form) and with the fourth-order integrator (summation by parts, auto).
-  // g = 1 / (t + y - 1) is finite where the scene parser evaluates it (the
-  // origin) but not at the fixed particle (0, 1) at t = 0: the solver
-  // refuses it naming the entry.
+  // g = 1 / (t + y - 1) is not finite at the fixed particle (0, 1) at
+  // t = 0 (finite at the origin, where the scene parser evaluates it for
+  // syntax): the solver refuses it naming the entry.
   const auto scene = [](const std::string &g, const std::string &scheme) {
     return read_scene_from_string(
       "set Dimension = 2\nsubsection Geometry\n set Lower corner = 0, 0\n"
