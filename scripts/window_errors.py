@@ -23,6 +23,9 @@ import sys
 
 import numpy as np
 
+# numpy 2 renamed trapz
+trapezoid = getattr(np, "trapezoid", None) or np.trapz
+
 
 def read(path):
     with open(path) as f:
@@ -83,8 +86,8 @@ def main():
                 c = computed[r]
                 num = resample(c[:, 0], c[:, 1], ex[:, 0])
                 errors.append(math.sqrt(
-                    np.trapz((num - ex[:, 1]) ** 2, ex[:, 0]) /
-                    np.trapz(ex[:, 1] ** 2, ex[:, 0])))
+                    trapezoid((num - ex[:, 1]) ** 2, ex[:, 0]) /
+                    trapezoid(ex[:, 1] ** 2, ex[:, 0])))
             orders = [math.log(errors[i] / errors[i + 1]) /
                       math.log(spacings[i] / spacings[i + 1])
                       for i in range(len(errors) - 1)]

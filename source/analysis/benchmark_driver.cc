@@ -602,9 +602,10 @@ namespace elastosph
       if (waited != pid)
         throw std::runtime_error("lost the run of '" + args.front() +
                                  "' (wait4 failed)");
-      // A signal as the shell reports it (137 = SIGKILL, e.g. out of memory).
+      // A signal as minus its number (-9 = SIGKILL, e.g. out of memory):
+      // exit statuses above 128 may be a launcher's own (mpirun's 255).
       const int rc = WIFEXITED(status)     ? WEXITSTATUS(status)
-                     : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
+                     : WIFSIGNALED(status) ? -WTERMSIG(status)
                                            : 128;
       return {rc, usage.ru_maxrss / 1024.0};
     }
@@ -916,11 +917,10 @@ namespace elastosph
               }
           }
         else
-          row.status = rc == 3 ? std::string("unstable")
-                       : rc > 128
-                         ? "failed (signal " + std::to_string(rc - 128) + ": " +
-                             strsignal(rc - 128) + ")"
-                         : "failed (exit " + std::to_string(rc) + ")";
+          row.status = rc == 3  ? std::string("unstable")
+                       : rc < 0 ? "failed (signal " + std::to_string(-rc) +
+                                    ": " + strsignal(-rc) + ")"
+                                : "failed (exit " + std::to_string(rc) + ")";
         out << std::setprecision(3) << row.wall_s << " s, " << row.status
             << ", v_z error " << row.err_centre << " / " << row.err_outside
             << (row.status == "ok" ? "" : " (see " + dir + "/log.txt)")

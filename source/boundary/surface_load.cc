@@ -219,13 +219,29 @@ namespace elastosph
           scene.source.where("Traction", "Expression") +
           ": entry 'Expression' in subsection 'Traction': '" +
           scene.traction.expression + "'";
+        // Before t = 0 (the fourth-order step's F_tt at t = 0) a traction
+        // that is not defined there, sqrt(t) say, continues linearly,
+        // T(-t) = 2 T(0) - T(t), as the fixed displacement does.
         expression = [parser, entry](const dealii::Point<dim> &p,
                                      const double              t) {
-          parser->set_time(t);
-          dealii::Tensor<1, dim> value;
+          const auto at = [&](const double time) {
+            parser->set_time(time);
+            dealii::Tensor<1, dim> v;
+            for (unsigned int d = 0; d < dim; ++d)
+              v[d] = parser->value(p, d);
+            return v;
+          };
+          const auto finite = [](const dealii::Tensor<1, dim> &v) {
+            for (unsigned int d = 0; d < dim; ++d)
+              if (!std::isfinite(v[d]))
+                return false;
+            return true;
+          };
+          dealii::Tensor<1, dim> value = at(t);
+          if (t < 0 && !finite(value))
+            value = 2 * at(0) - at(-t);
           for (unsigned int d = 0; d < dim; ++d)
             {
-              value[d] = parser->value(p, d);
               if (!std::isfinite(value[d]))
                 throw InputError(entry + " is not finite at " +
                                  format_point(&p[0], dim) +

@@ -1266,7 +1266,10 @@ namespace elastosph
             traction->vector_value(face.points[q], value);
             for (unsigned int d = 0; d < dim; ++d)
               T[q * dim + d] = value[d] * face.JxW[q];
-            if (!std::isfinite(value.l2_norm()) && !std::isfinite(bad))
+            if (!std::all_of(value.begin(),
+                             value.end(),
+                             [](const double x) { return std::isfinite(x); }) &&
+                !std::isfinite(bad))
               {
                 bad   = t;
                 where = face.points[q];

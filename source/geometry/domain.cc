@@ -93,6 +93,7 @@ namespace elastosph
                                 const std::string &entry) const
   {
     std::vector<unsigned int> n(dim);
+    double                    points = 1;
     for (unsigned int d = 0; d < dim; ++d)
       {
         const double length = upper_corner[d] - lower_corner[d];
@@ -105,13 +106,11 @@ namespace elastosph
                        std::to_string(d) + "; allowed: " +
                        format_number(length) + " / n for a whole n, e.g. " +
                        format_number(length / std::max(1.0, cells)) + ".");
-        n[d] = static_cast<unsigned int>(cells);
+        n[d] = static_cast<unsigned int>(std::min(cells, 4e9));
+        points *= cells + 1;
       }
     // Counted in double before anything is allocated: 32-bit counts would
     // wrap (4.3e9 particles read as 131073 before).
-    double points = 1;
-    for (unsigned int d = 0; d < dim; ++d)
-      points *= n[d] + 1.;
     if (points > 2e8)
       scene.fail(section,
                  entry,

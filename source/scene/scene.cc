@@ -271,6 +271,11 @@ namespace elastosph
       fail("Time", "End time", "must be > 0, got 0.");
     if (!(time.safety_factor > 0))
       fail("Time", "Safety factor", "must be in (0, 1], got 0.");
+    // The default 0.02 on a shorter run: every step.
+    if (receivers.interval > time.end_time &&
+        source.where("Receivers", "Interval").find("(default value)") !=
+          std::string::npos)
+      receivers.interval = 0;
     if (receivers.interval > time.end_time)
       fail("Receivers",
            "Interval",

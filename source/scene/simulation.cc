@@ -175,12 +175,14 @@ namespace elastosph
     // files (a run must not end with its results lost), and what an
     // earlier run left there that this one would not rewrite goes: its
     // errors, plot and summary, and the folders of the methods that run.
-    void
+    // Returns whether it created the directory.
+    bool
     prepare_output_directory(const Scene &scene)
     {
       namespace fs          = std::filesystem;
       const std::string dir = output_directory(scene);
       std::error_code   ec;
+      const bool        created = !fs::exists(dir, ec);
       fs::create_directories(dir, ec);
       bool writable = !ec;
       if (writable)
@@ -198,6 +200,7 @@ namespace elastosph
                    "'" + dir + "' cannot be created or written to" +
                      (ec ? " (" + ec.message() + ")" : std::string()) + ".");
       remove_results(scene);
+      return created;
     }
 
     // Overlay the traces with doc/plot_traces.py when python3-matplotlib is
@@ -387,6 +390,7 @@ namespace elastosph
     if (scene.run_fem)
       fem = std::make_unique<FEMSolver<dim>>(scene, *domain);
     std::unique_ptr<SPHSolver<dim>> sph;
+    bool                            created_directory = false;
     {
       std::exception_ptr error;
       if (root)
@@ -394,7 +398,7 @@ namespace elastosph
           {
             if (scene.run_sph)
               sph = std::make_unique<SPHSolver<dim>>(scene, *domain);
-            prepare_output_directory(scene);
+            created_directory = prepare_output_directory(scene);
           }
         catch (...)
           {
@@ -603,7 +607,8 @@ namespace elastosph
             out << "The run failed: its incomplete results are removed from "
                 << output_directory(scene) << ".\n";
             std::error_code ec;
-            std::filesystem::remove(output_directory(scene), ec); // if empty
+            if (created_directory) // and it is empty
+              std::filesystem::remove(output_directory(scene), ec);
           }
         throw;
       }

@@ -550,5 +550,40 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
   EXPECT_TRUE(std::filesystem::exists(dir / "notes.txt"));
   EXPECT_FALSE(std::filesystem::exists(dir / "sph")) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
+  // An empty folder the user made stays; one the run made goes.
+  for (const bool made_by_user : {true, false})
+    {
+      std::filesystem::remove_all(dir);
+      if (made_by_user)
+        std::filesystem::create_directories(dir);
+      const auto again =
+        run("-",
+            scene_with("subsection Time\n set Integrator = leapfrog\n"
+                       " set Time step = 0.5\n set Force time step = true\n"
+                       " set End time = 30\nend\n"
+                       "subsection Output\n set Directory = " +
+                       dir.string() + "\nend\n"));
+      EXPECT_EQ(again.status, 3) << again.output;
+      EXPECT_EQ(std::filesystem::exists(dir), made_by_user);
+    }
+  std::filesystem::remove_all(dir);
+}
+
+// A traction defined from t = 0 on only (sqrt(t)): the fourth-order step's
+// F_tt at t = 0 reads it at t = -dt, where it continues linearly as the
+// fixed displacement does (it stopped as "not finite at t = -0.125").
+TEST(CommandLine, TractionDefinedFromTimeZeroOnly)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_sqrt_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto r = run("-",
+                     scene_with("subsection Traction\n set Boundary ids = 5\n"
+                                " set Expression = 0; 0; -0.1*sqrt(t)\nend\n"
+                                "subsection Time\n set End time = 1\nend\n"
+                                "subsection Output\n set Directory = " +
+                                dir.string() + "\n set Plot = false\nend\n"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "sph" / "receivers.csv"));
   std::filesystem::remove_all(dir);
 }
