@@ -190,6 +190,17 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Surface load\n set Pulse duration = 0.1\nend\n"
                "subsection Time\n set Time step = 0.05\nend\n",
                {"Time step", "0.05", "Pulse duration 0.1", "0.025"});
+  // The default Interval (0.02) on a run shorter than it: every step, not
+  // an error against an entry the scene never set.
+  {
+    std::string text = scene_with("subsection Time\n set End time = 0.01\n"
+                                  " set Time step = 0.005\nend\n");
+    const auto  at   = text.find("set Interval");
+    ASSERT_NE(at, std::string::npos);
+    text.erase(at, text.find('\n', at) - at);
+    const auto short_run = run("--validate -", text);
+    EXPECT_EQ(short_run.status, 0) << short_run.output;
+  }
   // --validate finds it too (it called such scenes valid).
   const auto pulse =
     run("--validate -",
