@@ -285,15 +285,29 @@ namespace elastosph
     write_snapshot(const VectorType &velocity, double t);
     [[noreturn]] void
     fail_unstable(unsigned long step, double t, double energy);
-    /// Collective: stop with an InputError naming Fixed displacement if
-    /// some rank found it non-finite (at its earliest @p t, node @p x; t
-    /// infinite where none).
+    /// Collective: stop with an InputError naming @p entry of
+    /// @p subsection if some rank found @p expression non-finite (at its
+    /// earliest @p t, at @p x; t infinite where none), with @p context.
     void
-    check_fixed_finite(double t, const dealii::Point<dim> &x) const;
-    /// Collective: the earliest non-finite value over the ranks (@p t
-    /// infinite where none) and where it was; infinite t when none.
-    std::pair<double, dealii::Point<dim>>
-    earliest_non_finite(double t, const dealii::Point<dim> &x) const;
+    check_finite(double                    t,
+                 const dealii::Point<dim> &x,
+                 const std::string        &subsection,
+                 const std::string        &entry,
+                 const std::string        &expression,
+                 const std::string        &context) const;
+    /// check_finite for Fixed displacement at the nodes of Fixed faces.
+    void
+    check_fixed_finite(const double t, const dealii::Point<dim> &x) const
+    {
+      check_finite(t,
+                   x,
+                   "Boundary conditions",
+                   "Fixed displacement",
+                   scene.boundary.fixed_displacement,
+                   "a node of a Fixed face; the FEM needs it from t = 0 to "
+                   "End time + one step, dt = " +
+                     format_number(dt));
+    }
 
     const Scene       &scene;
     const Domain<dim> &domain;
@@ -1287,18 +1301,12 @@ namespace elastosph
     // Collective, as every rank assembles: a traction that turns
     // non-finite (1 / (t - 0.5)) stops the run naming the entry, not as an
     // energy blow-up of unknown cause.
-    const auto [first, point] = earliest_non_finite(bad, where);
-    if (std::isfinite(first))
-      {
-        double x[3] = {0, 0, 0};
-        for (unsigned int d = 0; d < dim; ++d)
-          x[d] = point[d];
-        scene.fail("Traction",
-                   "Expression",
-                   "'" + scene.traction.expression + "' is not finite at " +
-                     format_point(x, dim) + " at t = " + format_number(first) +
-                     " (a quadrature point of a Traction face).");
-      }
+    check_finite(bad,
+                 where,
+                 "Traction",
+                 "Expression",
+                 scene.traction.expression,
+                 "a quadrature point of a Traction face");
   }
 
   template <int dim>
@@ -1429,9 +1437,13 @@ namespace elastosph
   }
 
   template <int dim>
-  std::pair<double, dealii::Point<dim>>
-  FEMSolver<dim>::Impl::earliest_non_finite(const double              t,
-                                            const dealii::Point<dim> &x) const
+  void
+  FEMSolver<dim>::Impl::check_finite(const double              t,
+                                     const dealii::Point<dim> &x,
+                                     const std::string        &subsection,
+                                     const std::string        &entry,
+                                     const std::string        &expression,
+                                     const std::string        &context) const
   {
     struct
     {
@@ -1439,38 +1451,16 @@ namespace elastosph
       int    rank;
     } local{t, static_cast<int>(rank)}, global;
     MPI_Allreduce(&local, &global, 1, MPI_DOUBLE_INT, MPI_MINLOC, comm);
-    dealii::Point<dim> where;
     if (!std::isfinite(global.value))
-      return {global.value, where};
-    double buffer[3] = {0, 0, 0};
-    if (static_cast<int>(rank) == global.rank)
-      for (unsigned int d = 0; d < dim; ++d)
-        buffer[d] = x[d];
-    MPI_Bcast(buffer, 3, MPI_DOUBLE, global.rank, comm);
-    for (unsigned int d = 0; d < dim; ++d)
-      where[d] = buffer[d];
-    return {global.value, where};
-  }
-
-  template <int dim>
-  void
-  FEMSolver<dim>::Impl::check_fixed_finite(const double              t,
-                                           const dealii::Point<dim> &x) const
-  {
-    const auto [first, point] = earliest_non_finite(t, x);
-    if (!std::isfinite(first))
       return;
-    double where[3] = {0, 0, 0};
-    for (unsigned int d = 0; d < dim; ++d)
-      where[d] = point[d];
-    scene.fail("Boundary conditions",
-               "Fixed displacement",
-               "'" + scene.boundary.fixed_displacement +
-                 "' is not finite at t = " + format_number(first) +
-                 ", x = " + format_point(where, dim) +
-                 " (a node of a Fixed face); the FEM needs it from t = 0 to "
-                 "End time + one step (dt = " +
-                 format_number(dt) + ").");
+    dealii::Point<dim> where = x; // the point of the rank that found it
+    MPI_Bcast(&where[0], dim, MPI_DOUBLE, global.rank, comm);
+    scene.fail(subsection,
+               entry,
+               "'" + expression +
+                 "' is not finite at t = " + format_number(global.value) +
+                 ", x = " + format_point(&where[0], dim) + " (" + context +
+                 ").");
   }
 
   template <int dim>
