@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -24,6 +23,16 @@ namespace elastosph
   std::string
   SceneSource::where(const std::string &subsection,
                      const std::string &entry) const
+  {
+    const unsigned int found = line(subsection, entry);
+    if (found == 0)
+      return file_name + " (default value)";
+    return file_name + ":" + std::to_string(found);
+  }
+
+  unsigned int
+  SceneSource::line(const std::string &subsection,
+                    const std::string &entry) const
   {
     // Follow "subsection"/"end" to know the section of each "set" line.
     std::vector<std::string> stack;
@@ -62,9 +71,7 @@ namespace elastosph
                  pieces.front() == entry && join() == subsection)
           found = number;
       }
-    if (found == 0)
-      return file_name + " (default value)";
-    return file_name + ":" + std::to_string(found);
+    return found;
   }
 
   void
@@ -126,7 +133,9 @@ namespace elastosph
 
   namespace
   {
-    // Check that a muparser expression list has dim components and parses.
+    // Check that a muparser expression list has dim components and parses
+    // (its values are checked where they are used, at the particles and
+    // face quadrature points: the origin need not be on the face).
     void
     check_expression(const Scene       &scene,
                      const std::string &subsection,
@@ -180,9 +189,6 @@ namespace elastosph
                        (scene.dimension == 2 ? "x, y, t" : "x, y, z, t") +
                        ": " + info.str());
         }
-      // Its values are checked where they are used (at the particles and
-      // quadrature points of the faces, every step): the origin need not
-      // be on the face (log(x) on x = 3.5).
     }
   } // namespace
 
@@ -273,8 +279,7 @@ namespace elastosph
       fail("Time", "Safety factor", "must be in (0, 1], got 0.");
     // The default 0.02 on a shorter run: every step.
     if (receivers.interval > time.end_time &&
-        source.where("Receivers", "Interval").find("(default value)") !=
-          std::string::npos)
+        source.line("Receivers", "Interval") == 0)
       receivers.interval = 0;
     if (receivers.interval > time.end_time)
       fail("Receivers",
@@ -294,13 +299,8 @@ namespace elastosph
         if (!(geometry.lower_corner[d] < geometry.upper_corner[d]))
           {
             // Blame the corner the scene sets last (Upper when neither).
-            const auto line = [this](const std::string &entry) {
-              const std::string w = source.where("Geometry", entry);
-              return w.find("(default value)") != std::string::npos
-                       ? 0L
-                       : std::stol(w.substr(w.rfind(':') + 1));
-            };
-            const bool lower = line("Lower corner") > line("Upper corner");
+            const bool lower = source.line("Geometry", "Lower corner") >
+                               source.line("Geometry", "Upper corner");
             fail("Geometry",
                  lower ? "Lower corner" : "Upper corner",
                  "coordinate " + std::to_string(d) + " (" +

@@ -44,6 +44,11 @@ namespace elastosph
     std::string
     where(const std::string &subsection, const std::string &entry) const;
 
+    /// The line of the last `set @p entry` inside @p subsection (as for
+    /// where()), 0 when the entry is never set.
+    unsigned int
+    line(const std::string &subsection, const std::string &entry) const;
+
   private:
     std::string file_name;
     std::string content;
