@@ -16,9 +16,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -196,6 +198,13 @@ namespace elastosph
                       Patterns::Double(0.0),
                       "In quick mode, the end time of every run (0: the "
                       "scene's).");
+    prm.declare_entry("Run time limit",
+                      "0",
+                      Patterns::Double(0.0),
+                      "Wall-clock limit of each run in seconds (0: none). A "
+                      "run past it is stopped (SIGTERM, then SIGKILL after "
+                      "5 s), its row marked 'timed out', and the sweep goes "
+                      "on with the next configuration.");
     prm.declare_entry("Overrides",
                       "",
                       Patterns::Anything(),
@@ -287,6 +296,7 @@ namespace elastosph
       work_directory = "output/benchmarks/" + name;
     quick          = prm.get_bool("Quick");
     quick_end_time = prm.get_double("Quick end time");
+    run_time_limit = prm.get_double("Run time limit");
     overrides = parse_overrides(prm.get("Overrides"), fail_for("Overrides"));
     // Entries each configuration sets after the Overrides would silently
     // win over them.
@@ -516,19 +526,40 @@ namespace elastosph
       std::map<double, double> surface;
     };
 
+    // A signal that asks the driver to stop (Ctrl-C, kill) while a run is
+    // going: the run is in its own process group, which the terminal's
+    // Ctrl-C does not reach, so the driver passes it on (run_child).
+    volatile std::sig_atomic_t stop_signal = 0;
+
+    void
+    remember_stop_signal(const int signal)
+    {
+      stop_signal = signal;
+    }
+
+    struct ChildResult
+    {
+      int    rc      = 0;
+      double peak_mb = NAN;
+      /// Stopped at the sweep's Run time limit.
+      bool timed_out = false;
+    };
+
     // Run @p program on @p scene_file in a child process with its output
     // in @p log, on @p ranks MPI ranks (started with @p launcher when more
-    // than one); returns the exit status and wait4's peak memory (with
-    // ranks: the largest rank's). That peak starts at the driver's own
-    // resident size at the fork, so a run's summary, which reports the
-    // run's own high-water mark summed over its ranks, replaces it
-    // (read_summary); wait4's is kept for runs that write none.
-    std::pair<int, double>
+    // than one), stopped after @p time_limit seconds (0: none); returns the
+    // exit status and wait4's peak memory (with ranks: the largest rank's).
+    // That peak starts at the driver's own resident size at the fork, so a
+    // run's summary, which reports the run's own high-water mark summed
+    // over its ranks, replaces it (read_summary); wait4's is kept for runs
+    // that write none.
+    ChildResult
     run_child(const std::string &program,
               const std::string &scene_file,
               const std::string &log,
               const unsigned int ranks,
-              const std::string &launcher)
+              const std::string &launcher,
+              const double       time_limit)
     {
       std::vector<std::string> args = {program, scene_file};
       // The driver's own environment, without MPI's variables, which it has
@@ -575,6 +606,12 @@ namespace elastosph
                                        O_WRONLY | O_CREAT | O_APPEND,
                                        0644);
       posix_spawn_file_actions_adddup2(&actions, 1, 2);
+      // The run and everything it starts (mpirun's ranks) in a process
+      // group of its own, so that one kill(-pid) stops all of them.
+      posix_spawnattr_t attributes;
+      posix_spawnattr_init(&attributes);
+      posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+      posix_spawnattr_setpgroup(&attributes, 0);
       std::vector<char *> argv, envp;
       for (auto &a : args)
         argv.push_back(a.data());
@@ -582,32 +619,107 @@ namespace elastosph
       for (auto &e : env)
         envp.push_back(e.data());
       envp.push_back(nullptr);
+      // Caught from before the start, so that none is lost in between (the
+      // child starts with the default actions: exec resets caught signals).
+      struct sigaction catcher
+      {};
+      catcher.sa_handler = remember_stop_signal;
+      sigemptyset(&catcher.sa_mask);
+      const std::array<int, 3>        stop_signals = {SIGINT, SIGTERM, SIGHUP};
+      std::array<struct sigaction, 3> previous{};
+      // A signal the driver ignores (SIGHUP under nohup) stays ignored.
+      std::array<bool, 3> caught{};
+      for (unsigned int k = 0; k < stop_signals.size(); ++k)
+        {
+          sigaction(stop_signals[k], nullptr, &previous[k]);
+          caught[k] = previous[k].sa_handler != SIG_IGN;
+          if (caught[k])
+            sigaction(stop_signals[k], &catcher, nullptr);
+        }
+      const auto restore_signals = [&]() {
+        for (unsigned int k = 0; k < stop_signals.size(); ++k)
+          if (caught[k])
+            sigaction(stop_signals[k], &previous[k], nullptr);
+      };
       pid_t     pid = 0;
       const int err = posix_spawn(&pid,
                                   args.front().c_str(),
                                   &actions,
-                                  nullptr,
+                                  &attributes,
                                   argv.data(),
                                   envp.data());
       posix_spawn_file_actions_destroy(&actions);
+      posix_spawnattr_destroy(&attributes);
       if (err != 0)
-        throw std::runtime_error("could not start '" + args.front() + "'");
+        {
+          restore_signals();
+          throw std::runtime_error("could not start '" + args.front() + "'");
+        }
       int           status = 0;
       struct rusage usage
       {};
-      pid_t waited = 0;
-      do
-        waited = wait4(pid, &status, 0, &usage);
-      while (waited < 0 && errno == EINTR);
+      // Polled every 5 ms: at the time limit, or when the driver is asked to
+      // stop, the run's group gets SIGTERM (every 0.25 s), and SIGKILL 5 s
+      // later if it is still there.
+      const auto start   = std::chrono::steady_clock::now();
+      const auto elapsed = [&start]() {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                             start)
+          .count();
+      };
+      ChildResult result;
+      double      kill_at = -1, term_at = -1;
+      bool        killed = false;
+      pid_t       waited = 0;
+      for (;;)
+        {
+          waited = wait4(pid, &status, WNOHANG, &usage);
+          if (waited < 0 && errno == EINTR)
+            continue;
+          if (waited != 0)
+            break;
+          const bool past_limit =
+            time_limit > 0 && !result.timed_out && elapsed() > time_limit;
+          if (kill_at < 0 && (past_limit || stop_signal != 0))
+            {
+              result.timed_out = past_limit;
+              kill(-pid, SIGTERM);
+              kill_at = elapsed() + 5;
+              term_at = elapsed();
+            }
+          else if (kill_at >= 0 && !killed && elapsed() > kill_at)
+            {
+              kill(-pid, SIGKILL);
+              killed = true;
+            }
+          else if (kill_at >= 0 && !killed && elapsed() > term_at + 0.25)
+            {
+              // Again, for what the group started since (mpirun's ranks
+              // when it was stopped while starting them).
+              kill(-pid, SIGTERM);
+              term_at = elapsed();
+            }
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+      restore_signals();
       if (waited != pid)
         throw std::runtime_error("lost the run of '" + args.front() +
                                  "' (wait4 failed)");
+      // Asked to stop: the run is gone, now the driver goes the same way
+      // (the tables hold every run that finished).
+      if (stop_signal != 0)
+        raise(stop_signal);
+      if (result.timed_out)
+        std::ofstream(log, std::ios::app)
+          << "\nStopped by the benchmark driver after " << elapsed()
+          << " s: past Benchmark/Run time limit = " << time_limit << " s.\n";
       // A signal as minus its number (-9 = SIGKILL, e.g. out of memory):
       // exit statuses above 128 may be a launcher's own (mpirun's 255).
-      const int rc = WIFEXITED(status)     ? WEXITSTATUS(status)
-                     : WIFSIGNALED(status) ? -WTERMSIG(status)
-                                           : 128;
-      return {rc, usage.ru_maxrss / 1024.0};
+      result.rc      = WIFEXITED(status)     ? WEXITSTATUS(status)
+                       : WIFSIGNALED(status) ? -WTERMSIG(status)
+                                             : 128;
+      result.peak_mb = usage.ru_maxrss / 1024.0;
+      return result;
     }
 
     void
@@ -894,18 +1006,23 @@ namespace elastosph
         }
         out << "  [" << i + 1 << "/" << configs.size() << "] "
             << configs[i].id() << " ... " << std::flush;
-        const auto start = std::chrono::steady_clock::now();
-        const auto [rc, peak] =
+        const auto        start = std::chrono::steady_clock::now();
+        const ChildResult child =
           run_child(program,
                     dir + "/scene.prm",
                     dir + "/log.txt",
                     configs[i].method == "fem" ? sweep.fem_ranks() : 1,
-                    sweep.launcher);
-        row.wall_s = std::chrono::duration<double>(
+                    sweep.launcher,
+                    sweep.run_time_limit);
+        const int rc = child.rc;
+        row.wall_s   = std::chrono::duration<double>(
                        std::chrono::steady_clock::now() - start)
                        .count();
-        row.peak_mb = peak;
-        if (rc == 0)
+        row.peak_mb = child.peak_mb;
+        if (child.timed_out)
+          row.status =
+            "timed out (limit " + format_number(sweep.run_time_limit) + " s)";
+        else if (rc == 0)
           {
             try
               {

@@ -1,3 +1,4 @@
+#include <elastosph/base/before_start.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
 #include <elastosph/boundary/surface_load.h>
@@ -219,27 +220,17 @@ namespace elastosph
           scene.source.where("Traction", "Expression") +
           ": entry 'Expression' in subsection 'Traction': '" +
           scene.traction.expression + "'";
-        // Before t = 0 (the fourth-order step's F_tt at t = 0) a traction
-        // that is not defined there, sqrt(t) say, continues linearly,
-        // T(-t) = 2 T(0) - T(t), as the fixed displacement does.
         expression = [parser, entry](const dealii::Point<dim> &p,
                                      const double              t) {
-          const auto at = [&](const double time) {
-            parser->set_time(time);
-            dealii::Tensor<1, dim> v;
-            for (unsigned int d = 0; d < dim; ++d)
-              v[d] = parser->value(p, d);
-            return v;
-          };
-          const auto finite = [](const dealii::Tensor<1, dim> &v) {
-            for (unsigned int d = 0; d < dim; ++d)
-              if (!std::isfinite(v[d]))
-                return false;
-            return true;
-          };
-          dealii::Tensor<1, dim> value = at(t);
-          if (t < 0 && !finite(value))
-            value = 2 * at(0) - at(-t);
+          const dealii::Tensor<1, dim> value = continued_before_start(
+            [&](const double time) {
+              parser->set_time(time);
+              dealii::Tensor<1, dim> v;
+              for (unsigned int d = 0; d < dim; ++d)
+                v[d] = parser->value(p, d);
+              return v;
+            },
+            t);
           for (unsigned int d = 0; d < dim; ++d)
             {
               if (!std::isfinite(value[d]))

@@ -1,3 +1,4 @@
+#include <elastosph/base/before_start.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/huge_pages.h>
 #include <elastosph/base/text.h>
@@ -63,20 +64,15 @@ namespace elastosph
                       split_list(scene.boundary.fixed_displacement, ';'),
                       {},
                       true);
-        // Before t = 0 (the start's u^{-1}, the fourth-order g_tt at t = 0)
-        // a g that is not defined there, sqrt(t) say, continues linearly:
-        // g(-t) = 2 g(0) - g(t).
         fixed_displacement = [g](const dealii::Point<dim> &x,
                                  const unsigned int        d,
                                  const double              t) {
-          g->set_time(t);
-          const double value = g->value(x, d);
-          if (t >= 0 || std::isfinite(value))
-            return value;
-          g->set_time(0);
-          const double at_zero = g->value(x, d);
-          g->set_time(-t);
-          return 2 * at_zero - g->value(x, d);
+          return continued_before_start(
+            [&](const double time) {
+              g->set_time(time);
+              return g->value(x, d);
+            },
+            t);
         };
       }
 

@@ -308,6 +308,40 @@ TEST(BenchmarkDriver, ReceiversAndObservedOrders)
   EXPECT_DOUBLE_EQ(orders[3], std::min(orders[1], orders[2]));
 }
 
+// A run past Run time limit is stopped, its row says so, and the sweep
+// goes on: 0.2 s is below what any run takes (the program's dynamic
+// loading alone takes about 0.4 s), so both runs, SPH and FEM (under
+// mpirun when there is one), are stopped before they write a summary.
+TEST(BenchmarkDriver, RunPastTheTimeLimitIsStopped)
+{
+  const auto dir   = scratch("limit");
+  const auto sweep = write_sweep(
+    dir,
+    " set Name = limit\n set Directory = " + dir.string() +
+      "\n set Work directory = " + (dir / "runs").string() +
+      "\n set Run time limit = 0.2\n"
+      " set SPH runs = summation by parts: 0.5\n set FEM runs = 1: 1\n");
+  const auto [status, output] = run_program("--benchmark " + sweep.string());
+  ASSERT_EQ(status, 0) << output;
+  const auto rows = read_csv(dir / "limit.csv");
+  ASSERT_EQ(rows.size(), 2u) << output;
+  const std::vector<std::string> ids = {"sph_summation-by-parts_0.5",
+                                        "fem_q1_1"};
+  for (unsigned int i = 0; i < 2; ++i)
+    {
+      EXPECT_EQ(rows[i].at("status"), "timed out (limit 0.2 s)") << output;
+      EXPECT_TRUE(std::isnan(std::stod(rows[i].at("err_centre"))));
+      const auto run = dir / "runs" / ids[i];
+      EXPECT_FALSE(std::filesystem::exists(run / "summary.json"));
+      std::ifstream     log(run / "log.txt");
+      const std::string text((std::istreambuf_iterator<char>(log)),
+                             std::istreambuf_iterator<char>());
+      EXPECT_NE(text.find("Stopped by the benchmark driver after"),
+                std::string::npos)
+        << text;
+    }
+}
+
 // Every sweep file shipped in prm/benchmarks/ parses and each of its
 // configurations passes the scene checks the driver makes before a run
 // (so a sweep a user starts from the docs cannot stop halfway on input).

@@ -1,5 +1,9 @@
-// Time functions of the analytic references: values, derivatives, parsing.
+// Time functions of the analytic references: values, derivatives, parsing;
+// prescribed functions continued before t = 0.
 #include <elastosph/analytic/time_function.h>
+#include <elastosph/base/before_start.h>
+
+#include <deal.II/base/tensor.h>
 
 #include <gtest/gtest.h>
 
@@ -99,4 +103,31 @@ TEST(TimeFunction, RickerValuesAndDerivatives)
     EXPECT_LT(std::abs(f.derivative(f.effective_support_end(), n)), 1e-10);
   EXPECT_TRUE(std::isinf(f.support_end()));
   EXPECT_TRUE(f.kinks().empty());
+}
+
+// A prescribed function undefined before t = 0 continues as
+// f(-s) = 2 f(0) - f(s), which keeps its first derivative at 0 (so the
+// start's u^{-1} is second order for any smooth g); one defined there is
+// left alone, and so are values at t >= 0.
+TEST(TimeFunction, ContinuedBeforeStart)
+{
+  using elastosph::continued_before_start;
+  const auto root = [](const double t) { return 1 + std::sqrt(t); };
+  EXPECT_DOUBLE_EQ(continued_before_start(root, 0.25), 1.5);
+  EXPECT_DOUBLE_EQ(continued_before_start(root, -0.25), 0.5);
+  const auto cubic = [](const double t) { return t * t * t - t; };
+  EXPECT_DOUBLE_EQ(continued_before_start(cubic, -0.5), 0.375);
+  // Linear in t before 0 for a function linear after it: the same line.
+  const auto line = [](const double t) {
+    return t < 0 ? std::nan("") : 3 - 2 * t;
+  };
+  EXPECT_DOUBLE_EQ(continued_before_start(line, -0.75), 4.5);
+  // Vectors: continued as a whole when any component is undefined.
+  const auto vector = [](const double t) {
+    return dealii::Tensor<1, 2>({std::exp(t), std::sqrt(t)});
+  };
+  const dealii::Tensor<1, 2> v = continued_before_start(vector, -2.0);
+  EXPECT_DOUBLE_EQ(v[0], 2 - std::exp(2.0));
+  EXPECT_DOUBLE_EQ(v[1], -std::sqrt(2.0));
+  EXPECT_DOUBLE_EQ(continued_before_start(vector, 2.0)[1], std::sqrt(2.0));
 }

@@ -41,12 +41,15 @@ namespace elastosph
    */
   struct BenchmarkParameters
   {
-    std::string                                      scene_file;
-    std::string                                      name;
-    std::string                                      directory;
-    std::string                                      work_directory;
-    bool                                             quick          = false;
-    double                                           quick_end_time = 0;
+    std::string scene_file;
+    std::string name;
+    std::string directory;
+    std::string work_directory;
+    bool        quick          = false;
+    double      quick_end_time = 0;
+    /// Wall-clock limit of each run in seconds (0: none); a run past it is
+    /// stopped and its row marked "timed out".
+    double                                           run_time_limit = 0;
     std::vector<std::pair<std::string, std::string>> overrides;
     /// Receivers/Points of every configuration ('x, y, z; ...'); empty: the
     /// base scene's.
