@@ -96,7 +96,7 @@ namespace elastosph
       "c_s)); a strong layer reflects at its own gradient instead, more so "
       "when L is short against the wavelength. The default 6 (p = 2) suits "
       "the SPH schemes, whose dashpots reflect much (0.21 -> 0.017 at normal "
-      "incidence, 0.095 -> 0.018 at 45 degrees with L = 1.2 dominant P "
+      "incidence, 0.095 -> 0.018 at 45 degrees with L = 1.1 dominant P "
       "wavelengths); the FEM's dashpots reflect little, and a = 2 to 3 "
       "serves it better (doc/theory.md, Damping layer).");
     prm.declare_entry("Damping layer power",

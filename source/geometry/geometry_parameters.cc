@@ -35,7 +35,8 @@ namespace elastosph
                       "",
                       Patterns::Anything(),
                       "Gmsh .msh file for Shape = gmsh; a relative path is "
-                      "taken relative to the scene file's folder.");
+                      "taken relative to the scene file's folder (to the "
+                      "working directory for a scene read from '-').");
     prm.declare_entry("Particle jitter",
                       "0",
                       Patterns::Anything(),

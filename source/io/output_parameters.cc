@@ -20,7 +20,8 @@ namespace elastosph
                       "0.02",
                       Patterns::Double(0.0),
                       "Time between receiver samples (time), at most End "
-                      "time; 0: every step. Each sample is taken at the first "
+                      "time; 0: every step (so is the default on a run "
+                      "shorter than it). Each sample is taken at the first "
                       "step at or after a multiple of it, at that step's own "
                       "time, so that it is uniform only when it is a multiple "
                       "of the step; the error measures resample every trace "
@@ -44,8 +45,8 @@ namespace elastosph
                       "with the exact solution as SW4 does: max |error| / max "
                       "|exact| over the free surface without the points within "
                       "4 spacings (FEM: node distances) plus the half width of "
-                      "the load centre and those on other faces "
-                      "(surface_errors.csv). Empty: none.");
+                      "the load centre, those on other faces and those in a "
+                      "damping layer (surface_errors.csv). Empty: none.");
     prm.leave_subsection();
   }
 

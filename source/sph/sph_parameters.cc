@@ -90,8 +90,8 @@ namespace elastosph
       "points deep, at least 8 spacings per side; for small boxes). Both "
       "are symmetric, semidefinite and exact for quadratic displacements; "
       "on the Lamb scene order 6 is 2.9x / 8.3x more accurate at spacing "
-      "0.125 for 1.2x the run time (doc/benchmarks.md). Other schemes "
-      "ignore it.");
+      "0.125 for 1.06x the run time, 1.24x at 0.0625 "
+      "(doc/benchmarks/lamb_3d.md). Other schemes ignore it.");
     prm.declare_entry(
       "Summation by parts closure",
       "optimised",
