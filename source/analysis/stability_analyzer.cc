@@ -730,6 +730,7 @@ namespace elastosph
                 Eigen::EigenvaluesOnly)
                 .eigenvalues();
             BoxSpectrum result;
+            result.symmetric          = true;
             result.n_dofs             = n;
             result.row.method         = method;
             const double max_abs      = l.cwiseAbs().maxCoeff();

@@ -222,7 +222,7 @@ namespace
   }
 
   // The reference: nothing from its bottom reaches N before t = 6.6 or O
-  // before 7.2.
+  // before 8.0.
   constexpr double reference_bottom = -4;
 
   /// Reflection at receivers N (normal) and O (45 degrees).
@@ -258,10 +258,10 @@ namespace
   // The windows. At N the direct pulse passes at t = 0.87 (distance 1.5),
   // the P wave reflected at y = 0 at 2.02 (3.5), the one from the face of
   // a layer of width L at (3.5 + 2 L) / c_p (4.33 for L = 2); the first
-  // second bounce (left side, then bottom) arrives at 5.2. At O: direct
+  // second bounce (left side, then bottom) arrives at 5.6. At O: direct
   // 2.89 (5), reflected at y = 0: P 4.08 (7.07), converted to S 5.40; from
   // the face of a 2-wide layer: P 5.94, S 8.0 (after the window, through
-  // the layer twice as S); first second bounce 7.2 (top, then bottom).
+  // the layer twice as S); first second bounce 7.5 (top, then bottom).
   Reflection
   reflections(const ReceiverSeries<2> &run, const ReceiverSeries<2> &ref)
   {
@@ -426,6 +426,8 @@ TEST(DampingLayerSlow, ReflectionTable)
   for (const std::string method : {"sph", "fem"})
     {
       const RunResult ref = run(method, reflection_setup(reference_bottom, {}));
+      double          bare_normal = 0, bare_oblique = 0;
+      double          best_normal = 1e300, best_oblique = 1e300;
       for (const auto &layer : layers)
         {
           const auto r = run(method, reflection_setup(-layer.width, layer));
@@ -433,7 +435,21 @@ TEST(DampingLayerSlow, ReflectionTable)
           std::cout << "| " << method << " | " << describe(layer) << " | "
                     << std::setprecision(2) << c.normal << " | " << c.oblique
                     << " |" << std::endl;
+          if (layer.width == 0)
+            {
+              bare_normal  = c.normal;
+              bare_oblique = c.oblique;
+            }
+          else
+            {
+              best_normal  = std::min(best_normal, c.normal);
+              best_oblique = std::min(best_oblique, c.oblique);
+            }
         }
+      // What the table is for: some layer beats the bare dashpot at both
+      // incidences, for both methods (doc/theory.md, section 5).
+      EXPECT_LT(best_normal, bare_normal) << method;
+      EXPECT_LT(best_oblique, 0.5 * bare_oblique) << method;
     }
 }
 

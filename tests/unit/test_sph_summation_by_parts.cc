@@ -13,6 +13,7 @@
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/sph_operator.h>
 #include <elastosph/sph/sph_solver.h>
+#include <elastosph/time/stable_time_step.h>
 
 #include <gtest/gtest.h>
 
@@ -322,9 +323,12 @@ TEST(SummationByParts, SymmetricSemidefiniteWithRigidNullSpace)
 namespace
 {
   // The analyser's small-box spectra (rows sph_box_free, sph_box_scene of
-  // analysis/stability.csv) for the default settings, no filter: no growing
-  // and no complex mode; the free box's zero modes are exactly the rigid
-  // motions (no hourglass mode).
+  // analysis/stability.csv) for the default settings, no filter: the
+  // volume-scaled operator is symmetric (to 1e-12, so its spectrum is
+  // real), no eigenvalue is positive (no growing mode; with the scene's
+  // dashpots, which are semidefinite, the energy then cannot grow either);
+  // the free box's zero modes are exactly the rigid motions (no hourglass
+  // mode).
   template <int dim>
   void
   check_boxes(const Scene &scene)
@@ -343,8 +347,8 @@ namespace
                   << ", largest growth rate " << spectrum.row.max_growth_rate
                   << ", near-zero " << spectrum.n_near_zero << ", complex "
                   << spectrum.n_complex << "\n";
+        EXPECT_TRUE(spectrum.symmetric);
         EXPECT_EQ(spectrum.row.growing_modes, 0u);
-        EXPECT_EQ(spectrum.n_complex, 0u);
         if (!with_scene)
           {
             EXPECT_EQ(spectrum.n_near_zero, dim == 2 ? 3u : 6u);
@@ -374,6 +378,58 @@ TEST(StabilitySlow, SummationByPartsNoGrowingMode3DBoxes)
       "subsection SPH\n set Scheme = summation by parts\n set Summation by "
       "parts order = " +
       std::to_string(order) + "\nend\n"));
+}
+
+// The CI check of the 3D boxes' semidefiniteness (the dense one above is in
+// the slow suite): Lanczos for the top of the spectrum of L / rho, which is
+// self-adjoint in the volumes. Its largest Ritz value never exceeds the
+// largest eigenvalue and, from a generic start, converges to it from below:
+// it must come to 0 (the rigid modes) and no higher. The control shifts the
+// operator by +c: the same iteration then finds c, so a positive eigenvalue
+// of that size would not be missed.
+TEST(SummationByParts, NoPositiveEigenvalue3DBoxesByLanczos)
+{
+  for (const unsigned int order : {4u, 6u})
+    for (const bool with_scene : {false, true})
+      {
+        const Scene scene = elastosph_test::paper_scene(
+          "subsection SPH\n set Scheme = summation by parts\n set Summation "
+          "by parts order = " +
+          std::to_string(order) + "\nend\n");
+        const Scene box = small_box_scene(scene, 9, with_scene);
+        const elastosph_test::OperatorSetup<3> s(box);
+        ASSERT_TRUE(s.op->volume_symmetric());
+        const auto         &V   = s.disc->volume();
+        const double        rho = box.material.density;
+        const unsigned int  n   = 3 * s.disc->n_particles();
+        std::vector<double> weights(n);
+        for (unsigned int k = 0; k < n; ++k)
+          weights[k] = V[k / 3];
+        const double lambda_max =
+          stable_step_eigenvalue(*s.op, V, rho).value; // of -L / rho
+        const auto top = [&](const double shift) {
+          return largest_eigenvalue_symmetric(
+                   [&](std::vector<double>       &dst,
+                       const std::vector<double> &src) {
+                     s.op->vmult(dst, src);
+                     for (unsigned int k = 0; k < n; ++k)
+                       dst[k] = dst[k] / rho + shift * src[k];
+                   },
+                   weights,
+                   0.0,
+                   300)
+            .ritz;
+        };
+        const double c     = 1e-3 * lambda_max;
+        const double plain = top(0), shifted = top(c);
+        std::cout << "[measured] order " << order << ", "
+                  << (with_scene ? "Lamb" : "free") << " box of " << n / 3
+                  << " particles: top of L / rho " << plain
+                  << " (lambda_max of -L / rho " << lambda_max
+                  << "), shifted by " << c << ": " << shifted << "\n";
+        EXPECT_LT(plain, 1e-9 * lambda_max);
+        EXPECT_NEAR(shifted, c, 0.01 * c);
+      }
 }
 
 TEST(SummationByParts, FreeBoxStaysBoundedOver100000Steps)

@@ -17,9 +17,16 @@ using namespace elastosph;
 namespace
 {
   // 2D box [-2, 2] x [-depth, 0], top free and loaded, the rest
-  // transmitting; the receiver series (raw) of the top centre and x = 1.5.
+  // transmitting (@p bottom = "": the bottom free, the positive control);
+  // the receiver series (raw) of the top centre and x = 1.5. The time step
+  // is fixed (below every box's bound), so that the runs of two depths are
+  // sampled at the same times and their difference holds no time-step
+  // difference.
   ReceiverSeries<2>
-  run(const double depth, const std::string &scheme, const std::string &load)
+  run(const double       depth,
+      const std::string &scheme,
+      const std::string &load,
+      const std::string &bottom = ", 2")
   {
     const auto dir = std::filesystem::temp_directory_path() /
                      ("elastosph_tr_" + std::to_string(::getpid()));
@@ -30,8 +37,10 @@ namespace
          << "subsection SPH\n set Scheme = " << scheme
          << "\n set Particle spacing = 0.1\n set Smoothing length = 0.1\n"
          << " set Filter coefficient = 0\n set Deconvolution = false\nend\n"
-         << "subsection Boundary conditions\n set Transmitting = 0, 1, 2\nend\n"
-         << load << "subsection Time\n set End time = 7\nend\n"
+         << "subsection Boundary conditions\n set Transmitting = 0, 1" << bottom
+         << "\nend\n"
+         << load
+         << "subsection Time\n set End time = 7\n set Time step = 0.04\nend\n"
          << "subsection Receivers\n set Points = 0, 0; 1.5, 0\n"
          << " set Interval = 0.01\nend\n"
          << "subsection Output\n set Directory = " << dir.string()
@@ -55,10 +64,12 @@ namespace
              const double             t0,
              const double             t1)
   {
-    const auto  a    = shallow.velocity_trace(r, c);
-    const auto  b    = deep.velocity_trace(r, c);
-    const auto &t    = deep.times();
-    double      diff = 0, peak = 0;
+    const auto  a = shallow.velocity_trace(r, c);
+    const auto  b = deep.velocity_trace(r, c);
+    const auto &t = deep.times();
+    EXPECT_EQ(shallow.times(), t); // the same samples
+    EXPECT_GE(t.back(), t1);
+    double diff = 0, peak = 0;
     for (unsigned int k = 0; k < t.size() && k < a.size(); ++k)
       {
         peak = std::max(peak, std::abs(b[k]));
@@ -94,13 +105,22 @@ TEST(SPHTransmitting, PlaneWavesAtNormalIncidence)
       std::cout << "[measured] " << scheme
                 << " scheme, spacing 0.1: normal-incidence reflection P " << rp
                 << ", S " << rs << " (of the incident peak)\n";
-      // Measured: paper P 0.140, S 0.026; consistent P 0.278, S 0.178 (its
+      // Measured: paper P 0.135, S 0.026; consistent P 0.275, S 0.165 (its
       // boundary rows enforce the dashpot traction as a kernel-weighted
       // penalty, which reflects more; evaluating the dashpot at the patch,
       // T_p = -rho C v_b, made it worse: 0.35 / 0.25). Pinned with a margin
       // so it can only get better; FEM reaches 0.02 at h = 0.1.
       EXPECT_LT(rp, scheme == "paper" ? 0.15 : 0.30);
       EXPECT_LT(rs, scheme == "paper" ? 0.03 : 0.19);
+      // The measure sees a reflection: a free bottom sends the plane P
+      // wave back whole (reflection coefficient -1 of the stress, the
+      // velocity doubled at the top on its return).
+      const auto   free3 = run(3, scheme, p_load, "");
+      const double rfree =
+        reflection(free3, p9, 0, 1, 6 / cp - 0.5, 6 / cp + 1.5);
+      std::cout << "[measured] " << scheme
+                << " scheme, free bottom (positive control): " << rfree << "\n";
+      EXPECT_GT(rfree, 0.8);
     }
 }
 
@@ -122,8 +142,17 @@ TEST(SPHTransmitting, ObliqueIncidence)
       std::cout << "[measured] " << scheme
                 << " scheme: oblique (bottom, ~14 deg) reflection at x = 1.5: "
                 << r << " of the deep run's peak\n";
-      // Measured: paper 0.024, consistent 0.093 (relative to the larger
-      // direct peak, so not comparable to the plane-wave numbers).
-      EXPECT_LT(r, scheme == "paper" ? 0.03 : 0.10);
+      // Measured: paper 0.035, consistent 0.094 (relative to the larger
+      // direct peak, so not comparable to the plane-wave numbers; 0.024 /
+      // 0.093 with each depth's own automatic step instead of the common
+      // 0.04); pinned with a margin.
+      EXPECT_LT(r, scheme == "paper" ? 0.04 : 0.10);
+      // Positive control: with a free bottom the same measure reads the
+      // whole reflection.
+      const double rfree =
+        reflection(run(3, scheme, load, ""), b, 1, 1, t0, t0 + 2.0);
+      std::cout << "[measured] " << scheme
+                << " scheme, free bottom (positive control): " << rfree << "\n";
+      EXPECT_GT(rfree, 3 * r);
     }
 }

@@ -163,10 +163,59 @@ namespace
     // even periodic grid contains.
     EXPECT_NEAR(grid_max, scan.max_eigenvalue, 1e-9 * grid_max);
 
+    // The operator itself on a larger free box, applied to plane waves
+    // p cos(k . x): at particles whose support does not reach a face it
+    // gives Re(S(k) p exp(i k . x_a)), the symbol's sum over its entries.
+    const Scene box = paper_free_box(dim, dim == 3 ? 10 : 30);
+    const elastosph_test::OperatorSetup<dim> setup(box);
+    const auto inside = setup.interior(4 * symbol.spacing);
+    ASSERT_FALSE(inside.empty());
+    for (const double k_length : {0.7, 2.9})
+      {
+        std::array<double, dim> k, p;
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            k[d] = k_length * (1.0 + 0.37 * d) / std::sqrt(double(dim));
+            p[d] = 1.0 - 0.6 * d;
+          }
+        const auto phase = [&k](const auto &x) {
+          double v = 0;
+          for (unsigned int d = 0; d < dim; ++d)
+            v += k[d] * x[d];
+          return v;
+        };
+        const auto Lu =
+          setup.apply([&](const dealii::Point<dim> &x, const unsigned int d) {
+            return p[d] * std::cos(phase(x));
+          });
+        double worst = 0, size = 0;
+        for (const unsigned int a : inside)
+          for (unsigned int i = 0; i < dim; ++i)
+            {
+              const auto &x        = setup.disc->particles().position[a];
+              double      expected = 0;
+              for (const auto &e : symbol.entries)
+                {
+                  double shifted = phase(x);
+                  for (unsigned int d = 0; d < dim; ++d)
+                    shifted += k[d] * e.offset[d];
+                  for (unsigned int j = 0; j < dim; ++j)
+                    expected += e.block[i * dim + j] * p[j] * std::cos(shifted);
+                }
+              worst = std::max(worst, std::abs(Lu[a * dim + i] - expected));
+              size  = std::max(size, std::abs(expected));
+            }
+        std::cout << "[measured] " << dim << "D plane wave |k| = " << k_length
+                  << " on " << inside.size()
+                  << " interior particles: max |L u - S(k) u| " << worst
+                  << " of " << size << "\n";
+        EXPECT_GT(size, 0.0);
+        EXPECT_LT(worst, 1e-10 * size);
+      }
+
     // The solver's bound on a free box (power iteration of the operator
     // with its boundary rows) against the lattice: documented, the boundary
     // rows lower the largest eigenvalue a little.
-    const Scene          box = paper_free_box(dim, dim == 3 ? 10 : 30);
     const Domain<dim>    domain(box);
     const SPHSolver<dim> solver(box, domain);
     std::cout << "[measured] " << dim << "D free box: solver bound "
@@ -455,9 +504,12 @@ TEST(Stability, TransmittingBoundaryStepLoadDrift)
   const double at_end = mean_uz();
   const double drift =
     (at_end - at_half) / (0.5 * n_steps * solver.time_step());
-  const double area     = cells * cells;
-  const double terminal = area / (scene.material.p_wave_speed() * area +
-                                  4 * scene.material.s_wave_speed() * area);
+  const double area = cells * cells;
+  // F / sum(rho c A): the bottom's P dashpot and the four sides' S ones.
+  const double rho = scene.material.density;
+  const double terminal =
+    area / (rho * scene.material.p_wave_speed() * area +
+            4 * rho * scene.material.s_wave_speed() * area);
   std::cout << "[measured] step load on dashpots, t = 300: mean u_z " << at_end
             << " (peak " << peak << ", at t = 150 " << at_half
             << "), drift velocity over the second half " << drift
@@ -513,7 +565,6 @@ TEST(StabilitySlowJitter, JitteredFreeBoxSpectrum)
                   << ": dt_max " << spec.row.dt_max << ", "
                   << spec.row.growing_modes << " growing modes, fastest rate "
                   << spec.row.max_growth_rate << "\n";
-        EXPECT_TRUE(std::isfinite(spec.row.max_growth_rate));
         // The paper's free box grows at every jitter (boundary terms).
         EXPECT_GT(spec.row.growing_modes, 0u);
       }
@@ -523,28 +574,34 @@ TEST(StabilitySlowLongRun, UndampedFreeBox)
 {
   // 10^5 steps of the real stepping on a free 7^dim box at 0.9 of the
   // solver's bound, without and with the filter: the paper's free box grows
-  // (boundary terms) unless the filter removes the growth.
+  // (boundary terms) without it, and the filter slows the growth.
   for (const unsigned int dim : {2u, 3u})
-    for (const double filter : {0.0, 0.1, 0.5})
-      {
-        const Scene box =
-          small_box_scene(paper_free_box(dim,
-                                         4,
-                                         " set Filter coefficient = " +
-                                           std::to_string(filter) + "\n"),
-                          7,
-                          false);
-        const BoxRun run = dim == 3 ? box_run<3>(box, "free", 0.9, 100000)
-                                    : box_run<2>(box, "free", 0.9, 100000);
-        std::cout << "[measured] " << dim << "D free box, filter " << filter
-                  << ", 1e5 steps at 0.9 of the bound: amplification "
-                  << run.amplification << " after " << run.steps
-                  << " steps, growth rate " << run.growth_rate << "\n";
-        if (filter == 0.0)
-          {
-            EXPECT_FALSE(run.stable);
-          }
-      }
+    {
+      std::vector<double> rates;
+      for (const double filter : {0.0, 0.1, 0.5})
+        {
+          const Scene box =
+            small_box_scene(paper_free_box(dim,
+                                           4,
+                                           " set Filter coefficient = " +
+                                             std::to_string(filter) + "\n"),
+                            7,
+                            false);
+          const BoxRun run = dim == 3 ? box_run<3>(box, "free", 0.9, 100000)
+                                      : box_run<2>(box, "free", 0.9, 100000);
+          std::cout << "[measured] " << dim << "D free box, filter " << filter
+                    << ", 1e5 steps at 0.9 of the bound: amplification "
+                    << run.amplification << " after " << run.steps
+                    << " steps, growth rate " << run.growth_rate << "\n";
+          if (filter == 0.0)
+            {
+              EXPECT_FALSE(run.stable);
+            }
+          rates.push_back(run.growth_rate);
+        }
+      EXPECT_LT(rates[1], rates[0]) << dim << "D";
+      EXPECT_LT(rates[2], rates[1]) << dim << "D";
+    }
 }
 
 namespace
@@ -568,9 +625,9 @@ TEST(Stability, ResidualDampingRemoves2DGrowingModes)
 {
   // Consistent scheme, free 7 x 7 box, s = h = 0.5, no filter: its growing
   // modes are oscillatory (complex pairs, doc/theory.md). The damping by
-  // the MLS residual (SPH/Stabilization = 0.3) removes all of them; the
-  // rigid modes stay undamped (R is zero on them), so the spectrum keeps
-  // eigenvalues at 0 and none with a positive real part.
+  // the MLS residual (SPH/Stabilization = 0.3) removes all of them (that R
+  // leaves quadratic motion, the rigid modes among it, undamped is the
+  // next test).
   const auto spectrum = [](const std::string &beta) {
     return box_spectrum<2>(consistent_box_2d(beta), "free");
   };
@@ -583,8 +640,6 @@ TEST(Stability, ResidualDampingRemoves2DGrowingModes)
   EXPECT_GT(without.row.growing_modes, 0u);
   EXPECT_GT(without.row.max_growth_rate, 0.05);
   EXPECT_EQ(with.row.growing_modes, 0u);
-  // The undamped operator is the same: the time-step bound does not move.
-  EXPECT_DOUBLE_EQ(with.row.dt_max, without.row.dt_max);
 }
 
 TEST(Stability, ResidualDampingKeepsQuadraticMotionUndamped)

@@ -97,7 +97,8 @@ TEST(StableTimeStep, LanczosBoundsTheLargestEigenvalueOfAWeightedOperator)
       EXPECT_GE(lanczos.value, exact * (1 - 1e-12));
       EXPECT_LE(lanczos.value, exact * (1 + 1.01e-2));
       EXPECT_LE(lanczos.residual, 1e-2 * lanczos.ritz);
-      EXPECT_LE(lanczos.iterations, 300u);
+      // Converged, not stopped at the cap of 300 steps.
+      EXPECT_LT(lanczos.iterations, 300u);
       // Power iteration approaches from below; in 200 iterations it gets
       // within 10 % of the maximum (measured above).
       EXPECT_LE(power, exact * (1 + 1e-12));
@@ -150,4 +151,43 @@ TEST(StableTimeStep, SummationByPartsBoxAgainstDenseSpectrum)
             << " applications)\n";
   EXPECT_GE(estimate, exact * (1 - 1e-9));
   EXPECT_LE(estimate, exact * (1 + 1.01e-2));
+}
+
+TEST(StableTimeStep, PowerIterationOnNonSymmetricSchemes)
+{
+  // The paper's and the consistent scheme's operators are not symmetric:
+  // the solver's estimate is 200 power iterations, which for a non-normal
+  // operator is not a bound from either side. The step 0.9 x 2 / sqrt(est)
+  // stays below 2 / sqrt(|lambda|_max) while est >= 0.81 |lambda|_max;
+  // measured against the dense spectrum of the assembled operator on free
+  // 2D boxes of two sizes (the schemes' own growing boundary modes aside:
+  // doc/stability.md).
+  for (const std::string scheme : {"paper", "consistent"})
+    for (const unsigned int cells : {12u, 20u})
+      {
+        const auto scene =
+          elastosph_test::free_box(2,
+                                   cells,
+                                   " set Scheme = " + scheme + "\n",
+                                   0.5);
+        const elastosph_test::OperatorSetup<2> s(scene);
+        ASSERT_FALSE(s.op->volume_symmetric()) << scheme;
+        const auto            M   = assemble_operator<2>(*s.op);
+        const auto           &V   = s.disc->volume();
+        const double          rho = scene.material.density;
+        const unsigned int    n   = s.disc->n_particles() * 2;
+        const Eigen::MatrixXd A =
+          elastosph_test::volume_scaled_dense<2>(M, V, rho);
+        const Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+        const double exact = es.eigenvalues().cwiseAbs().maxCoeff();
+        const auto   step  = stable_step_eigenvalue(*s.op, V, rho);
+        EXPECT_FALSE(step.lanczos);
+        std::cout << "[measured] " << scheme << ", free " << cells + 1
+                  << "^2 box (" << n << " unknowns): |lambda|_max " << exact
+                  << ", power iteration " << step.value << " (ratio "
+                  << step.value / exact << ")\n";
+        EXPECT_GE(step.value, 0.81 * exact) << scheme;
+        // Nor far above (|A x| / |x| <= |A|, loose for a non-normal A).
+        EXPECT_LE(step.value, 1.5 * exact) << scheme;
+      }
 }

@@ -153,6 +153,10 @@ namespace elastosph
     unsigned int n_complex   = 0; ///< eigenvalues of A off the real axis
     double       smallest_magnitude = 0; ///< smallest |eigenvalue of A|
     double       threshold          = 0; ///< absolute growth-rate threshold
+    /// Decided by the symmetric path: V A symmetric to 1e-12 (so n_complex
+    /// is 0) with semidefinite dashpot blocks, whose energy argument makes
+    /// the undamped eigenvalues decide growth.
+    bool symmetric = false;
   };
 
   /// Energy growth of the real time stepping on a small box.

@@ -16,9 +16,14 @@ namespace elastosph
    * Largest eigenvalue magnitude of a linear operator A (size @p n) by
    * power iteration from a fixed pseudo-random start (deterministic). The
    * operator may be non-symmetric: the estimate is the growth ratio
-   * |A x_k| / |x_k| of the last iterate, a lower bound of the spectral
-   * radius that converges from below. Central differences for u'' = -A u
-   * are stable for dt < 2 / sqrt(lambda_max).
+   * |A x_k| / |x_k| of the last iterate. For a symmetric A that is a lower
+   * bound of the spectral radius that converges from below; for a
+   * non-normal one it may lie on either side (|A x| / |x| can exceed the
+   * spectral radius). The schemes that use it (paper, consistent) take 0.9
+   * of 2 / sqrt(estimate), which is safe while the estimate is at least
+   * 0.81 of the largest |eigenvalue| (StableTimeStep.PowerIterationOn
+   * NonSymmetricSchemes measures it). Central differences for u'' = -A u are
+   * stable for dt < 2 / sqrt(lambda_max) on a real spectrum.
    */
   double
   largest_eigenvalue(const LinearOperatorFunction &apply,
@@ -46,10 +51,13 @@ namespace elastosph
    * without reorthogonalisation (the largest Ritz value is not affected by
    * the loss of orthogonality). It stops once the residual is below
    * @p tolerance times the Ritz value, or after @p max_iterations, and
-   * returns ritz + residual: an upper bound of lambda_max once the top of
-   * the spectrum is resolved, larger (a smaller, safe time step) when it
-   * stops early. Tens of operator applications instead of the power
-   * iteration's hundreds.
+   * returns ritz + residual. Some eigenvalue lies within the residual of
+   * the Ritz value; that it is the largest one is not guaranteed, but from
+   * a generic start the largest Ritz value converges to lambda_max first,
+   * so ritz + residual bounds it once the top of the spectrum is resolved
+   * (measured against dense spectra in tests/unit/test_stable_time_step.cc).
+   * Tens of operator applications instead of the power iteration's
+   * hundreds.
    */
   LanczosEstimate
   largest_eigenvalue_symmetric(const LinearOperatorFunction &apply,
