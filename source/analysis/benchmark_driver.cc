@@ -606,6 +606,10 @@ namespace elastosph
                                        O_WRONLY | O_CREAT | O_APPEND,
                                        0644);
       posix_spawn_file_actions_adddup2(&actions, 1, 2);
+      // No terminal input: the scene is a file, and mpirun, which passes
+      // its standard input on to rank 0, would be stopped (SIGTTIN) reading
+      // a terminal from the background process group below.
+      posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
       // The run and everything it starts (mpirun's ranks) in a process
       // group of its own, so that one kill(-pid) stops all of them.
       posix_spawnattr_t attributes;
