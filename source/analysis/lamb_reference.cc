@@ -160,11 +160,13 @@ namespace elastosph
       {
         // The traces end at End time, so does every window; without a
         // surface load (SPH against FEM only) there is no source to time a
-        // reflection from, and the window is the whole run.
+        // reflection from, and on a Gmsh mesh no box face to reflect at
+        // (its corners are not the domain's): the window is the whole run.
         double t_end = scene.time.end_time;
         if (scene.receivers.error_window_end > 0)
           t_end = std::min(t_end, scene.receivers.error_window_end);
-        else if (scene.surface_load.active())
+        else if (scene.surface_load.active() &&
+                 scene.geometry.shape == Shape::box)
           t_end = std::min(
             t_end,
             analysis::first_reflection_time(scene.material.p_wave_speed(),

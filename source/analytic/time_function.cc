@@ -14,7 +14,9 @@ namespace elastosph::analytic
     std::string n;
     for (const char c : name)
       n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    // 'c6 bump' (the scene files' spelling), 'c6-bump', 'c6_bump'.
     std::replace(n.begin(), n.end(), '-', '_');
+    std::replace(n.begin(), n.end(), ' ', '_');
     if (n == "triangle")
       return TimeFunction::triangle;
     if (n == "c6_bump" || n == "c6" || n == "c6bump")

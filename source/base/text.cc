@@ -121,4 +121,11 @@ namespace elastosph
     if (!out)
       throw std::runtime_error("error while writing '" + path + "'");
   }
+
+  const std::map<std::string, double> &
+  expression_constants()
+  {
+    static const std::map<std::string, double> constants = {{"pi", M_PI}};
+    return constants;
+  }
 } // namespace elastosph

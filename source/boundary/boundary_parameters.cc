@@ -58,7 +58,8 @@ namespace elastosph
                       Patterns::Anything(),
                       "Displacement g(x, t) on the Fixed ids: one muparser "
                       "expression per component separated by ';', variables "
-                      "x, y, z (3D) and t.");
+                      "x, y, z (3D) and t, the constant pi, functions such as "
+                      "sin, cos, exp, sqrt, abs, min, max and c ? a : b.");
     prm.declare_entry("Transmitting",
                       "",
                       Patterns::Anything(),
@@ -209,7 +210,10 @@ namespace elastosph
                       Patterns::Anything(),
                       "Traction T(x, t) (stress), one muparser expression per "
                       "component separated by ';', variables x, y, z (3D) "
-                      "and t.");
+                      "and t, the constant pi, functions such as sin, cos, "
+                      "exp, sqrt, abs, min, max and c ? a : b. The automatic "
+                      "time step does not see its time scale: set Time / "
+                      "Time step for a pulse.");
     prm.leave_subsection();
   }
 

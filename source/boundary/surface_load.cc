@@ -212,7 +212,7 @@ namespace elastosph
         auto parser = std::make_shared<dealii::FunctionParser<dim>>(dim);
         parser->initialize(dim == 2 ? "x,y,t" : "x,y,z,t",
                            split_list(scene.traction.expression, ';'),
-                           {},
+                           expression_constants(),
                            true);
         // A traction that turns non-finite (1 / (t - 0.5)) stops the run
         // naming the entry, not as an energy blow-up of unknown cause.

@@ -671,7 +671,7 @@ namespace elastosph
         fixed_displacement = std::make_unique<FunctionParser<dim>>(dim);
         fixed_displacement->initialize(dim == 2 ? "x,y,t" : "x,y,z,t",
                                        split_list(bc.fixed_displacement, ';'),
-                                       {},
+                                       expression_constants(),
                                        true);
       }
 
@@ -1053,7 +1053,7 @@ namespace elastosph
     traction = std::make_unique<FunctionParser<dim>>(dim);
     traction->initialize(dim == 2 ? "x,y,t" : "x,y,z,t",
                          split_list(scene.traction.expression, ';'),
-                         {},
+                         expression_constants(),
                          true);
     const auto       &ids = scene.traction.boundary_ids;
     FEFaceValues<dim> fe_face(mapping,

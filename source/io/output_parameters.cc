@@ -33,7 +33,8 @@ namespace elastosph
                       "an analytic reference (time), capped at End time; 0: "
                       "the time a P wave from the load centre, reflected once "
                       "at a face of the box other than the top (free) face, "
-                      "reaches the receiver. From the edge of a square load "
+                      "reaches the receiver (on a Gmsh mesh, and without a "
+                      "surface load: End time). From the edge of a square load "
                       "the reflection can arrive up to Half width sqrt(2) / "
                       "c_p earlier (doc/benchmarks.md, \"Convergence\").");
     prm.declare_entry("Surface times",

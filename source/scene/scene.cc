@@ -167,14 +167,14 @@ namespace elastosph
           if (scene.dimension == 2)
             {
               dealii::FunctionParser<2> f(2);
-              f.initialize(vars, parts, {}, true);
+              f.initialize(vars, parts, expression_constants(), true);
               for (unsigned int c = 0; c < 2; ++c)
                 f.value(dealii::Point<2>(), c);
             }
           else
             {
               dealii::FunctionParser<3> f(3);
-              f.initialize(vars, parts, {}, true);
+              f.initialize(vars, parts, expression_constants(), true);
               for (unsigned int c = 0; c < 3; ++c)
                 f.value(dealii::Point<3>(), c);
             }

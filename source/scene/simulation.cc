@@ -26,6 +26,7 @@
 #include <iomanip>
 #include <memory>
 #include <ostream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -115,13 +116,17 @@ namespace elastosph
             p[d] = scene.receivers.points[r][d];
           const double tol = domain.tolerance();
           if (!domain.contains(p, tol))
-            scene.fail("Receivers",
-                       "Points",
-                       "receiver " + std::to_string(r) + " at " +
-                         format_point(p) +
-                         " lies outside the domain (bounding box " +
-                         format_point(domain.lower()) + " to " +
-                         format_point(domain.upper()) + ").");
+            scene.fail(
+              "Receivers",
+              "Points",
+              "receiver " + std::to_string(r) + " at " + format_point(p) +
+                (domain.is_box()
+                   ? " lies outside the domain, the box " +
+                       format_point(domain.lower()) + " to " +
+                       format_point(domain.upper()) + "."
+                   : " lies outside the domain, the mesh (its bounding box is " +
+                       format_point(domain.lower()) + " to " +
+                       format_point(domain.upper()) + ")."));
           // The exact solution of a point force is singular at the force.
           if (scene.surface_load.active() &&
               scene.surface_load.half_width == 0 &&
@@ -208,20 +213,28 @@ namespace elastosph
     void
     plot_comparison(const Scene &scene, std::ostream &out)
     {
+      if (scene.receivers.points.empty())
+        {
+          out << "Plot skipped (no receivers).\n";
+          return;
+        }
+      const bool matplotlib =
+        std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") == 0;
       const std::string script =
         std::string(ELASTOSPH_SOURCE_DIR) + "/scripts/plot_traces.py";
-      const std::string command =
-        "/usr/bin/python3 -c 'import matplotlib' 2>/dev/null "
-        "&& /usr/bin/python3 '" +
-        script + "' '" + scene.output.directory + "' --methods " +
-        (scene.run_sph && scene.run_fem ? "sph,fem"
-         : scene.run_sph                ? "sph"
-                                        : "fem") +
-        " > /dev/null 2>&1";
-      if (std::system(command.c_str()) == 0)
+      const std::string command = "/usr/bin/python3 '" + script + "' '" +
+                                  scene.output.directory + "' --methods " +
+                                  (scene.run_sph && scene.run_fem ? "sph,fem"
+                                   : scene.run_sph                ? "sph"
+                                                                  : "fem") +
+                                  " > /dev/null 2>&1";
+      if (!matplotlib)
+        out << "Plot skipped (python3-matplotlib not available).\n";
+      else if (std::system(command.c_str()) == 0)
         out << "Plot: " << scene.output.directory << "/comparison.png\n";
       else
-        out << "Plot skipped (python3-matplotlib not available).\n";
+        out << "Plot skipped: scripts/plot_traces.py failed (run it by hand "
+               "to see why).\n";
     }
   } // namespace
 
@@ -298,6 +311,30 @@ namespace elastosph
                   << " lies in the damping layer (d = " << layer.coefficient(x)
                   << "): it records damped motion, not the solid's.\n";
           }
+      }
+    // The automatic step knows the load pulse (Pulse duration / 4, / 16
+    // with the fourth-order step) but not the time scale of an expression:
+    // a pulse there may be sampled by a few steps only.
+    if (scene.time.time_step == 0)
+      {
+        const std::regex uses_t("(^|[^A-Za-z0-9_])t([^A-Za-z0-9_]|$)");
+        const auto       warn = [&](const std::string &subsection,
+                              const std::string &entry,
+                              const std::string &expression) {
+          if (std::regex_search(expression, uses_t))
+            out << "  Warning: " << subsection << "/" << entry << " = '"
+                << expression
+                << "' depends on t, but the automatic time step follows "
+                         "the stability bound (and a Surface load's Pulse "
+                         "duration) only: set Time/Time step so that its time "
+                         "scale gets 16 or more steps.\n";
+        };
+        if (!scene.traction.boundary_ids.empty())
+          warn("Traction", "Expression", scene.traction.expression);
+        if (!scene.boundary.fixed_ids.empty())
+          warn("Boundary conditions",
+               "Fixed displacement",
+               scene.boundary.fixed_displacement);
       }
     if (scene.run_fem && domain->is_box())
       {

@@ -62,7 +62,7 @@ namespace elastosph
         auto g = std::make_shared<dealii::FunctionParser<dim>>(dim);
         g->initialize(dim == 2 ? "x,y,t" : "x,y,z,t",
                       split_list(scene.boundary.fixed_displacement, ';'),
-                      {},
+                      expression_constants(),
                       true);
         fixed_displacement = [g](const dealii::Point<dim> &x,
                                  const unsigned int        d,
@@ -875,8 +875,12 @@ namespace elastosph
         f_prev2.swap(f_prev);
         f_prev.swap(f_level);
       }
-    time += dt;
+    // t_n = n dt, not a running sum (whose round-off left the last sample
+    // at 2.9999999999999973 for End time 3), and the last step on End time.
     ++step_number;
+    time = step_number * dt;
+    if (std::abs(time - scene.time.end_time) <= 1e-9 * dt)
+      time = scene.time.end_time;
   }
 
   template <int dim>
@@ -884,15 +888,20 @@ namespace elastosph
   SPHSolver<dim>::record_receivers()
   {
     sample_times.push_back(time);
-    const auto sample =
-      [this](const std::vector<std::pair<unsigned int, double>> &weights,
-             std::vector<double>                                &out) {
+    // At t = 0 the velocity is the initial condition (v^{-1/2} of the
+    // start, still in v_half), not the mean of the half steps, which a load
+    // with a kink at t = 0 (the triangle pulse) moves off it by O(dt).
+    const std::vector<double> &velocity = step_number == 0 ? v_half : v_now;
+    const auto                 sample =
+      [this,
+       &velocity](const std::vector<std::pair<unsigned int, double>> &weights,
+                  std::vector<double>                                &out) {
         double uu[dim] = {}, vv[dim] = {};
         for (const auto &w : weights)
           for (unsigned int d = 0; d < dim; ++d)
             {
               uu[d] += w.second * u[w.first * dim + d];
-              vv[d] += w.second * v_now[w.first * dim + d];
+              vv[d] += w.second * velocity[w.first * dim + d];
             }
         out.insert(out.end(), uu, uu + dim);
         out.insert(out.end(), vv, vv + dim);
@@ -1087,12 +1096,13 @@ namespace elastosph
           }
       std::vector<dealii::Point<dim>> pts(ps.position.begin(),
                                           ps.position.begin() + n);
-      std::vector<ParticleField>      fields = {{"displacement", dim, &u},
-                                                {"velocity", dim, &v_now},
-                                                {"boundary_id", 1, &id},
-                                                {"volume", 1, &vol},
-                                                {"area", 1, &area}};
-      std::vector<double>             sharp;
+      std::vector<ParticleField>      fields = {
+             {"displacement", dim, &u},
+             {"velocity", dim, step_number == 0 ? &v_half : &v_now},
+             {"boundary_id", 1, &id},
+             {"volume", 1, &vol},
+             {"area", 1, &area}};
+      std::vector<double> sharp;
       if (scene.sph.deconvolution)
         {
           sharp = deconvolve(u);

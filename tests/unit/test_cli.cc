@@ -598,3 +598,126 @@ TEST(CommandLine, TractionDefinedFromTimeZeroOnly)
   EXPECT_TRUE(std::filesystem::exists(dir / "sph" / "receivers.csv"));
   std::filesystem::remove_all(dir);
 }
+
+// SPH and FEM on a 2D Gmsh mesh with a surface load: the run compares the
+// two (sph_vs_fem) over the whole run, since a mesh has no box faces to
+// time a reflection from (it stopped after both runs, reading the 3D
+// default box corners, and removed every result).
+TEST(CommandLine, SPHAgainstFEMOnAGmshMesh)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_gmsh_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string scene =
+    "set Dimension = 2\nset Methods = sph, fem\n"
+    "subsection Geometry\n set Shape = gmsh\n set Mesh file = " +
+    std::string(ELASTOSPH_SOURCE_DIR) +
+    "/tests/data/l_shape.msh\nend\n"
+    "subsection SPH\n set Scheme = weak form\n set Particle spacing = 0.125\n"
+    "end\nsubsection FEM\n set Cell size = 0.5\nend\n"
+    "subsection Boundary conditions\n set Fixed = 1\n"
+    " set Fixed displacement = 0; 0\n set Free = 3, 4\n"
+    " set Transmitting = 2, 5\nend\n"
+    "subsection Surface load\n set Boundary id = 4\n set Center = 0.5, 2\n"
+    " set Half width = 0.25\n set Time function = ricker\n"
+    " set Pulse duration = 1\nend\n"
+    "subsection Time\n set End time = 2\nend\n"
+    "subsection Receivers\n set Points = 0.5, 0.5\n set Interval = 0.05\nend\n"
+    "subsection Output\n set Directory = " +
+    dir.string() + "\n set Plot = false\nend\n";
+  const auto r = run("-", scene);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "errors.csv");
+  std::string   line;
+  unsigned int  rows = 0;
+  while (std::getline(in, line))
+    if (line.rfind("sph_vs_fem,", 0) == 0)
+      {
+        ++rows;
+        // window_end is the last column: the whole run.
+        EXPECT_EQ(line.substr(line.rfind(',') + 1), "2") << line;
+      }
+  EXPECT_EQ(rows, 2u); // u_y and v_y at the one receiver
+  std::filesystem::remove_all(dir);
+}
+
+// Expressions know the constant pi; one that depends on t with the
+// automatic time step gets a warning (the step follows the stability
+// bound and a Surface load's pulse only), a given Time step none.
+TEST(CommandLine, ExpressionsKnowPiAndTheStepWarns)
+{
+  const std::string box =
+    "set Dimension = 2\n"
+    "subsection Geometry\n set Lower corner = 0, 0\n set Upper corner = 10, 8\n"
+    "end\nsubsection SPH\n set Particle spacing = 0.5\nend\n"
+    "subsection Boundary conditions\n set Fixed = 2\n set Free = 3\n"
+    " set Transmitting = 0, 1\n set Fixed displacement = 0; 0\nend\n"
+    "subsection Surface load\n set Boundary id = -1\n set Center = 0, 0\nend\n"
+    "subsection Receivers\n set Points = 5, 8\nend\n"
+    "subsection Traction\n set Boundary ids = 3\n"
+    " set Expression = 0; -(t < 1 ? sin(pi * t)^2 : 0)\nend\n";
+  const auto automatic = run("--validate -", box);
+  EXPECT_EQ(automatic.status, 0) << automatic.output;
+  EXPECT_NE(automatic.output.find("Warning: Traction/Expression"),
+            std::string::npos)
+    << automatic.output;
+  const auto given =
+    run("--validate -", box + "subsection Time\n set Time step = 0.05\nend\n");
+  EXPECT_EQ(given.status, 0) << given.output;
+  EXPECT_EQ(given.output.find("Warning"), std::string::npos) << given.output;
+  // A constant traction (no t) gets no warning either; 'tan(x)' is not t.
+  const auto steady =
+    run("--validate -",
+        box + "subsection Traction\n"
+              " set Expression = 0; -0.1 * tan(x / 20)\nend\n");
+  EXPECT_EQ(steady.status, 0) << steady.output;
+  EXPECT_EQ(steady.output.find("Warning"), std::string::npos) << steady.output;
+}
+
+// The receiver series start at the initial state (the body at rest: v = 0
+// exactly, where the mean of the half steps read -0.006 with the triangle
+// pulse's kink at t = 0) and end exactly at End time (the running sum of dt
+// ended at 0.99999999999999978); without receivers the plot is skipped for
+// that reason, not for a missing matplotlib.
+TEST(CommandLine, ReceiverSeriesStartAtRestAndEndAtEndTime)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_ends_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string output =
+    "subsection Output\n set Directory = " + dir.string() + "\nend\n";
+  const auto r =
+    run("-",
+        scene_with("subsection Time\n set End time = 0.7\nend\n" + output));
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "sph" / "receivers.csv");
+  std::string   header, first, line, last;
+  std::getline(in, header);
+  std::getline(in, first);
+  while (std::getline(in, line))
+    last = line;
+  const auto fields = [](const std::string &text) {
+    std::vector<std::string> f;
+    std::stringstream        s(text);
+    std::string              part;
+    while (std::getline(s, part, ','))
+      f.push_back(part);
+    return f;
+  };
+  const auto f0 = fields(first), f1 = fields(last);
+  ASSERT_EQ(f0.size(), 11u) << header; // receiver,x,y,z,t,ux,..,vz
+  for (unsigned int c = 8; c < 11; ++c)
+    EXPECT_EQ(std::stod(f0[c]), 0.0) << header << "\n" << first;
+  EXPECT_EQ(std::stod(f1[4]), 0.7) << last;
+  std::filesystem::remove_all(dir);
+
+  const auto none =
+    run("-",
+        scene_with("subsection Time\n set End time = 0.2\nend\n"
+                   "subsection Receivers\n set Points =\nend\n" +
+                   output));
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("Plot skipped (no receivers)"), std::string::npos)
+    << none.output;
+  std::filesystem::remove_all(dir);
+}

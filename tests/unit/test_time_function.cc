@@ -28,6 +28,7 @@ TEST(TimeFunction, ParseAndNames)
   EXPECT_EQ(parse_time_function("triangle"), TimeFunction::triangle);
   EXPECT_EQ(parse_time_function("C6-bump"), TimeFunction::c6_bump);
   EXPECT_EQ(parse_time_function("c6"), TimeFunction::c6_bump);
+  EXPECT_EQ(parse_time_function("c6 bump"), TimeFunction::c6_bump);
   EXPECT_EQ(parse_time_function("Ricker"), TimeFunction::ricker);
   EXPECT_EQ(to_string(TimeFunction::c6_bump), "c6_bump");
   try

@@ -2,6 +2,7 @@
 #define elastosph_base_text_h
 
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,11 @@ namespace elastosph
   /// empty pieces are dropped.
   std::vector<std::string>
   split_list(const std::string &text, char separator);
+
+  /// The named constants a scene's expressions may use (Traction /
+  /// Expression, Fixed displacement): pi.
+  const std::map<std::string, double> &
+  expression_constants();
 
   /**
    * Parse a comma-separated list of numbers, e.g. "-3.5, -3.5, -7". Throws
