@@ -1,6 +1,7 @@
 #include <elastosph/analysis/benchmark_driver.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
+#include <elastosph/scene/input_check.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/scene/simulation.h>
 
@@ -26,9 +27,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <ostream>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -943,15 +946,30 @@ namespace elastosph
       std::ifstream in(sweep_file);
       if (!in)
         throw InputError("cannot open the sweep file '" + sweep_file + "'.");
+      const std::string text((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      // A scene given for a sweep: say so, not "no entry Dimension".
+      if (!std::regex_search(
+            text,
+            std::regex(
+              "(^|\\n)[ \\t]*subsection[ \\t]+Benchmark[ \\t]*(#|\\r?\\n|$)",
+              std::regex::icase)))
+        throw InputError(sweep_file +
+                         " is not a sweep file: it has no 'subsection "
+                         "Benchmark' (elastosph --print-benchmark-parameters "
+                         "lists its entries; a scene runs without "
+                         "--benchmark).");
+      std::istringstream text_in(text);
       try
         {
-          prm.parse_input(in, sweep_file, "", false);
+          prm.parse_input(text_in, sweep_file, "", false);
         }
       catch (const dealii::ExceptionBase &e)
         {
           std::ostringstream msg;
           e.print_info(msg);
-          throw InputError(sweep_file + ": " + msg.str());
+          throw InputError(
+            parse_error_message(prm, text, sweep_file, msg.str()));
         }
     }
     BenchmarkParameters sweep;

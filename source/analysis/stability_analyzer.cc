@@ -1006,8 +1006,9 @@ namespace elastosph
         log << "analysis: the scene's operator (" << disc.n_particles()
             << " particles): "
             << (op->volume_symmetric() ? "Lanczos" : "power iteration")
-            << " lambda_max = " << l << ", dt bound " << 2 / std::sqrt(l)
-            << " (lattice " << report.stability[0].dt_max << ")\n";
+            << " lambda_max = " << l << ", leapfrog dt bound "
+            << 2 / std::sqrt(l) << " (lattice " << report.stability[0].dt_max
+            << "; the fourth-order step's is sqrt(3) times longer)\n";
       }
 
     if (options.box)
@@ -1043,10 +1044,10 @@ namespace elastosph
                                             options.run_steps);
               report.runs.push_back(run);
               log << "analysis: box run (" << run.case_name << ", filter "
-                  << run.filter << ") at " << f << " of the bound "
-                  << run.dt_bound << ": growth rate " << run.growth_rate
-                  << ", amplification " << run.amplification << " in "
-                  << run.steps
+                  << run.filter << ") at " << f
+                  << " of the solver's bound (its integrator) " << run.dt_bound
+                  << ": growth rate " << run.growth_rate << ", amplification "
+                  << run.amplification << " in " << run.steps
                   << " steps: " << (run.stable ? "bounded" : "GROWS") << "\n";
             }
         }

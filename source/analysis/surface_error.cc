@@ -66,9 +66,10 @@ namespace elastosph
         // (square patch or point): evaluate once per (|dx|, |dy|) pair.
         std::map<std::pair<long, long>, double> cache;
         SurfaceErrorRow                         row;
-        row.method   = method;
-        row.time     = t;
-        row.n_points = kept.size();
+        row.method           = method;
+        row.time             = t;
+        row.n_points         = kept.size();
+        row.exclusion_radius = exclusion;
         for (const unsigned int i : kept)
           {
             const auto  &p  = samples.points[i];

@@ -99,13 +99,40 @@ namespace elastosph
         const double length = upper_corner[d] - lower_corner[d];
         const double cells  = std::round(length / size);
         if (cells < 1 || std::fabs(cells * size - length) > 1e-9 * length)
-          scene.fail(section,
-                     entry,
-                     format_number(size) + " does not divide the box side " +
-                       format_number(length) + " along axis " +
-                       std::to_string(d) + "; allowed: " +
-                       format_number(length) + " / n for a whole n, e.g. " +
-                       format_number(length / std::max(1.0, cells)) + ".");
+          {
+            // The value nearest the one given that divides every side (a
+            // suggestion for this side alone would fail at the next one).
+            double best = 0;
+            for (double k = 1; k <= 4096; ++k)
+              {
+                const double candidate =
+                  (upper_corner[0] - lower_corner[0]) / k;
+                bool divides = true;
+                for (unsigned int e = 0; e < dim; ++e)
+                  {
+                    const double side = upper_corner[e] - lower_corner[e];
+                    divides =
+                      divides &&
+                      std::fabs(std::round(side / candidate) * candidate -
+                                side) <= 1e-9 * side;
+                  }
+                if (divides && (best == 0 || std::fabs(candidate - size) <
+                                               std::fabs(best - size)))
+                  best = candidate;
+              }
+            scene.fail(
+              section,
+              entry,
+              format_number(size) + " does not divide the box side " +
+                format_number(length) + " along axis " + std::to_string(d) +
+                "; allowed: " + format_number(length) + " / n for a whole n" +
+                (best > 0
+                   ? " that divides every side too, e.g. " +
+                       format_number(best) + "."
+                   : ", e.g. " + format_number(length / std::max(1.0, cells)) +
+                       " (no common divisor of the sides "
+                       "found)."));
+          }
         n[d] = static_cast<unsigned int>(std::min(cells, 4e9));
         points *= cells + 1;
       }

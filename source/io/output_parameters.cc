@@ -79,7 +79,9 @@ namespace elastosph
     prm.declare_entry("Snapshot interval",
                       "0",
                       Patterns::Double(0.0),
-                      "Time between VTU field snapshots (time); 0: none.");
+                      "Time between VTU field snapshots (time), at most End "
+                      "time; 0: none. Written at t = 0, every multiple of it "
+                      "and End time.");
     prm.declare_entry("Energy interval",
                       "10",
                       Patterns::Integer(0),

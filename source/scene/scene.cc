@@ -1,5 +1,6 @@
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
+#include <elastosph/scene/input_check.h>
 #include <elastosph/scene/scene.h>
 
 #include <deal.II/base/function_parser.h>
@@ -288,6 +289,13 @@ namespace elastosph
              " is longer than Time/End time " + format_number(time.end_time) +
              ": the receivers would be sampled at t = 0 only. Use at most "
              "End time, or 0 for every step.");
+    if (output.snapshot_interval > time.end_time)
+      fail("Output",
+           "Snapshot interval",
+           format_number(output.snapshot_interval) +
+             " is longer than Time/End time " + format_number(time.end_time) +
+             ": only the state at t = 0 would be written. Use at most End "
+             "time, or 0 for no snapshots.");
     for (const double t : receivers.surface_times)
       if (!(t >= 0 && t <= time.end_time))
         fail("Receivers",
@@ -449,18 +457,12 @@ namespace elastosph
         }
       catch (const dealii::ExceptionBase &e)
         {
+          // deal.II's message names neither the subsection nor what is
+          // declared there: say both (file:line, as the project's own
+          // checks do).
           std::ostringstream info;
           e.print_info(info);
-          // deal.II's message spans several indented lines: make it one.
-          std::string msg;
-          for (const char c : info.str())
-            if (!std::isspace(static_cast<unsigned char>(c)))
-              msg += c;
-            else if (!msg.empty() && msg.back() != ' ')
-              msg += ' ';
-          while (!msg.empty() && msg.back() == ' ')
-            msg.pop_back();
-          throw InputError("Error in scene " + name + ": " + msg);
+          throw InputError(parse_error_message(prm, text, name, info.str()));
         }
       Scene scene;
       scene.source = SceneSource(name, text);

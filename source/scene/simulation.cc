@@ -547,7 +547,11 @@ namespace elastosph
                   out << "undefined (the exact u_z is zero there: no wave "
                          "has arrived; max |error| "
                       << row.err_inf << ")";
-                out << " (" << row.n_points << " points)\n";
+                // Each method leaves out its own 4 resolutions around the
+                // load: the rows of two methods cover different points.
+                out << " (" << row.n_points
+                    << " points beyond r = " << row.exclusion_radius
+                    << " of the load centre)\n";
               }
           }
         if (scene.run_sph && scene.run_fem)

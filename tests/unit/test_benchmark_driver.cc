@@ -249,6 +249,21 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
     EXPECT_EQ(status, 1);
     EXPECT_NE(output.find("degree '9'"), std::string::npos) << output;
   }
+  {
+    // A misspelled entry: its subsection, the entries and a guess.
+    const auto [status, output] = sweep_with(" set Nme = x\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("no entry 'Nme' in subsection 'Benchmark'; did "
+                          "you mean 'Name'?"),
+              std::string::npos)
+      << output;
+  }
+  {
+    // A scene given as the sweep.
+    const auto [status, output] = run_program("--benchmark " + lamb_scene);
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("is not a sweep file"), std::string::npos) << output;
+  }
   EXPECT_FALSE(std::filesystem::exists(dir / "runs"));
   EXPECT_FALSE(std::filesystem::exists(dir / "tables"));
 }

@@ -82,8 +82,44 @@ TEST(CommandLine, MisspelledEntryNamesEntryAndLine)
 {
   const auto r = run("--validate -", "set Dimension = 3\nset Densty = 1\n");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.output.find("Densty"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("Line <2>"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("<stdin>:2: no entry 'Densty' at the top level"),
+            std::string::npos)
+    << r.output;
+  // In a subsection: named, with what is declared there and a guess.
+  const auto time = run("--validate -",
+                        "set Dimension = 3\nsubsection Time\n"
+                        " set End tme = 2\nend\n");
+  EXPECT_EQ(time.status, 1);
+  for (const std::string w :
+       {"<stdin>:3: no entry 'End tme' in subsection 'Time'; did you mean "
+        "'End time'?",
+        "Entries here: ",
+        "Safety factor"})
+    EXPECT_NE(time.output.find(w), std::string::npos) << time.output;
+  // Two spaces in a name read as another name; the guess shows the one.
+  const auto spaces =
+    run("--validate -", "subsection SPH\n set Particle  spacing = 0.5\nend\n");
+  EXPECT_NE(spaces.output.find("no entry 'Particle  spacing' in subsection "
+                               "'SPH'; did you mean 'Particle spacing'?"),
+            std::string::npos)
+    << spaces.output;
+  // A misspelled subsection, with the subsections there.
+  const auto section = run("--validate -", "subsection Tme\nend\n");
+  EXPECT_EQ(section.status, 1);
+  EXPECT_NE(section.output.find("<stdin>:1: no subsection 'Tme' at the top "
+                                "level; did you mean 'Time'? Subsections "
+                                "here: "),
+            std::string::npos)
+    << section.output;
+  // A value its pattern refuses: entry, subsection and what is allowed.
+  const auto value =
+    run("--validate -", "subsection SPH\n set Particle spacing = -0.5\nend\n");
+  EXPECT_EQ(value.status, 1);
+  EXPECT_NE(value.output.find("<stdin>:2: entry 'Particle spacing' in "
+                              "subsection 'SPH': '-0.5' is not allowed; "
+                              "allowed: "),
+            std::string::npos)
+    << value.output;
 }
 
 TEST(CommandLine, BadInputFailsWithoutOutput)
@@ -93,11 +129,23 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Density", "-1", "Double 0"});
   expect_error("subsection Material\n set Lame mu = 0\nend\n",
                {"Lame mu", "> 0"});
+  expect_error("subsection Output\n set Snapshot interval = 20\nend\n",
+               {"Snapshot interval", "20", "End time"});
   expect_error("subsection SPH\n set Kernel = gauss\nend\n",
                {"Kernel", "gauss", "cubic spline|quintic spline"});
   expect_error("subsection SPH\n set Particle spacing = 0.3\n"
                " set Smoothing length = 0.3\nend\n",
                {"Particle spacing", "0.3", "7 / n"});
+  // On a 10 x 8 box the suggestion divides both sides (10/35 = 8/28).
+  expect_error("set Dimension = 2\nsubsection Geometry\n"
+               " set Lower corner = 0, 0\n set Upper corner = 10, 8\nend\n"
+               "subsection SPH\n set Particle spacing = 0.3\nend\n"
+               "subsection Surface load\n set Boundary id = 3\n"
+               " set Center = 5, 8\nend\n"
+               "subsection Boundary conditions\n set Free = 3\n"
+               " set Transmitting = 0, 1, 2\nend\n"
+               "subsection Receivers\n set Points = 5, 8\nend\n",
+               {"Particle spacing", "divides every side too, e.g. 0.285714"});
   expect_error("subsection Boundary conditions\n set Free = 1\nend\n",
                {"Transmitting", "boundary id 1", "Free"});
   expect_error("subsection Boundary conditions\n set Transmitting = 0, 7\n"

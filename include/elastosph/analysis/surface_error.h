@@ -17,9 +17,12 @@ namespace elastosph
     std::string  method;
     double       time     = 0;
     unsigned int n_points = 0; ///< surface points kept
-    double       err_inf  = 0; ///< max |u_z - exact|
-    double       sol_inf  = 0; ///< max |exact|
-    double       relative = 0; ///< err_inf / sol_inf
+    /// Points closer than this to the load centre are left out (4
+    /// resolutions of the method plus the load's half width).
+    double exclusion_radius = 0;
+    double err_inf          = 0; ///< max |u_z - exact|
+    double sol_inf          = 0; ///< max |exact|
+    double relative         = 0; ///< err_inf / sol_inf
   };
 
   /**

@@ -1,0 +1,30 @@
+#ifndef elastosph_scene_input_check_h
+#define elastosph_scene_input_check_h
+
+#include <string>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
+
+namespace elastosph
+{
+  /**
+   * The message for a parameter file that deal.II's ParameterHandler
+   * refused to parse, in the project's form "file:line: ...": an entry or
+   * subsection that is not declared is named with its subsection, the names
+   * that are declared there, and the closest one ("did you mean ...?"); a
+   * value that does not match its pattern is named with its entry and
+   * subsection and what the pattern allows. @p prm holds the declarations,
+   * @p text the file's content, @p deal_message deal.II's own message,
+   * which is returned (on one line) when neither case applies.
+   */
+  std::string
+  parse_error_message(const dealii::ParameterHandler &prm,
+                      const std::string              &text,
+                      const std::string              &file_name,
+                      const std::string              &deal_message);
+} // namespace elastosph
+
+#endif

@@ -1,0 +1,284 @@
+#include <elastosph/base/text.h>
+#include <elastosph/scene/input_check.h>
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <boost/property_tree/json_parser.hpp>
+#include <boost/property_tree/ptree.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <regex>
+#include <sstream>
+#include <vector>
+
+namespace elastosph
+{
+  namespace
+  {
+    namespace pt = boost::property_tree;
+
+    // deal.II writes every character of a name but [a-zA-Z0-9] as _XX (hex).
+    std::string
+    demangle(const std::string &name)
+    {
+      std::string out;
+      for (std::size_t i = 0; i < name.size(); ++i)
+        if (name[i] == '_' && i + 2 < name.size() &&
+            std::isxdigit(static_cast<unsigned char>(name[i + 1])) &&
+            std::isxdigit(static_cast<unsigned char>(name[i + 2])))
+          {
+            out +=
+              static_cast<char>(std::stoi(name.substr(i + 1, 2), nullptr, 16));
+            i += 2;
+          }
+        else
+          out += name[i];
+      return out;
+    }
+
+    bool
+    is_entry(const pt::ptree &node)
+    {
+      return node.count("value") > 0;
+    }
+
+    // Names of the entries (or subsections) declared in @p node.
+    std::vector<std::string>
+    names(const pt::ptree &node, const bool entries)
+    {
+      std::vector<std::string> out;
+      for (const auto &child : node)
+        if (is_entry(child.second) == entries)
+          out.push_back(demangle(child.first));
+      return out;
+    }
+
+    const pt::ptree *
+    child(const pt::ptree &node, const std::string &name)
+    {
+      for (const auto &c : node)
+        if (demangle(c.first) == name)
+          return &c.second;
+      return nullptr;
+    }
+
+    std::string
+    lower(std::string s)
+    {
+      std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) {
+        return std::tolower(c);
+      });
+      return s;
+    }
+
+    // Letters and digits only, in lower case: 'Particle  spacing' and
+    // 'particle spacing' read the same.
+    std::string
+    squeezed(const std::string &s)
+    {
+      std::string out;
+      for (const char c : s)
+        if (std::isalnum(static_cast<unsigned char>(c)))
+          out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      return out;
+    }
+
+    std::size_t
+    edit_distance(const std::string &a, const std::string &b)
+    {
+      std::vector<std::size_t> row(b.size() + 1);
+      for (std::size_t j = 0; j <= b.size(); ++j)
+        row[j] = j;
+      for (std::size_t i = 1; i <= a.size(); ++i)
+        {
+          std::size_t diagonal = row[0];
+          row[0]               = i;
+          for (std::size_t j = 1; j <= b.size(); ++j)
+            {
+              const std::size_t up = row[j];
+              row[j]               = std::min({row[j] + 1,
+                                               row[j - 1] + 1,
+                                               diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+              diagonal             = up;
+            }
+        }
+      return row[b.size()];
+    }
+
+    // The declared name closest to @p name, if it is close enough to be
+    // the one meant (same letters, or a few typing errors).
+    std::string
+    closest(const std::string &name, const std::vector<std::string> &options)
+    {
+      std::string best;
+      std::size_t best_distance = std::string::npos;
+      for (const auto &o : options)
+        {
+          const std::size_t d = squeezed(o) == squeezed(name)
+                                  ? 0
+                                  : edit_distance(lower(o), lower(name));
+          if (d < best_distance)
+            {
+              best_distance = d;
+              best          = o;
+            }
+        }
+      return best_distance <= std::max<std::size_t>(2, name.size() / 4) ? best
+                                                                        : "";
+    }
+
+    std::string
+    listed(const std::vector<std::string> &v)
+    {
+      std::string s;
+      for (const auto &x : v)
+        s += (s.empty() ? "" : ", ") + x;
+      return s.empty() ? "none" : s;
+    }
+
+    std::string
+    one_line(const std::string &text)
+    {
+      std::string msg;
+      for (const char c : text)
+        if (!std::isspace(static_cast<unsigned char>(c)))
+          msg += c;
+        else if (!msg.empty() && msg.back() != ' ')
+          msg += ' ';
+      while (!msg.empty() && msg.back() == ' ')
+        msg.pop_back();
+      return msg;
+    }
+
+    // deal.II's pattern descriptions in words, with the original after.
+    std::string
+    in_words(const std::string &pattern)
+    {
+      std::smatch m;
+      const auto  is = [&](const char *re) {
+        return std::regex_match(pattern, m, std::regex(re));
+      };
+      std::string words;
+      if (is(R"(\[Double (\S+)\.\.\.(\S+) \(inclusive\)\])"))
+        words = m[2] == "MAX_DOUBLE" ? "a number >= " + std::string(m[1])
+                                     : "a number from " + std::string(m[1]) +
+                                         " to " + std::string(m[2]);
+      else if (is(R"(\[Integer range (\S+)\.\.\.(\S+) \(inclusive\)\])"))
+        words = m[2] == "MAX_INT" ? "an integer >= " + std::string(m[1])
+                                  : "an integer from " + std::string(m[1]) +
+                                      " to " + std::string(m[2]);
+      else if (is(R"(\[Selection (.*) \])"))
+        words = "one of " +
+                std::regex_replace(std::string(m[1]), std::regex("\\|"), ", ");
+      else if (is(R"(\[MultipleSelection (.*) \])"))
+        words = "a comma list of " +
+                std::regex_replace(std::string(m[1]), std::regex("\\|"), ", ");
+      else if (is(R"(\[Bool\])"))
+        words = "true or false";
+      return words.empty() ? pattern : words + " " + pattern;
+    }
+  } // namespace
+
+  std::string
+  parse_error_message(const dealii::ParameterHandler &prm,
+                      const std::string              &text,
+                      const std::string              &file_name,
+                      const std::string              &deal_message)
+  {
+    const std::string fallback = one_line(deal_message);
+    std::smatch       m;
+    if (!std::regex_search(deal_message, m, std::regex("Line <([0-9]+)>")))
+      return fallback;
+    const unsigned long bad_line = std::stoul(m[1]);
+
+    pt::ptree tree;
+    try
+      {
+        std::stringstream json;
+        prm.print_parameters(json, dealii::ParameterHandler::JSON);
+        pt::read_json(json, tree);
+      }
+    catch (const std::exception &)
+      {
+        return fallback;
+      }
+
+    // Follow subsection/end (keywords in any case, as deal.II takes them)
+    // up to the line deal.II refused.
+    std::vector<const pt::ptree *> nodes = {&tree};
+    std::vector<std::string>       path;
+    std::istringstream             in(text);
+    std::string                    line;
+    for (unsigned long number = 1; std::getline(in, line); ++number)
+      {
+        line = line.substr(0, line.find('#'));
+        std::istringstream words(line);
+        std::string        keyword, rest;
+        if (!(words >> keyword))
+          continue;
+        keyword = lower(keyword);
+        std::getline(words, rest);
+        const std::string place =
+          file_name + ":" + std::to_string(number) + ": ";
+        const std::string where = path.empty()
+                                    ? "at the top level"
+                                    : "in subsection '" + path.back() + "'";
+        const pt::ptree  *node  = nodes.back();
+        if (keyword == "subsection")
+          {
+            const auto        parts = split_list(rest, '\n');
+            const std::string name  = parts.empty() ? "" : parts.front();
+            const pt::ptree  *next  = node ? child(*node, name) : nullptr;
+            if (number == bad_line && node && (!next || is_entry(*next)))
+              {
+                const auto        options = names(*node, false);
+                const std::string guess   = closest(name, options);
+                return place + "no subsection '" + name + "' " + where +
+                       (guess.empty() ? ""
+                                      : "; did you mean '" + guess + "'?") +
+                       " Subsections here: " + listed(options) + ".";
+              }
+            nodes.push_back(next);
+            path.push_back(name);
+          }
+        else if (keyword == "end")
+          {
+            if (nodes.size() > 1)
+              {
+                nodes.pop_back();
+                path.pop_back();
+              }
+          }
+        else if (keyword == "set" && number == bad_line && node)
+          {
+            const auto        eq    = rest.find('=');
+            const auto        parts = split_list(rest.substr(0, eq), '\n');
+            const std::string name  = parts.empty() ? "" : parts.front();
+            const pt::ptree  *entry = child(*node, name);
+            if (!entry || !is_entry(*entry))
+              {
+                const auto        options = names(*node, true);
+                const std::string guess   = closest(name, options);
+                return place + "no entry '" + name + "' " + where +
+                       (guess.empty() ? ""
+                                      : "; did you mean '" + guess + "'?") +
+                       " Entries here: " + listed(options) + ".";
+              }
+            const std::string value =
+              eq == std::string::npos ? ""
+              : split_list(rest.substr(eq + 1), '\n').empty()
+                ? ""
+                : split_list(rest.substr(eq + 1), '\n').front();
+            return place + "entry '" + name + "' " + where + ": '" + value +
+                   "' is not allowed; allowed: " +
+                   in_words(one_line(
+                     entry->get<std::string>("pattern_description", "?"))) +
+                   ".";
+          }
+        if (number >= bad_line)
+          break;
+      }
+    return fallback;
+  }
+} // namespace elastosph
