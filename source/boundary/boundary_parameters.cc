@@ -59,7 +59,8 @@ namespace elastosph
                       "Displacement g(x, t) on the Fixed ids: one muparser "
                       "expression per component separated by ';', variables "
                       "x, y, z (3D) and t, the constant pi, functions such as "
-                      "sin, cos, exp, sqrt, abs, min, max and c ? a : b.");
+                      "sin, cos, exp, sqrt, abs, min, max and c ? a : b. 2D "
+                      "default: 0; 0.");
     prm.declare_entry("Transmitting",
                       "",
                       Patterns::Anything(),
@@ -133,11 +134,12 @@ namespace elastosph
                       "5",
                       Patterns::Integer(-1, 255),
                       "Boundary id of the loaded face; -1: no surface load. "
-                      "It must be a free id.");
+                      "It must be a free id. 2D default: 3 (the top face).");
     prm.declare_entry("Center",
                       "0, 0, 0",
                       Patterns::Anything(),
-                      "Centre of the loaded square (a point on the face).");
+                      "Centre of the loaded square (a point on the face). 2D "
+                      "default: 0, 0.");
     prm.declare_entry("Half width",
                       "0.5",
                       Patterns::Double(0.0),
@@ -213,7 +215,7 @@ namespace elastosph
                       "and t, the constant pi, functions such as sin, cos, "
                       "exp, sqrt, abs, min, max and c ? a : b. The automatic "
                       "time step does not see its time scale: set Time / "
-                      "Time step for a pulse.");
+                      "Time step for a pulse. 2D default: 0; 0.");
     prm.leave_subsection();
   }
 

@@ -15,7 +15,8 @@ namespace elastosph
                       Patterns::Anything(),
                       "Receiver positions, separated by ';', each with one "
                       "coordinate per dimension separated by ','. Each must "
-                      "lie in the domain (its boundary included).");
+                      "lie in the domain (its boundary included). 2D default: "
+                      "0, 0; 2, 0.");
     prm.declare_entry("Interval",
                       "0.02",
                       Patterns::Double(0.0),

@@ -7,6 +7,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -196,7 +197,27 @@ namespace elastosph
   void
   Scene::parse_parameters(dealii::ParameterHandler &prm)
   {
-    dimension          = prm.get_integer("Dimension");
+    dimension = prm.get_integer("Dimension");
+    // The declared defaults are the 3D Lamb scene's; in 2D the entries a
+    // scene leaves at them take the same scene's 2D form (y is the depth
+    // axis, id 3 the top face), so that 'set Dimension = 2' alone is the 2D
+    // problem instead of one refusal per 3-component default.
+    if (dimension == 2)
+      for (const auto &[section, entry, value] :
+           std::vector<std::array<std::string, 3>>{
+             {"Geometry", "Lower corner", "-3.5, -7"},
+             {"Geometry", "Upper corner", "3.5, 0"},
+             {"Surface load", "Center", "0, 0"},
+             {"Surface load", "Boundary id", "3"},
+             {"Boundary conditions", "Fixed displacement", "0; 0"},
+             {"Traction", "Expression", "0; 0"},
+             {"Receivers", "Points", "0, 0; 2, 0"}})
+        if (source.line(section, entry) == 0)
+          {
+            prm.enter_subsection(section);
+            prm.set(entry, value);
+            prm.leave_subsection();
+          }
     const auto methods = split_list(prm.get("Methods"), ',');
     run_sph = std::find(methods.begin(), methods.end(), "sph") != methods.end();
     run_fem = std::find(methods.begin(), methods.end(), "fem") != methods.end();

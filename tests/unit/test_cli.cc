@@ -492,23 +492,26 @@ TEST(CommandLine, ParameterReferenceIsCurrent)
   EXPECT_GT(n_entries, 40u);
 }
 
-TEST(CommandLine, UnusedEntriesKeepTheir3DDefaultsIn2D)
+TEST(CommandLine, TwoDimensionalScenesTakeTwoDimensionalDefaults)
 {
-  // A 2D box without a surface load: Surface load/Center (default
-  // "0, 0, 0") is not used and needs no 2D override; a used entry with the
-  // wrong size still fails.
-  const std::string scene =
-    "set Dimension = 2\nsubsection Geometry\n set Lower corner = -3.5, -7\n"
-    " set Upper corner = 3.5, 0\nend\nsubsection Boundary conditions\n"
-    " set Free = 3\n set Transmitting = 0, 1, 2\nend\nsubsection Surface "
-    "load\n set Boundary id = -1\nend\nsubsection Receivers\n set Points = "
-    "0, 0\nend\n";
-  const auto ok = run("--validate -", scene);
-  EXPECT_EQ(ok.status, 0) << ok.output;
-  EXPECT_NE(ok.output.find("Scene is valid"), std::string::npos) << ok.output;
-  const auto bad =
+  // 'set Dimension = 2' alone is the 2D form of the default scene: the
+  // entries left at their 3D defaults (corners, load centre and face,
+  // receivers, the expressions) take their 2D ones.
+  const auto minimal = run("--validate -", "set Dimension = 2\n");
+  EXPECT_EQ(minimal.status, 0) << minimal.output;
+  for (const std::string w :
+       {"Scene is valid", "(-3.5, -7) to (3.5, 0)", "boundary id 3"})
+    EXPECT_NE(minimal.output.find(w), std::string::npos) << minimal.output;
+  // A fixed face and a traction with the default expressions.
+  const auto fixed =
     run("--validate -",
-        scene + "subsection Surface load\n set Boundary id = 3\nend\n");
+        "set Dimension = 2\nsubsection Boundary conditions\n set Fixed = 2\n"
+        "end\nsubsection Traction\n set Boundary ids = 0\nend\n");
+  EXPECT_EQ(fixed.status, 0) << fixed.output;
+  // What a scene sets itself is kept: a 3-component centre in 2D fails.
+  const auto bad = run("--validate -",
+                       "set Dimension = 2\nsubsection Surface load\n"
+                       " set Center = 0, 0, 0\nend\n");
   EXPECT_EQ(bad.status, 1) << bad.output;
   EXPECT_NE(bad.output.find("'Center'"), std::string::npos) << bad.output;
   EXPECT_NE(bad.output.find("3 components"), std::string::npos) << bad.output;
