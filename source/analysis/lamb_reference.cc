@@ -33,11 +33,19 @@ namespace elastosph
       return fail("there are other tractions or fixed boundaries");
     if (scene.receivers.points.empty())
       return fail("there are no receivers");
-    const double z_top = scene.geometry.upper_corner[dim - 1];
-    for (const auto &p : scene.receivers.points)
-      if (std::abs(p[dim - 1] - z_top) > 1e-9 * (1 + std::abs(z_top)))
-        return fail("a receiver is not on the free surface");
-    return true;
+    for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
+      if (on_lamb_surface(scene, r))
+        return true;
+    return fail("no receiver is on the free surface");
+  }
+
+  bool
+  on_lamb_surface(const Scene &scene, const unsigned int r)
+  {
+    const unsigned int dim   = scene.dimension;
+    const double       z_top = scene.geometry.upper_corner[dim - 1];
+    return std::abs(scene.receivers.points[r][dim - 1] - z_top) <=
+           1e-9 * (1 + std::abs(z_top));
   }
 
   analytic::Material
@@ -73,18 +81,29 @@ namespace elastosph
 
     std::vector<dealii::Point<dim>> points;
     std::vector<analytic::Trace>    traces;
-    for (const auto &p : scene.receivers.points)
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
       {
+        const auto        &p = scene.receivers.points[r];
         dealii::Point<dim> x;
         for (unsigned int d = 0; d < dim; ++d)
           x[d] = p[d];
         points.push_back(x);
-        traces.push_back(
-          dim == 3 ? analytic::Lamb3D(material, load).trace(p[0], p[1], times)
-                   : analytic::Lamb2D(material, load).trace(p[0], times));
+        // Below the surface the exact solution is not known: NaN there.
+        if (!on_lamb_surface(scene, r))
+          {
+            analytic::Trace none;
+            none.time = times;
+            none.displacement_z.assign(times.size(), nan);
+            none.velocity_z.assign(times.size(), nan);
+            traces.push_back(none);
+          }
+        else
+          traces.push_back(
+            dim == 3 ? analytic::Lamb3D(material, load).trace(p[0], p[1], times)
+                     : analytic::Lamb2D(material, load).trace(p[0], times));
       }
     ReceiverSeries<dim> ref(points);
-    const double        nan = std::numeric_limits<double>::quiet_NaN();
     for (unsigned int k = 0; k < times.size(); ++k)
       {
         std::vector<dealii::Tensor<1, dim>> u(points.size()), v(points.size());
@@ -158,6 +177,12 @@ namespace elastosph
     std::vector<analysis::ErrorRow> rows;
     for (unsigned int r = 0; r < computed.n_receivers(); ++r)
       {
+        // No reference at this receiver (below the free surface): no error.
+        const auto vertical = reference.velocity_trace(r, dim - 1);
+        if (std::all_of(vertical.begin(), vertical.end(), [](const double x) {
+              return std::isnan(x);
+            }))
+          continue;
         // The traces end at End time, so does every window; without a
         // surface load (SPH against FEM only) there is no source to time a
         // reflection from, and on a Gmsh mesh no box face to reflect at

@@ -508,6 +508,12 @@ namespace elastosph
         }
         if (!results.empty() && lamb_reference_applies(scene, &why))
           {
+            for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
+              if (!on_lamb_surface(scene, r))
+                out << "Note: receiver " << r << " at "
+                    << format_point(&scene.receivers.points[r][0], dim)
+                    << " is not on the free surface: no exact solution "
+                       "there, no error.\n";
             const auto reference = lamb_reference<dim>(scene, times);
             std::filesystem::create_directories(scene.output.directory +
                                                 "/analytic");

@@ -772,3 +772,34 @@ TEST(CommandLine, ReceiverSeriesStartAtRestAndEndAtEndTime)
     << none.output;
   std::filesystem::remove_all(dir);
 }
+
+// A receiver below the free surface has no exact solution: it gets no
+// error and a note, and the receivers on the surface keep theirs (one
+// such receiver removed the comparison for all of them).
+TEST(CommandLine, ReceiversBelowTheSurfaceGetNoErrorOnly)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_depth_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto r = run("-",
+                     "set Dimension = 2\nsubsection Receivers\n"
+                     " set Points = 0, -2; 2, 0\nend\nsubsection Time\n"
+                     " set End time = 3\nend\nsubsection Output\n"
+                     " set Directory = " +
+                       dir.string() + "\n set Plot = false\nend\n");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("receiver 0 at (0, -2) is not on the free surface"),
+            std::string::npos)
+    << r.output;
+  std::ifstream in(dir / "errors.csv");
+  std::string   line;
+  unsigned int  at_0 = 0, at_1 = 0;
+  while (std::getline(in, line))
+    {
+      at_0 += line.rfind("sph,0,", 0) == 0;
+      at_1 += line.rfind("sph,1,", 0) == 0;
+    }
+  EXPECT_EQ(at_0, 0u);
+  EXPECT_EQ(at_1, 2u); // u_y and v_y
+  std::filesystem::remove_all(dir);
+}

@@ -16,11 +16,16 @@ namespace elastosph
    * Does the scene have Lamb's problem as its exact reference? It does when
    * the domain is a box, the surface load acts on its top face (id 5 in 3D,
    * 3 in 2D; z resp. y up) with no other traction or fixed boundary, and
-   * every receiver lies on that face. Otherwise @p why says what is
-   * missing.
+   * some receiver lies on that face (the others get no reference:
+   * on_lamb_surface()). Otherwise @p why says what is missing.
    */
   bool
   lamb_reference_applies(const Scene &scene, std::string *why = nullptr);
+
+  /// Whether receiver @p r lies on the top face, where the exact solution
+  /// is known.
+  bool
+  on_lamb_surface(const Scene &scene, unsigned int r);
 
   /// The scene's material and surface load in analytic:: terms.
   analytic::Material
