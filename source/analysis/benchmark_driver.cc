@@ -632,10 +632,13 @@ namespace elastosph
       {};
       catcher.sa_handler = remember_stop_signal;
       sigemptyset(&catcher.sa_mask);
-      const std::array<int, 3>        stop_signals = {SIGINT, SIGTERM, SIGHUP};
-      std::array<struct sigaction, 3> previous{};
+      const std::array<int, 4>        stop_signals = {SIGINT,
+                                                      SIGTERM,
+                                                      SIGHUP,
+                                                      SIGQUIT};
+      std::array<struct sigaction, 4> previous{};
       // A signal the driver ignores (SIGHUP under nohup) stays ignored.
-      std::array<bool, 3> caught{};
+      std::array<bool, 4> caught{};
       for (unsigned int k = 0; k < stop_signals.size(); ++k)
         {
           sigaction(stop_signals[k], nullptr, &previous[k]);
@@ -709,13 +712,23 @@ namespace elastosph
           std::this_thread::sleep_for(std::chrono::milliseconds(5));
         }
       restore_signals();
+      // What the group started and left behind when its leader went on the
+      // first SIGTERM (mpirun's ranks): gone too (nothing if none is left).
+      if (kill_at >= 0)
+        kill(-pid, SIGKILL);
       if (waited != pid)
         throw std::runtime_error("lost the run of '" + args.front() +
                                  "' (wait4 failed)");
       // Asked to stop: the run is gone, now the driver goes the same way
-      // (the tables hold every run that finished).
-      if (stop_signal != 0)
-        raise(stop_signal);
+      // (the tables hold every run that finished); should the signal's
+      // previous action return, the sweep stops by an exception instead.
+      if (const int signal = stop_signal; signal != 0)
+        {
+          stop_signal = 0;
+          raise(signal);
+          throw std::runtime_error(std::string("stopped by signal ") +
+                                   strsignal(signal));
+        }
       if (result.timed_out)
         std::ofstream(log, std::ios::app)
           << "\nStopped by the benchmark driver after " << elapsed()
@@ -952,7 +965,7 @@ namespace elastosph
       if (!std::regex_search(
             text,
             std::regex(
-              "(^|\\n)[ \\t]*subsection[ \\t]+Benchmark[ \\t]*(#|\\r?\\n|$)",
+              "(^|\\n)[ \\t]*subsection[ \\t]+Benchmark[ \\t\\r]*(#|\\n|$)",
               std::regex::icase)))
         throw InputError(sweep_file +
                          " is not a sweep file: it has no 'subsection "

@@ -1008,7 +1008,8 @@ namespace elastosph
             << (op->volume_symmetric() ? "Lanczos" : "power iteration")
             << " lambda_max = " << l << ", leapfrog dt bound "
             << 2 / std::sqrt(l) << " (lattice " << report.stability[0].dt_max
-            << "; the fourth-order step's is sqrt(3) times longer)\n";
+            << "; without Stabilization the fourth-order step's is sqrt(3) "
+               "times longer)\n";
       }
 
     if (options.box)

@@ -134,12 +134,13 @@ namespace elastosph
                       "5",
                       Patterns::Integer(-1, 255),
                       "Boundary id of the loaded face; -1: no surface load. "
-                      "It must be a free id. 2D default: 3 (the top face).");
+                      "It must be a free id. 2D box default: 3 (the top "
+                      "face).");
     prm.declare_entry("Center",
                       "0, 0, 0",
                       Patterns::Anything(),
                       "Centre of the loaded square (a point on the face). 2D "
-                      "default: 0, 0.");
+                      "default on the default box: 0, 0.");
     prm.declare_entry("Half width",
                       "0.5",
                       Patterns::Double(0.0),

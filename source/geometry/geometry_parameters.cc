@@ -26,13 +26,13 @@ namespace elastosph
                       "-3.5, -3.5, -7",
                       Patterns::Anything(),
                       "Lowest corner of the box, one coordinate per "
-                      "dimension, comma-separated (length). 2D default: "
+                      "dimension, comma-separated (length). 2D box default: "
                       "-3.5, -7.");
     prm.declare_entry("Upper corner",
                       "3.5, 3.5, 0",
                       Patterns::Anything(),
-                      "Highest corner of the box (length). 2D default: 3.5, "
-                      "0.");
+                      "Highest corner of the box (length). 2D box default: "
+                      "3.5, 0.");
     prm.declare_entry("Mesh file",
                       "",
                       Patterns::Anything(),

@@ -15,8 +15,8 @@ namespace elastosph
                       Patterns::Anything(),
                       "Receiver positions, separated by ';', each with one "
                       "coordinate per dimension separated by ','. Each must "
-                      "lie in the domain (its boundary included). 2D default: "
-                      "0, 0; 2, 0.");
+                      "lie in the domain (its boundary included). 2D default "
+                      "on the default box: 0, 0; 2, 0.");
     prm.declare_entry("Interval",
                       "0.02",
                       Patterns::Double(0.0),
@@ -81,8 +81,8 @@ namespace elastosph
                       "0",
                       Patterns::Double(0.0),
                       "Time between VTU field snapshots (time), at most End "
-                      "time; 0: none. Written at t = 0, every multiple of it "
-                      "and End time.");
+                      "time; 0: none. Written at t = 0 and the first step at "
+                      "or after every multiple of it.");
     prm.declare_entry("Energy interval",
                       "10",
                       Patterns::Integer(0),

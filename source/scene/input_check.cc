@@ -186,9 +186,24 @@ namespace elastosph
                       const std::string              &file_name,
                       const std::string              &deal_message)
   {
-    const std::string fallback = one_line(deal_message);
-    std::smatch       m;
-    if (!std::regex_search(deal_message, m, std::regex("Line <([0-9]+)>")))
+    const std::string fallback =
+      "Error in " + file_name + ": " + one_line(deal_message);
+    // Which of deal.II's refusals it is, by its own text; the line it names
+    // must be one of this file's (not an included file's).
+    const bool no_entry =
+      deal_message.find("No entry with name") != std::string::npos;
+    const bool no_subsection =
+      deal_message.find("no such subsection") != std::string::npos;
+    const bool bad_value =
+      deal_message.find("does not match the given pattern") !=
+      std::string::npos;
+    std::smatch m;
+    if (!(no_entry || no_subsection || bad_value) ||
+        !std::regex_search(deal_message,
+                           m,
+                           std::regex(
+                             "Line <([0-9]+)> of file <(.*?)>?:\\s")) ||
+        (m[2] != file_name && std::string(m[2]) + ">" != file_name))
       return fallback;
     const unsigned long bad_line = std::stoul(m[1]);
 
@@ -230,7 +245,8 @@ namespace elastosph
             const auto        parts = split_list(rest, '\n');
             const std::string name  = parts.empty() ? "" : parts.front();
             const pt::ptree  *next  = node ? child(*node, name) : nullptr;
-            if (number == bad_line && node && (!next || is_entry(*next)))
+            if (number == bad_line && no_subsection && node &&
+                (!next || is_entry(*next)))
               {
                 const auto        options = names(*node, false);
                 const std::string guess   = closest(name, options);
@@ -256,7 +272,7 @@ namespace elastosph
             const auto        parts = split_list(rest.substr(0, eq), '\n');
             const std::string name  = parts.empty() ? "" : parts.front();
             const pt::ptree  *entry = child(*node, name);
-            if (!entry || !is_entry(*entry))
+            if (no_entry && (!entry || !is_entry(*entry)))
               {
                 const auto        options = names(*node, true);
                 const std::string guess   = closest(name, options);
@@ -265,11 +281,17 @@ namespace elastosph
                                       : "; did you mean '" + guess + "'?") +
                        " Entries here: " + listed(options) + ".";
               }
+            if (!bad_value || !entry || !is_entry(*entry))
+              return fallback;
+            // The value as deal.II read it (a continued line whole).
+            std::smatch       v;
             const std::string value =
-              eq == std::string::npos ? ""
-              : split_list(rest.substr(eq + 1), '\n').empty()
-                ? ""
-                : split_list(rest.substr(eq + 1), '\n').front();
+              std::regex_search(deal_message,
+                                v,
+                                std::regex(
+                                  "The entry value\\s*\\n\\s*([^\\n]*)\\n"))
+                ? one_line(v[1])
+                : "";
             return place + "entry '" + name + "' " + where + ": '" + value +
                    "' is not allowed; allowed: " +
                    in_words(one_line(

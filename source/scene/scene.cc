@@ -14,6 +14,7 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 namespace elastosph
 {
@@ -202,17 +203,26 @@ namespace elastosph
     // scene leaves at them take the same scene's 2D form (y is the depth
     // axis, id 3 the top face), so that 'set Dimension = 2' alone is the 2D
     // problem instead of one refusal per 3-component default.
+    // On a mesh the ids are the mesh's tags and the points its own: only the
+    // expressions change there; the load centre and the receivers only
+    // with the default box, whose top face they lie on.
+    prm.enter_subsection("Geometry");
+    const bool box = prm.get("Shape") == "box";
+    prm.leave_subsection();
+    const bool default_box = box &&
+                             source.line("Geometry", "Lower corner") == 0 &&
+                             source.line("Geometry", "Upper corner") == 0;
     if (dimension == 2)
-      for (const auto &[section, entry, value] :
-           std::vector<std::array<std::string, 3>>{
-             {"Geometry", "Lower corner", "-3.5, -7"},
-             {"Geometry", "Upper corner", "3.5, 0"},
-             {"Surface load", "Center", "0, 0"},
-             {"Surface load", "Boundary id", "3"},
-             {"Boundary conditions", "Fixed displacement", "0; 0"},
-             {"Traction", "Expression", "0; 0"},
-             {"Receivers", "Points", "0, 0; 2, 0"}})
-        if (source.line(section, entry) == 0)
+      for (const auto &[section, entry, value, applies] :
+           std::vector<std::tuple<std::string, std::string, std::string, bool>>{
+             {"Geometry", "Lower corner", "-3.5, -7", box},
+             {"Geometry", "Upper corner", "3.5, 0", box},
+             {"Surface load", "Center", "0, 0", default_box},
+             {"Surface load", "Boundary id", "3", box},
+             {"Boundary conditions", "Fixed displacement", "0; 0", true},
+             {"Traction", "Expression", "0; 0", true},
+             {"Receivers", "Points", "0, 0; 2, 0", default_box}})
+        if (applies && source.line(section, entry) == 0)
           {
             prm.enter_subsection(section);
             prm.set(entry, value);

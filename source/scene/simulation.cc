@@ -130,7 +130,7 @@ namespace elastosph
           // The exact solution of a point force is singular at the force.
           if (scene.surface_load.active() &&
               scene.surface_load.half_width == 0 &&
-              lamb_reference_applies(scene))
+              lamb_reference_applies(scene) && on_lamb_surface(scene, r))
             {
               double r2 = 0;
               for (unsigned int d = 0; d + 1 < dim; ++d)

@@ -25,6 +25,27 @@
 
 namespace elastosph
 {
+  namespace
+  {
+    // The velocity at t = 0 that receivers and snapshots report: the
+    // initial condition, v^{-1/2} of the start (the mean of the half steps
+    // is off it by O(dt) under a load with a kink at t = 0, the triangle
+    // pulse), but on prescribed rows, whose v^{-1/2} is the backward
+    // difference of g, the central one, v_now.
+    std::vector<double>
+    start_velocity(const std::vector<double>       &v_half,
+                   const std::vector<double>       &v_now,
+                   const std::vector<unsigned int> &fixed,
+                   const unsigned int               dim)
+    {
+      std::vector<double> v = v_half;
+      for (const unsigned int a : fixed)
+        for (unsigned int d = 0; d < dim; ++d)
+          v[std::size_t(a) * dim + d] = v_now[std::size_t(a) * dim + d];
+      return v;
+    }
+  } // namespace
+
   template <int dim>
   SPHSolver<dim>::SPHSolver(const Scene &scene, const Domain<dim> &domain)
     : scene(scene)
@@ -888,10 +909,10 @@ namespace elastosph
   SPHSolver<dim>::record_receivers()
   {
     sample_times.push_back(time);
-    // At t = 0 the velocity is the initial condition (v^{-1/2} of the
-    // start, still in v_half), not the mean of the half steps, which a load
-    // with a kink at t = 0 (the triangle pulse) moves off it by O(dt).
-    const std::vector<double> &velocity = step_number == 0 ? v_half : v_now;
+    const std::vector<double> start =
+      step_number == 0 ? start_velocity(v_half, v_now, fixed, dim)
+                       : std::vector<double>();
+    const std::vector<double> &velocity = step_number == 0 ? start : v_now;
     const auto                 sample =
       [this,
        &velocity](const std::vector<std::pair<unsigned int, double>> &weights,
@@ -1096,13 +1117,17 @@ namespace elastosph
           }
       std::vector<dealii::Point<dim>> pts(ps.position.begin(),
                                           ps.position.begin() + n);
-      std::vector<ParticleField>      fields = {
-             {"displacement", dim, &u},
-             {"velocity", dim, step_number == 0 ? &v_half : &v_now},
-             {"boundary_id", 1, &id},
-             {"volume", 1, &vol},
-             {"area", 1, &area}};
-      std::vector<double> sharp;
+      const std::vector<double>       start =
+        step_number == 0 ? start_velocity(v_half, v_now, fixed, dim)
+                                                                : std::vector<double>();
+      std::vector<ParticleField> fields = {{"displacement", dim, &u},
+                                           {"velocity",
+                                            dim,
+                                            step_number == 0 ? &start : &v_now},
+                                           {"boundary_id", 1, &id},
+                                           {"volume", 1, &vol},
+                                           {"area", 1, &area}};
+      std::vector<double>        sharp;
       if (scene.sph.deconvolution)
         {
           sharp = deconvolve(u);

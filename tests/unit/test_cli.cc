@@ -111,6 +111,14 @@ TEST(CommandLine, MisspelledEntryNamesEntryAndLine)
                                 "here: "),
             std::string::npos)
     << section.output;
+  // Other refusals keep deal.II's own words, not a wrong diagnosis.
+  const auto no_value =
+    run("--validate -", "subsection Time\n set End time\nend\n");
+  EXPECT_EQ(no_value.status, 1);
+  EXPECT_EQ(no_value.output.find("is not allowed"), std::string::npos)
+    << no_value.output;
+  EXPECT_NE(no_value.output.find("Invalid format of 'set'"), std::string::npos)
+    << no_value.output;
   // A value its pattern refuses: entry, subsection and what is allowed.
   const auto value =
     run("--validate -", "subsection SPH\n set Particle spacing = -0.5\nend\n");
@@ -508,6 +516,21 @@ TEST(CommandLine, TwoDimensionalScenesTakeTwoDimensionalDefaults)
         "set Dimension = 2\nsubsection Boundary conditions\n set Fixed = 2\n"
         "end\nsubsection Traction\n set Boundary ids = 0\nend\n");
   EXPECT_EQ(fixed.status, 0) << fixed.output;
+  // On a mesh the ids are its tags: the load stays on the default id 5
+  // (tests/data/l_shape.msh: x = 0), not the box's top id 3.
+  const auto mesh =
+    run("--validate -",
+        "set Dimension = 2\nsubsection Geometry\n set Shape = gmsh\n"
+        " set Mesh file = " +
+          std::string(ELASTOSPH_SOURCE_DIR) +
+          "/tests/data/l_shape.msh\nend\nsubsection SPH\n"
+          " set Scheme = weak form\n set Particle spacing = 0.125\nend\n"
+          "subsection Surface load\n set Center = 0, 1\nend\n"
+          "subsection Receivers\n set Points = 0, 1.5\nend\n");
+  EXPECT_EQ(mesh.status, 0) << mesh.output;
+  EXPECT_NE(mesh.output.find("boundary id 5: 17 particles, free, loaded"),
+            std::string::npos)
+    << mesh.output;
   // What a scene sets itself is kept: a 3-component centre in 2D fails.
   const auto bad = run("--validate -",
                        "set Dimension = 2\nsubsection Surface load\n"
@@ -802,4 +825,10 @@ TEST(CommandLine, ReceiversBelowTheSurfaceGetNoErrorOnly)
   EXPECT_EQ(at_0, 0u);
   EXPECT_EQ(at_1, 2u); // u_y and v_y
   std::filesystem::remove_all(dir);
+  // Below a line force is not at it: no refusal for the buried receiver.
+  const auto line_force =
+    run("--validate -",
+        "set Dimension = 2\nsubsection Surface load\n set Half width = 0\n"
+        "end\nsubsection Receivers\n set Points = 0, -2; 2, 0\nend\n");
+  EXPECT_EQ(line_force.status, 0) << line_force.output;
 }

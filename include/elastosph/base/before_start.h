@@ -12,7 +12,8 @@ namespace elastosph
    * f(-s) = 2 f(0) - f(s). The start's u^{-1} and the fourth-order step's
    * second time derivative at t = 0 read a prescribed displacement or
    * traction at t = -dt. @p at returns a number or a deal.II Tensor<1, dim>;
-   * a value that is finite at t < 0 is kept.
+   * a value finite at t < 0 (every component) is kept, otherwise the whole
+   * value is continued.
    */
   template <typename Evaluate>
   auto

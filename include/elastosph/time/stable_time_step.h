@@ -19,11 +19,12 @@ namespace elastosph
    * |A x_k| / |x_k| of the last iterate. For a symmetric A that is a lower
    * bound of the spectral radius that converges from below; for a
    * non-normal one it may lie on either side (|A x| / |x| can exceed the
-   * spectral radius). The schemes that use it (paper, consistent) take 0.9
-   * of 2 / sqrt(estimate), which is safe while the estimate is at least
-   * 0.81 of the largest |eigenvalue| (StableTimeStep.PowerIterationOn
-   * NonSymmetricSchemes measures it). Central differences for u'' = -A u are
-   * stable for dt < 2 / sqrt(lambda_max) on a real spectrum.
+   * spectral radius). The schemes that use it (paper, consistent) take
+   * Safety factor (0.9 by default) times 2 / sqrt(estimate), which is safe
+   * while the estimate is at least 0.81 of the largest |eigenvalue|
+   * (StableTimeStep.PowerIterationOn NonSymmetricSchemes measures it). Central
+   * differences for u'' = -A u are stable for dt < 2 / sqrt(lambda_max) on a
+   * real spectrum.
    */
   double
   largest_eigenvalue(const LinearOperatorFunction &apply,
