@@ -313,20 +313,25 @@ namespace elastosph
     if (receivers.interval > time.end_time &&
         source.line("Receivers", "Interval") == 0)
       receivers.interval = 0;
-    if (receivers.interval > time.end_time)
-      fail("Receivers",
-           "Interval",
-           format_number(receivers.interval) +
-             " is longer than Time/End time " + format_number(time.end_time) +
-             ": the receivers would be sampled at t = 0 only. Use at most "
-             "End time, or 0 for every step.");
-    if (output.snapshot_interval > time.end_time)
-      fail("Output",
-           "Snapshot interval",
-           format_number(output.snapshot_interval) +
-             " is longer than Time/End time " + format_number(time.end_time) +
-             ": only the state at t = 0 would be written. Use at most End "
-             "time, or 0 for no snapshots.");
+    // An interval past the end would leave only the state at t = 0.
+    const auto at_most_end_time = [this](const std::string &section,
+                                         const std::string &entry,
+                                         const double       value,
+                                         const std::string &zero_means) {
+      if (value > time.end_time)
+        fail(section,
+             entry,
+             format_number(value) + " is longer than Time/End time " +
+               format_number(time.end_time) +
+               ": only the state at t = 0 would be written. Use at most End "
+               "time, or 0 for " +
+               zero_means + ".");
+    };
+    at_most_end_time("Receivers", "Interval", receivers.interval, "every step");
+    at_most_end_time("Output",
+                     "Snapshot interval",
+                     output.snapshot_interval,
+                     "no snapshots");
     for (const double t : receivers.surface_times)
       if (!(t >= 0 && t <= time.end_time))
         fail("Receivers",

@@ -269,7 +269,7 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Surface load\n set Center = 0, 0, nan\nend\n",
                {"Center", "nan", "not a finite number"});
   expect_error("subsection Receivers\n set Interval = 9\nend\n",
-               {"Interval", "9", "End time 8", "t = 0 only"});
+               {"Interval", "9", "End time 8", "only the state at t = 0"});
   expect_error("subsection Traction\n set Boundary ids = 5\n"
                " set Expression = 0; 0; sqrt(-1-t)\nend\n",
                {"Expression", "component 2", "not finite", "t = 0"});
