@@ -137,6 +137,21 @@ namespace elastosph
       return s.empty() ? "none" : s;
     }
 
+    // "no entry 'X' in subsection 'S'; did you mean 'Y'? Entries here: ..."
+    // for an undeclared @p kind ("entry" or "subsection").
+    std::string
+    undeclared(const std::string              &kind,
+               const std::string              &name,
+               const std::string              &where,
+               const std::vector<std::string> &options)
+    {
+      const std::string guess = closest(name, options);
+      return "no " + kind + " '" + name + "' " + where +
+             (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
+             (kind == "entry" ? " Entries" : " Subsections") +
+             " here: " + listed(options) + ".";
+    }
+
     std::string
     one_line(const std::string &text)
     {
@@ -248,12 +263,10 @@ namespace elastosph
             if (number == bad_line && no_subsection && node &&
                 (!next || is_entry(*next)))
               {
-                const auto        options = names(*node, false);
-                const std::string guess   = closest(name, options);
-                return place + "no subsection '" + name + "' " + where +
-                       (guess.empty() ? ""
-                                      : "; did you mean '" + guess + "'?") +
-                       " Subsections here: " + listed(options) + ".";
+                return place + undeclared("subsection",
+                                          name,
+                                          where,
+                                          names(*node, false));
               }
             nodes.push_back(next);
             path.push_back(name);
@@ -274,12 +287,8 @@ namespace elastosph
             const pt::ptree  *entry = child(*node, name);
             if (no_entry && (!entry || !is_entry(*entry)))
               {
-                const auto        options = names(*node, true);
-                const std::string guess   = closest(name, options);
-                return place + "no entry '" + name + "' " + where +
-                       (guess.empty() ? ""
-                                      : "; did you mean '" + guess + "'?") +
-                       " Entries here: " + listed(options) + ".";
+                return place +
+                       undeclared("entry", name, where, names(*node, true));
               }
             if (!bad_value || !entry || !is_entry(*entry))
               return fallback;
