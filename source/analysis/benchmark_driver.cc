@@ -189,8 +189,9 @@ namespace elastosph
                       "",
                       Patterns::Anything(),
                       "Output directory of the individual runs (one "
-                      "subdirectory each, with the run's log). Empty: "
-                      "output/benchmarks/<Name>.");
+                      "subdirectory each, with the run's log, named after "
+                      "the configuration and replaced by its next run). "
+                      "Empty: output/benchmarks/<Name>.");
     prm.declare_entry("Quick",
                       "false",
                       Patterns::Bool(),
@@ -632,10 +633,8 @@ namespace elastosph
       {};
       catcher.sa_handler = remember_stop_signal;
       sigemptyset(&catcher.sa_mask);
-      const std::array<int, 4>        stop_signals = {SIGINT,
-                                                      SIGTERM,
-                                                      SIGHUP,
-                                                      SIGQUIT};
+      const std::array<int, 4> stop_signals = {
+        {SIGINT, SIGTERM, SIGHUP, SIGQUIT}};
       std::array<struct sigaction, 4> previous{};
       // A signal the driver ignores (SIGHUP under nohup) stays ignored.
       std::array<bool, 4> caught{};
@@ -1032,6 +1031,10 @@ namespace elastosph
         BenchmarkRow row;
         row.config            = configs[i];
         const std::string dir = sweep.work_directory + "/" + configs[i].id();
+        // The folder holds this sweep's run alone: a run that fails would
+        // put an earlier sweep's results back there, next to its log.
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
         std::filesystem::create_directories(dir);
         {
           std::ofstream scene(dir + "/scene.prm");

@@ -29,6 +29,8 @@
 #include <regex>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace elastosph
 {
@@ -155,34 +157,64 @@ namespace elastosph
                                             : scene.output.directory;
     }
 
-    // Remove what a run of @p scene writes into its output directory (an
-    // earlier run's files of the same methods, or a failed run's).
-    void
-    remove_results(const Scene &scene)
+    // What a run of @p scene writes into its output directory, relative to
+    // it: the results it replaces there.
+    std::vector<std::string>
+    result_paths(const Scene &scene)
     {
-      namespace fs          = std::filesystem;
-      const std::string dir = output_directory(scene);
-      std::error_code   ec;
-      for (const char *f : {"errors.csv",
-                            "surface_errors.csv",
-                            "comparison.png",
-                            "summary.json",
-                            "analytic/receivers.csv"})
-        fs::remove(dir + "/" + f, ec);
-      fs::remove(dir + "/analytic", ec); // only if empty
+      std::vector<std::string> paths = {"errors.csv",
+                                        "surface_errors.csv",
+                                        "comparison.png",
+                                        "summary.json",
+                                        "analytic/receivers.csv"};
       if (scene.run_sph)
-        fs::remove_all(dir + "/sph", ec);
+        paths.emplace_back("sph");
       if (scene.run_fem)
-        fs::remove_all(dir + "/fem", ec);
+        paths.emplace_back("fem");
+      return paths;
+    }
+
+    // The earlier results a run replaces wait in this folder of the output
+    // directory until the run has written its own, so that a run that fails
+    // (or is killed) gives them back. The file `replaced` there lists what
+    // the run writes, i.e. what is to go when they come back.
+    const std::string previous_results = ".elastosph_previous";
+
+    // Remove what the run that moved the earlier results aside wrote and
+    // move those back. Returns whether there were any.
+    bool
+    restore_previous_results(const std::string &dir)
+    {
+      namespace fs        = std::filesystem;
+      const fs::path  put = fs::path(dir) / previous_results;
+      std::error_code ec;
+      if (!fs::is_directory(put, ec))
+        return false;
+      std::ifstream list(put / "replaced");
+      bool          any = false;
+      for (std::string p; std::getline(list, p);)
+        if (!p.empty())
+          {
+            fs::remove_all(fs::path(dir) / p, ec);
+            if (fs::exists(put / p, ec))
+              {
+                fs::create_directories((fs::path(dir) / p).parent_path(), ec);
+                fs::rename(put / p, fs::path(dir) / p, ec);
+                any = true;
+              }
+          }
+      fs::remove(fs::path(dir) / "analytic", ec); // only if empty
+      fs::remove_all(put, ec);
+      return any;
     }
 
     // Before any method runs, the output directory must exist and take
     // files (a run must not end with its results lost), and what an
-    // earlier run left there that this one would not rewrite goes: its
-    // errors, plot and summary, and the folders of the methods that run.
+    // earlier run left there that this one would rewrite moves aside (its
+    // errors, plot and summary, and the folders of the methods that run).
     // Returns whether it created the directory.
     bool
-    prepare_output_directory(const Scene &scene)
+    prepare_output_directory(const Scene &scene, std::ostream &out)
     {
       namespace fs          = std::filesystem;
       const std::string dir = output_directory(scene);
@@ -204,7 +236,36 @@ namespace elastosph
                    "Directory",
                    "'" + dir + "' cannot be created or written to" +
                      (ec ? " (" + ec.message() + ")" : std::string()) + ".");
-      remove_results(scene);
+      if (restore_previous_results(dir))
+        out << "Restored the results in " << dir
+            << " that an interrupted run had moved aside.\n";
+      const fs::path put = fs::path(dir) / previous_results;
+      fs::create_directories(put, ec);
+      const auto paths = result_paths(scene);
+      {
+        std::ofstream list(put / "replaced");
+        for (const auto &p : paths)
+          list << p << "\n";
+        if (!(list << std::flush))
+          ec = std::make_error_code(std::errc::io_error);
+      }
+      for (const auto &p : paths)
+        if (!ec && fs::exists(fs::path(dir) / p, ec))
+          {
+            fs::create_directories((put / p).parent_path(), ec);
+            if (!ec)
+              fs::rename(fs::path(dir) / p, put / p, ec);
+          }
+      if (ec)
+        {
+          const std::string why = ec.message();
+          restore_previous_results(dir);
+          scene.fail("Output",
+                     "Directory",
+                     "the earlier results in '" + dir +
+                       "' cannot be moved aside (" + why + ").");
+        }
+      fs::remove(fs::path(dir) / "analytic", ec); // only if empty
       return created;
     }
 
@@ -435,7 +496,7 @@ namespace elastosph
           {
             if (scene.run_sph)
               sph = std::make_unique<SPHSolver<dim>>(scene, *domain);
-            created_directory = prepare_output_directory(scene);
+            created_directory = prepare_output_directory(scene, out);
           }
         catch (...)
           {
@@ -645,14 +706,21 @@ namespace elastosph
         json << "\n  ]\n}\n";
         close_checked(json, json_path);
         out << "Summary in " << scene.output.directory << "/summary.json\n";
+        std::error_code ec;
+        std::filesystem::remove_all(
+          std::filesystem::path(output_directory(scene)) / previous_results,
+          ec);
       }
     catch (...)
       {
         if (root)
           {
-            remove_results(scene);
+            const bool restored =
+              restore_previous_results(output_directory(scene));
             out << "The run failed: its incomplete results are removed from "
-                << output_directory(scene) << ".\n";
+                << output_directory(scene)
+                << (restored ? "; the earlier results there are back.\n"
+                             : ".\n");
             std::error_code ec;
             if (created_directory) // and it is empty
               std::filesystem::remove(output_directory(scene), ec);

@@ -613,7 +613,8 @@ TEST(CommandLine, SPHAgainstFEMOnUnevenSamples)
 
 // A run that fails after it started writing (here: unstable, a step three
 // times the bound forced) takes its results with it: no snapshots, traces
-// or summary stay, the user's own files in the folder do.
+// or summary stay, the user's own files in the folder do, and so do the
+// results of an earlier run there, as they were.
 TEST(CommandLine, FailedRunLeavesNoHalfResult)
 {
   const auto dir = std::filesystem::temp_directory_path() /
@@ -635,6 +636,55 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
   EXPECT_TRUE(std::filesystem::exists(dir / "notes.txt"));
   EXPECT_FALSE(std::filesystem::exists(dir / "sph")) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir / ".elastosph_previous"));
+
+  const auto read = [](const std::filesystem::path &f) {
+    std::ifstream     in(f);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  const std::string quick = "subsection Time\n set End time = 0.5\nend\n"
+                            "subsection Output\n set Directory = " +
+                            dir.string() + "\n set Plot = false\nend\n";
+  ASSERT_EQ(run("-", scene_with(quick)).status, 0);
+  const std::string traces  = read(dir / "sph" / "receivers.csv");
+  const std::string summary = read(dir / "summary.json");
+  ASSERT_FALSE(traces.empty());
+  const auto failed =
+    run("-",
+        scene_with(quick + "subsection Time\n set Integrator = leapfrog\n"
+                           " set Time step = 0.5\n set Force time step = "
+                           "true\n set End time = 30\nend\n"));
+  EXPECT_EQ(failed.status, 3) << failed.output;
+  EXPECT_NE(failed.output.find("the earlier results there are back"),
+            std::string::npos)
+    << failed.output;
+  EXPECT_EQ(read(dir / "sph" / "receivers.csv"), traces);
+  EXPECT_EQ(read(dir / "summary.json"), summary);
+  EXPECT_FALSE(std::filesystem::exists(dir / ".elastosph_previous"));
+  // A run killed while it wrote leaves its partial results and the earlier
+  // ones moved aside; the next run puts those back before it starts (here
+  // one that fails, so that they stay).
+  std::filesystem::create_directories(dir / ".elastosph_previous" / "sph");
+  std::filesystem::rename(dir / "sph" / "receivers.csv",
+                          dir / ".elastosph_previous" / "sph" /
+                            "receivers.csv");
+  std::ofstream(dir / ".elastosph_previous" / "replaced") << "sph\n";
+  std::ofstream(dir / "sph" / "receivers.csv") << "partial\n";
+  const auto after_kill =
+    run("-",
+        scene_with(quick + "subsection Time\n set Integrator = leapfrog\n"
+                           " set Time step = 0.5\n set Force time step = "
+                           "true\n set End time = 30\nend\n"));
+  EXPECT_EQ(after_kill.status, 3) << after_kill.output;
+  EXPECT_NE(after_kill.output.find("that an interrupted run had moved aside"),
+            std::string::npos)
+    << after_kill.output;
+  EXPECT_EQ(read(dir / "sph" / "receivers.csv"), traces);
+  EXPECT_FALSE(std::filesystem::exists(dir / ".elastosph_previous"));
+  std::filesystem::remove(dir / "summary.json");
+  std::filesystem::remove_all(dir / "sph");
   // An empty folder the user made stays; one the run made goes.
   for (const bool made_by_user : {true, false})
     {
