@@ -148,8 +148,9 @@ namespace elastosph
 
     // Step size from the operator itself, plus what the springs (explicit
     // like L) can add to its largest eigenvalue.
-    step_eigenvalue = stable_step_eigenvalue(*op, disc->volume(), rho);
-    lambda_max      = step_eigenvalue.value + spring_bound;
+    step_eigenvalue   = stable_step_eigenvalue(*op, disc->volume(), rho);
+    lambda_max        = step_eigenvalue.value + spring_bound;
+    spring_eigenvalue = spring_bound;
     if (scene.sph.stabilization > 0)
       {
         // The damping beta (c_p / h) R is explicit like L: its rate enters
@@ -188,6 +189,11 @@ namespace elastosph
                               " with the Stabilization's damping (4 / (mu + "
                               "sqrt(mu^2 + 4 omega^2)), mu = " +
                               format_number(damping_rate)
+                        : fourth_order && spring_eigenvalue > 0
+                          ? "fourth-order integrator with the damping layer's "
+                            "explicit face springs (their eigenvalue bound " +
+                              format_number(spring_eigenvalue) +
+                              " and the operator's (doc/theory.md, section 6)"
                         : fourth_order ? "fourth-order integrator (2 sqrt(3) / "
                                          "sqrt(lambda_max)"
                                        : "leapfrog (2 / sqrt(lambda_max)") +
@@ -384,11 +390,31 @@ namespace elastosph
   double
   SPHSolver<dim>::time_step_bound() const
   {
-    // Leapfrog on the modified operator A + dt^2/12 A^2 is stable while
+    // Leapfrog on the modified operator A - dt^2/12 A^2 is stable while
     // dt^2 lambda (1 - dt^2 lambda / 12) <= 4 with 1 - dt^2 lambda / 12 >= 0,
     // i.e. for dt^2 lambda_max <= 12.
-    const double undamped =
-      (fourth_order ? 2.0 * std::sqrt(3.0) : 2.0) / std::sqrt(lambda_max);
+    //
+    // The damping layer's face springs S are explicit and outside the
+    // modified operator: the step is leapfrog on A - dt^2/12 A^2 + S, whose
+    // largest eigenvalue is at most max_{x <= X} (x - x^2/12) / dt^2 +
+    // sigma (Weyl; X = dt^2 lambda, sigma = lambda_max(S)). With x - x^2/12
+    // <= 3 that is dt^2 sigma <= 1 where sigma <= lambda / 6, otherwise the
+    // root of X - X^2/12 + dt^2 sigma = 4 below X = 6. (Counting sigma into
+    // lambda under 2 sqrt(3) let a 2D layer box at spacing 0.5 grow at its
+    // corners at 0.9 of that bound.)
+    const double lambda = lambda_max - spring_eigenvalue,
+                 sigma  = spring_eigenvalue;
+    double undamped     = 2.0 / std::sqrt(lambda_max);
+    if (fourth_order && sigma == 0)
+      undamped = 2.0 * std::sqrt(3.0) / std::sqrt(lambda);
+    else if (fourth_order && sigma <= lambda / 6)
+      undamped = std::min(2.0 * std::sqrt(3.0) / std::sqrt(lambda),
+                          1.0 / std::sqrt(sigma));
+    else if (fourth_order)
+      undamped =
+        std::sqrt(8.0 / (lambda + sigma +
+                         std::sqrt((lambda + sigma) * (lambda + sigma) -
+                                   4.0 / 3.0 * lambda * lambda)));
     // An explicit damping of rate mu (u_tt = -omega^2 u - mu u_t, the
     // velocity lagged by half a step) is stable with leapfrog while
     // dt^2 omega^2 + 2 dt mu <= 4, i.e. dt <= 4 / (mu + sqrt(mu^2 + 4

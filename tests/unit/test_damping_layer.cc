@@ -413,6 +413,56 @@ TEST(DampingLayer, AbsorbedEnergyClosesTheBalance)
     }
 }
 
+// The layer's face springs are explicit and outside the fourth-order
+// step's modified operator, so they do not get its sqrt(3): the step is
+// bounded by leapfrog's condition on A - dt^2/12 A^2 + S (doc/theory.md,
+// section 6). On the default 2D Lamb box at spacing 0.5 with a layer of 1.5
+// (the springs' bound about 1.6x the operator's eigenvalue) a run at that
+// bound stays bounded over 40 time units, while 0.9 of the old bound (2
+// sqrt(3) / sqrt(lambda + sigma), 1.6x larger) grows at the bottom
+// corners within them. The load is a long pulse, so that the pulse's step
+// cap does not hide the bound.
+TEST(DampingLayer, FourthOrderStepWithSprings)
+{
+  const auto scene_text = [](const std::string &time) {
+    return "set Dimension = 2\n"
+           "subsection SPH\n set Particle spacing = 0.5\n"
+           " set Smoothing length = 0.5\nend\n"
+           "subsection Boundary conditions\n set Free = 3\n"
+           " set Transmitting = 0, 1, 2\n set Damping layer width = 1.5\n"
+           "end\n"
+           "subsection Surface load\n set Time function = c6 bump\n"
+           " set Pulse duration = 40\nend\n"
+           "subsection Time\n set End time = 40\n" +
+           time +
+           "end\n"
+           "subsection Receivers\n set Interval = 0\nend\n"
+           "subsection Output\n set Directory = " +
+           output_dir() + "\n set Plot = false\nend\n";
+  };
+  const Scene at_bound =
+    read_scene_from_string(scene_text(" set Safety factor = 1\n"),
+                           "springs.prm");
+  const Domain<2> domain(at_bound);
+  SPHSolver<2>    solver(at_bound, domain);
+  const double    old_bound =
+    2 * std::sqrt(3.0) / std::sqrt(solver.largest_eigenvalue());
+  std::cout << "[measured] bound " << solver.time_step_bound()
+            << ", the old one " << old_bound << "\n";
+  EXPECT_LT(solver.time_step_bound(), 0.75 * old_bound);
+  std::ostringstream log;
+  EXPECT_NO_THROW(solver.run(log)) << log.str();
+
+  std::ostringstream old_step;
+  old_step << std::setprecision(17) << " set Time step = " << 0.9 * old_bound
+           << "\n set Force time step = true\n";
+  const Scene too_large =
+    read_scene_from_string(scene_text(old_step.str()), "springs_old.prm");
+  SPHSolver<2> unstable(too_large, domain);
+  EXPECT_THROW(unstable.run(log), InstabilityError);
+  std::filesystem::remove_all(output_dir());
+}
+
 // The table of doc/theory.md: widths, strengths and powers for both
 // methods. Minutes; skipped by scripts/test.sh (run it with
 // --gtest_filter=DampingLayerSlow.*).

@@ -126,9 +126,11 @@ namespace elastosph
       return lambda_max;
     }
     /// The integrator's stable step: 2 / sqrt(largest_eigenvalue())
-    /// (leapfrog), 2 sqrt(3) / sqrt(largest_eigenvalue()) (fourth order);
-    /// with the Stabilization's largest damping rate mu > 0, 4 / (mu +
-    /// sqrt(mu^2 + 4 omega^2)) for both (omega^2 = largest_eigenvalue()).
+    /// (leapfrog), 2 sqrt(3) / sqrt(largest_eigenvalue()) (fourth order,
+    /// without damping-layer springs; with them the bound of
+    /// time_step_bound()'s comment); with the Stabilization's largest
+    /// damping rate mu > 0, 4 / (mu + sqrt(mu^2 + 4 omega^2)) for both
+    /// (omega^2 = largest_eigenvalue()).
     double
     time_step_bound() const;
     double
@@ -235,6 +237,9 @@ namespace elastosph
 
     double setup_seconds = 0;
     double lambda_max    = 0;
+    // The damping-layer springs' share of lambda_max (explicit, outside the
+    // fourth-order step's modified operator).
+    double spring_eigenvalue = 0;
     // Upper bound of the Stabilization's damping rate (1/time), 0 without.
     double         damping_rate = 0;
     StepEigenvalue step_eigenvalue;
