@@ -4,6 +4,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace elastosph
 {
@@ -61,7 +64,13 @@ namespace elastosph
         sorted[fill[cell_id[i]]++] = i;
     }
 
-    const double r2 = radius * radius;
+    // Pairs at the radius itself (to rounding) are left out whatever the
+    // rounding: on a lattice whose spacing is not a binary fraction (0.1,
+    // 0.2) the neighbours at exactly 2 h would come and go with the last
+    // bit of their coordinates, and with them rows whose weights do not
+    // vanish there (the consistent scheme's corrections): an operator that
+    // is not translation invariant, and a symmetric pair that is not.
+    const double r2 = radius * radius * (1 - 1e-12);
     // Visit the 3^dim cells around a query; call f(j) for each neighbour.
     const auto for_neighbors = [&](const unsigned int a, auto &&f) {
       std::array<std::int64_t, dim> ca;
@@ -95,8 +104,21 @@ namespace elastosph
         for_neighbors(a, [&count](unsigned int) { ++count; });
         start[a + 1] = count;
       }
+    // The offsets are 32-bit, like the particle indices.
+    std::uint64_t total_pairs = 0;
     for (unsigned int a = 0; a < n_q; ++a)
-      start[a + 1] += start[a];
+      {
+        total_pairs += start[a + 1];
+        if (total_pairs > std::numeric_limits<unsigned int>::max())
+          throw std::length_error(
+            "neighbour list: more than " +
+            std::to_string(std::numeric_limits<unsigned int>::max()) +
+            " particle pairs within the kernel support (" +
+            std::to_string(n_q) +
+            " particles); use fewer particles (a larger Particle spacing) "
+            "or a smaller Smoothing length.");
+        start[a + 1] += start[a];
+      }
     index.resize(start[n_q]);
 #pragma omp parallel for schedule(static)
     for (unsigned int a = 0; a < n_q; ++a)

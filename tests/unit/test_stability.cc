@@ -17,6 +17,8 @@
 #include <array>
 #include <cmath>
 #include <iostream>
+#include <map>
+#include <sstream>
 
 using namespace elastosph;
 
@@ -226,6 +228,36 @@ namespace
                 0.05 * solver.time_step_bound());
   }
 } // namespace
+
+// At a spacing that is not a binary fraction (0.2) the lattice neighbours
+// at exactly the support radius 2 h come out of the neighbour search by
+// rounding, on one side of a particle and not the other. The consistent
+// scheme's rows have weights there (0.018 of a block of 136), so its
+// operator was not translation invariant and its symbol had 4213 of 4290
+// modes "growing". Now the pair at the radius is out on both sides: the
+// same row as at spacing 0.25, omega^2 s^2 the same, no growing mode.
+TEST(Stability, SymbolAtANonBinarySpacing)
+{
+  std::map<double, double> scaled_max;
+  for (const double s : {0.25, 0.2})
+    {
+      std::ostringstream text;
+      text << "set Dimension = 2\nsubsection SPH\n set Scheme = consistent\n"
+           << " set Particle spacing = " << s << "\nend\n";
+      const Scene scene  = read_scene_from_string(text.str(), "spacing.prm");
+      const auto  symbol = sph_lattice_symbol<2>(scene);
+      const auto  scan   = scan_zone(symbol, 64);
+      std::cout << "[measured] consistent scheme, spacing " << s
+                << ": invariance defect " << symbol.invariance_defect
+                << ", omega^2 max " << scan.max_eigenvalue << ", "
+                << scan.growing_modes << " growing of " << scan.n_samples
+                << "\n";
+      EXPECT_LT(symbol.invariance_defect, 1e-10) << s;
+      EXPECT_EQ(scan.growing_modes, 0u) << s;
+      scaled_max[s] = scan.max_eigenvalue * s * s;
+    }
+  EXPECT_NEAR(scaled_max[0.2], scaled_max[0.25], 1e-9 * scaled_max[0.25]);
+}
 
 TEST(Stability, SymbolMatchesAssembledOperator)
 {
