@@ -103,6 +103,15 @@ namespace elastosph::analysis
       if (std::abs(t[i + 1] - t[i] - dt) > 1e-6 * dt)
         throw std::invalid_argument(
           "time_shift: needs uniformly sampled traces");
+    // A trace that is zero over the window (no wave has arrived, or none
+    // computed) has no shift: every lag would correlate equally.
+    const auto zero = [&](const std::vector<double> &x) {
+      return std::all_of(x.begin() + w.first,
+                         x.begin() + w.second + 1,
+                         [](const double v) { return v == 0; });
+    };
+    if (zero(r) || zero(c))
+      return std::numeric_limits<double>::quiet_NaN();
     // C(k) = sum_i c[i + k] r[i] over window samples, for |k| < n.
     const long          N = static_cast<long>(n);
     std::vector<double> C(2 * N - 1, 0.0);

@@ -12,7 +12,7 @@
 namespace elastosph
 {
   bool
-  lamb_reference_applies(const Scene &scene, std::string *why)
+  is_lamb_problem(const Scene &scene, std::string *why)
   {
     const auto fail = [why](const std::string &reason) {
       if (why)
@@ -31,6 +31,19 @@ namespace elastosph
     if (!scene.traction.boundary_ids.empty() ||
         !scene.boundary.fixed_ids.empty())
       return fail("there are other tractions or fixed boundaries");
+    return true;
+  }
+
+  bool
+  lamb_reference_applies(const Scene &scene, std::string *why)
+  {
+    const auto fail = [why](const std::string &reason) {
+      if (why)
+        *why = reason;
+      return false;
+    };
+    if (!is_lamb_problem(scene, why))
+      return false;
     if (scene.receivers.points.empty())
       return fail("there are no receivers");
     for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
@@ -162,6 +175,38 @@ namespace elastosph
     return out;
   }
 
+  double
+  error_window_end(const Scene &scene, const unsigned int r)
+  {
+    // The traces end at End time, so does every window; without a surface
+    // load (SPH against FEM only) there is no source to time a reflection
+    // from, and on a Gmsh mesh no box face to reflect at (its corners are
+    // not the domain's): the window is the whole run.
+    double t_end = scene.time.end_time;
+    if (scene.receivers.error_window_end > 0)
+      t_end = std::min(t_end, scene.receivers.error_window_end);
+    else if (scene.surface_load.active() && scene.geometry.shape == Shape::box)
+      t_end =
+        std::min(t_end,
+                 analysis::first_reflection_time(scene.material.p_wave_speed(),
+                                                 scene.surface_load.center,
+                                                 scene.receivers.points[r],
+                                                 scene.geometry.lower_corner,
+                                                 scene.geometry.upper_corner));
+    return t_end;
+  }
+
+  bool
+  error_window_holds_samples(const Scene               &scene,
+                             const unsigned int         r,
+                             const std::vector<double> &times)
+  {
+    const double t_end = error_window_end(scene, r);
+    return std::count_if(times.begin(), times.end(), [&](const double t) {
+             return t >= 0 && t <= t_end;
+           }) >= 2;
+  }
+
   template <int dim>
   std::vector<analysis::ErrorRow>
   compare_traces(const Scene               &scene,
@@ -169,11 +214,8 @@ namespace elastosph
                  const ReceiverSeries<dim> &computed_series,
                  const std::string         &method_name)
   {
-    const auto          computed = resample(computed_series, reference.times());
-    std::vector<double> lo(scene.geometry.lower_corner),
-      hi(scene.geometry.upper_corner);
-    const std::vector<double>       source = scene.surface_load.center;
-    const char                     *axes   = "xyz";
+    const auto  computed = resample(computed_series, reference.times());
+    const char *axes     = "xyz";
     std::vector<analysis::ErrorRow> rows;
     for (unsigned int r = 0; r < computed.n_receivers(); ++r)
       {
@@ -183,22 +225,11 @@ namespace elastosph
               return std::isnan(x);
             }))
           continue;
-        // The traces end at End time, so does every window; without a
-        // surface load (SPH against FEM only) there is no source to time a
-        // reflection from, and on a Gmsh mesh no box face to reflect at
-        // (its corners are not the domain's): the window is the whole run.
-        double t_end = scene.time.end_time;
-        if (scene.receivers.error_window_end > 0)
-          t_end = std::min(t_end, scene.receivers.error_window_end);
-        else if (scene.surface_load.active() &&
-                 scene.geometry.shape == Shape::box)
-          t_end = std::min(
-            t_end,
-            analysis::first_reflection_time(scene.material.p_wave_speed(),
-                                            source,
-                                            scene.receivers.points[r],
-                                            lo,
-                                            hi));
+        // A window of fewer than two samples has no error (the caller
+        // says so, error_window_holds_samples()).
+        const double t_end = error_window_end(scene, r);
+        if (!error_window_holds_samples(scene, r, reference.times()))
+          continue;
         for (const bool velocity : {false, true})
           {
             const auto ref = velocity

@@ -31,8 +31,10 @@ namespace elastosph
     else
       lamb2.emplace(material, load);
 
-    // Kept points: away from the load, off the other (absorbing) faces and
-    // outside a damping layer (its motion is damped, not the solid's).
+    // Kept points: on the loaded top face (a free bottom is sampled too,
+    // but Lamb's solution is the top's), away from the load, off the other
+    // (absorbing) faces and outside a damping layer (its motion is damped,
+    // not the solid's).
     const auto  &lower = scene.geometry.lower_corner;
     const auto  &upper = scene.geometry.upper_corner;
     const double size  = std::abs(upper[0] - lower[0]);
@@ -52,7 +54,10 @@ namespace elastosph
             on_rim = on_rim || std::abs(p[d] - lower[d]) < 1e-9 * size ||
                      std::abs(p[d] - upper[d]) < 1e-9 * size;
           }
-        if (!on_rim && std::sqrt(r2) >= exclusion &&
+        const bool on_top =
+          std::abs(p[dim - 1] - upper[dim - 1]) <=
+          1e-9 * std::max(size, std::abs(upper[dim - 1] - lower[dim - 1]));
+        if (on_top && !on_rim && std::sqrt(r2) >= exclusion &&
             !(layer.coefficient(p) > 0))
           kept.push_back(i);
       }

@@ -567,6 +567,17 @@ namespace elastosph
                ++k)
             times.push_back(k * dt_out);
         }
+        if (!results.empty())
+          for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
+            if (!error_window_holds_samples(scene, r, times))
+              out << "Note: receiver " << r << " at "
+                  << format_point(&scene.receivers.points[r][0], dim)
+                  << ": its error window [0, " << error_window_end(scene, r)
+                  << "] holds fewer than two samples of the receivers' "
+                     "grid (every "
+                  << (times.size() > 1 ? times[1] : scene.time.end_time)
+                  << "): no error for it; a smaller Receivers/Interval (or "
+                     "a later Error window end) gives one.\n";
         if (!results.empty() && lamb_reference_applies(scene, &why))
           {
             for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
@@ -589,7 +600,7 @@ namespace elastosph
           out << "No analytic reference for this scene: " << why << ".\n";
         // SW4's surface measure at the requested times.
         std::vector<SurfaceErrorRow> surface_rows;
-        if (lamb_reference_applies(scene))
+        if (is_lamb_problem(scene))
           for (const auto &s : surfaces)
             if (!s.second.empty())
               for (const auto &row : surface_errors(scene, s.second, s.first))

@@ -849,6 +849,79 @@ TEST(CommandLine, ReceiverSeriesStartAtRestAndEndAtEndTime)
 // A receiver below the free surface has no exact solution: it gets no
 // error and a note, and the receivers on the surface keep theirs (one
 // such receiver removed the comparison for all of them).
+// Edge cases of the error measures, each of which lost or spoiled the
+// results before: (a) a receiver whose window (the reflection from a
+// nearby side, 0.29) holds fewer than two samples of the Interval 0.5 grid
+// threw after the run and removed everything; now it gets a note and no
+// error, the others keep theirs. (b) SW4's surface measure compared a free
+// bottom's points with the top's exact u_y (relative error 1); they are left
+// out, so the measure equals that of the scene with a transmitting bottom
+// (nothing from the bottom reaches the top by t = 2). (c) The surface
+// measure needs no receiver on the surface.
+TEST(CommandLine, ErrorMeasureEdgeCases)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_edges_" + std::to_string(::getpid()));
+  const std::string base =
+    "set Dimension = 2\nsubsection SPH\n set Particle spacing = 0.25\n"
+    "end\nsubsection Output\n set Directory = " +
+    dir.string() + "\n set Plot = false\nend\n";
+  const auto lines_of = [&](const std::string &file) {
+    std::ifstream            in(dir / file);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);)
+      lines.push_back(line);
+    return lines;
+  };
+
+  std::filesystem::remove_all(dir);
+  const auto short_window =
+    run("-",
+        base + "subsection Surface load\n set Center = 3, 0\nend\n"
+               "subsection Receivers\n set Points = 3, 0; 3.5, 0\n"
+               " set Interval = 0.5\nend\n"
+               "subsection Time\n set End time = 3\nend\n");
+  ASSERT_EQ(short_window.status, 0) << short_window.output;
+  EXPECT_NE(short_window.output.find("receiver 1 at (3.5, 0): its error "
+                                     "window [0, 0.288"),
+            std::string::npos)
+    << short_window.output;
+  unsigned int rows_0 = 0, rows_1 = 0;
+  for (const auto &line : lines_of("errors.csv"))
+    {
+      rows_0 += line.rfind("sph,0,", 0) == 0;
+      rows_1 += line.rfind("sph,1,", 0) == 0;
+    }
+  EXPECT_EQ(rows_0, 2u);
+  EXPECT_EQ(rows_1, 0u);
+
+  std::vector<std::vector<std::string>> surface;
+  for (const std::string bottom :
+       {" set Free = 2, 3\n set Transmitting = 0, 1\n",
+        " set Free = 3\n set Transmitting = 0, 1, 2\n",
+        " set Free = 3\n set Transmitting = 0, 1, 2\n"})
+    {
+      std::filesystem::remove_all(dir);
+      const bool buried = surface.size() == 2;
+      const auto r      = run("-",
+                         base + "subsection Boundary conditions\n" + bottom +
+                           "end\nsubsection Time\n set End time = 2\nend\n"
+                                "subsection Receivers\n set Surface times = 1, 2\n" +
+                           (buried ? " set Points = 0, -1\n" : "") + "end\n");
+      ASSERT_EQ(r.status, 0) << r.output;
+      surface.push_back(lines_of("surface_errors.csv"));
+      ASSERT_EQ(surface.back().size(), 3u) << r.output; // header, 2 times
+    }
+  for (unsigned int i = 1; i < 3; ++i)
+    {
+      std::cout << "[measured] surface errors, free bottom: " << surface[0][i]
+                << "; transmitting bottom: " << surface[1][i] << "\n";
+      EXPECT_EQ(surface[0][i], surface[1][i]);
+      EXPECT_EQ(surface[2][i], surface[1][i]);
+    }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CommandLine, ReceiversBelowTheSurfaceGetNoErrorOnly)
 {
   const auto dir = std::filesystem::temp_directory_path() /

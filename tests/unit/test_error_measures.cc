@@ -63,6 +63,11 @@ TEST(ErrorMeasures, KnownShift)
       const auto c = pulse(t, d, 0.7);
       EXPECT_NEAR(time_shift(t, r, c, 0, 5), d, 5e-4) << d;
     }
+  // A reference that is zero over the window (no wave arrived yet) has no
+  // shift (the first lag, -5, came out before), nor has a zero trace.
+  const std::vector<double> zero(t.size(), 0.0);
+  EXPECT_TRUE(std::isnan(time_shift(t, zero, r, 0, 5)));
+  EXPECT_TRUE(std::isnan(time_shift(t, r, zero, 0, 5)));
   // A small shift d lowers the zero-lag correlation below 1, and the L2
   // error is d |r'| / |r| to first order: for g(x) = (1 - 2 x^2) e^{-x^2},
   // x = (t - 2) / 0.25, the Gaussian moments give int g^2 = 3/4 sqrt(pi/2)

@@ -44,6 +44,7 @@ namespace elastosph::analysis
    * refined below one sample by a parabola through the peak and its two
    * neighbours. Positive: the computed trace arrives later. Needs (nearly)
    * uniform sampling (relative deviation of the steps < 1e-6, else throws).
+   * NaN when either trace is zero over the whole window.
    */
   double
   time_shift(const std::vector<double> &t,

@@ -13,11 +13,19 @@ namespace elastosph
   struct Scene;
 
   /**
-   * Does the scene have Lamb's problem as its exact reference? It does when
-   * the domain is a box, the surface load acts on its top face (id 5 in 3D,
-   * 3 in 2D; z resp. y up) with no other traction or fixed boundary, and
-   * some receiver lies on that face (the others get no reference:
-   * on_lamb_surface()). Otherwise @p why says what is missing.
+   * Is the scene Lamb's problem? It is when the domain is a box and the
+   * surface load acts on its top face (id 5 in 3D, 3 in 2D; z resp. y up)
+   * with no other traction or fixed boundary. Otherwise @p why says what
+   * is missing.
+   */
+  bool
+  is_lamb_problem(const Scene &scene, std::string *why = nullptr);
+
+  /**
+   * Do the scene's receivers have Lamb's problem as their exact reference?
+   * They do when is_lamb_problem() and some receiver lies on the top face
+   * (the others get no reference: on_lamb_surface()). Otherwise @p why says
+   * what is missing.
    */
   bool
   lamb_reference_applies(const Scene &scene, std::string *why = nullptr);
@@ -49,6 +57,17 @@ namespace elastosph
   ReceiverSeries<dim>
   resample(const ReceiverSeries<dim> &series, const std::vector<double> &times);
 
+  /// The end of receiver @p r's error window (see compare_traces()).
+  double
+  error_window_end(const Scene &scene, unsigned int r);
+
+  /// Whether that window holds two or more of @p times (else the receiver
+  /// has no error: compare_traces() leaves it out).
+  bool
+  error_window_holds_samples(const Scene               &scene,
+                             unsigned int               r,
+                             const std::vector<double> &times);
+
   /**
    * Error rows of @p computed against @p reference (same receivers; the
    * computed series is resampled to the reference times) for the vertical
@@ -58,7 +77,8 @@ namespace elastosph
    * (capped at the end time). From the nearest edge of a patch load the
    * reflection arrives up to half width x sqrt(2) / c_p earlier; the
    * window may hold that much reflected P (doc/benchmarks.md: 0.29 at
-   * (2, 0, 0) on the Lamb scene).
+   * (2, 0, 0) on the Lamb scene). Receivers whose window holds fewer than
+   * two reference times get no rows.
    */
   template <int dim>
   std::vector<analysis::ErrorRow>

@@ -31,7 +31,7 @@ namespace elastosph
    * Lamb test: over the free-surface points of @p samples, without those
    * within 4 resolutions (plus the load's half width) of the load centre
    * and those that also lie on a non-free face (the absorbing boundary).
-   * The scene must pass lamb_reference_applies().
+   * The scene must pass is_lamb_problem().
    */
   template <int dim>
   std::vector<SurfaceErrorRow>
