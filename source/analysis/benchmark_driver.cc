@@ -165,6 +165,21 @@ namespace elastosph
     return fem_ranks_entry;
   }
 
+  namespace
+  {
+    // The program's default of a scene entry.
+    std::string
+    scene_default(const std::string &subsection, const std::string &entry)
+    {
+      dealii::ParameterHandler prm;
+      Scene::declare_parameters(prm);
+      prm.enter_subsection(subsection);
+      const std::string value = prm.get(entry);
+      prm.leave_subsection();
+      return value;
+    }
+  } // namespace
+
   void
   BenchmarkParameters::declare_parameters(dealii::ParameterHandler &prm)
   {
@@ -233,8 +248,9 @@ namespace elastosph
       "scheme with Summation by parts order = 4, 'summation by parts highest "
       "order' the default scheme with Summation by parts closure = highest "
       "order, a scheme name followed by ' leapfrog' runs with Time / "
-      "Integrator = leapfrog. The ratio h / spacing of the base scene is "
-      "kept.");
+      "Integrator = leapfrog. Each configuration sets these three entries "
+      "(to the defaults where its name says nothing), whatever the base "
+      "scene sets. The ratio h / spacing of the base scene is kept.");
     prm.declare_entry("FEM runs",
                       "1: 0.5; 2: 0.5",
                       Patterns::Anything(),
@@ -472,16 +488,28 @@ namespace elastosph
           scheme.resize(scheme.size() - suffix.size());
           return true;
         };
-        if (strip(" leapfrog"))
-          extra.emplace_back("Time/Integrator", "leapfrog");
-        if (strip(" highest order"))
-          extra.emplace_back("SPH/Summation by parts closure", "highest order");
+        // Each variant sets every entry the variant names choose, to the
+        // program's default where the name does not say otherwise: a base
+        // scene's own Integrator or order would make the rows' labels lie.
+        extra.emplace_back("Time/Integrator",
+                           strip(" leapfrog")
+                             ? "leapfrog"
+                             : scene_default("Time", "Integrator"));
         const std::string sbp = "summation by parts", tag = sbp + " order ";
+        std::string       closure =
+          strip(" highest order")
+                  ? "highest order"
+                  : scene_default("SPH", "Summation by parts closure");
+        std::string order = scene_default("SPH", "Summation by parts order");
         if (scheme.rfind(tag, 0) == 0)
           {
-            extra.emplace_back("SPH/Summation by parts order",
-                               scheme.substr(tag.size()));
+            order  = scheme.substr(tag.size());
             scheme = sbp;
+          }
+        if (scheme == sbp)
+          {
+            extra.emplace_back("SPH/Summation by parts closure", closure);
+            extra.emplace_back("SPH/Summation by parts order", order);
           }
         for (unsigned int i = 0; i < (quick ? 1u : s.second.size()); ++i)
           sph(scheme, s.first, s.second[i], ratio, extra);
@@ -800,10 +828,11 @@ namespace elastosph
         row.err_max = worst;
     }
 
+    // The .csv and .md tables of the rows so far (after each run, so that
+    // an interrupted sweep leaves both tables of the finished runs).
     void
     write_tables(const BenchmarkParameters       &sweep,
-                 const std::vector<BenchmarkRow> &rows,
-                 const bool                       final)
+                 const std::vector<BenchmarkRow> &rows)
     {
       std::filesystem::create_directories(sweep.directory);
       const std::string   base = sweep.directory + "/" + sweep.name;
@@ -858,9 +887,7 @@ namespace elastosph
           }
       }
       std::filesystem::rename(base + ".csv.tmp", base + ".csv");
-      if (!final)
-        return;
-      std::ofstream md(base + ".md");
+      std::ostringstream md;
       md << "| method | variant | spacing / cell | h/s | p | particles / DoFs "
             "| steps | set-up s | solve s | total s | peak MB | err centre "
             "| err outside | err max |";
@@ -887,8 +914,12 @@ namespace elastosph
       md << "\nCores: the SPH runs use " << BenchmarkParameters::sph_threads()
          << " OpenMP thread(s), the FEM runs " << sweep.fem_ranks()
          << " MPI rank(s) of one thread (Benchmark / FEM ranks).\n";
+      const auto write_md = [&]() {
+        std::ofstream(base + ".md.tmp") << md.str();
+        std::filesystem::rename(base + ".md.tmp", base + ".md");
+      };
       if (n_receivers == 0)
-        return;
+        return write_md();
       // Per receiver: the error and the observed order log(e_coarse /
       // e_fine) / log(r_coarse / r_fine) between consecutive resolutions of
       // a series (the convergence target reads these).
@@ -938,6 +969,7 @@ namespace elastosph
             }
           md << " " << worst << " |\n";
         }
+      write_md();
     }
   } // namespace
 
@@ -987,6 +1019,10 @@ namespace elastosph
     BenchmarkParameters sweep;
     sweep.parse_parameters(prm, sweep_file);
     const auto configs = sweep.configurations();
+    if (configs.empty())
+      throw InputError(sweep_file +
+                       ": subsection 'Benchmark': SPH runs, FEM runs and "
+                       "Ablations are all empty: there is nothing to run.");
 
     // Check every scene first: a bad configuration stops the sweep before
     // anything runs.
@@ -1014,8 +1050,8 @@ namespace elastosph
     const auto                configs = sweep.configurations();
 
     out << "Benchmark " << sweep.name << ": " << configs.size()
-        << " configurations of " << sweep.scene_file
-        << (sweep.quick ? " (quick)" : "") << "; SPH on "
+        << (configs.size() == 1 ? " configuration of " : " configurations of ")
+        << sweep.scene_file << (sweep.quick ? " (quick)" : "") << "; SPH on "
         << BenchmarkParameters::sph_threads() << " OpenMP thread(s), FEM on "
         << sweep.fem_ranks() << " MPI rank(s)\n";
     if (sweep.fem_ranks_entry == 0 && sweep.launcher.empty() &&
@@ -1025,6 +1061,11 @@ namespace elastosph
           << BenchmarkParameters::sph_threads()
           << " threads: compare their times with that in mind (install "
              "openmpi-bin, or set OMP_NUM_THREADS=1).\n";
+    // The tables are rewritten after each run; an earlier sweep's plot
+    // would stand beside them until the end.
+    const std::string base = sweep.directory + "/" + sweep.name;
+    std::error_code   stale;
+    std::filesystem::remove(base + ".png", stale);
     std::vector<BenchmarkRow> rows;
     for (unsigned int i = 0; i < configs.size(); ++i)
       {
@@ -1081,20 +1122,28 @@ namespace elastosph
             << (row.status == "ok" ? "" : " (see " + dir + "/log.txt)")
             << std::endl;
         rows.push_back(row);
-        write_tables(sweep, rows, false);
+        write_tables(sweep, rows);
       }
-    write_tables(sweep, rows, true);
-    const std::string base = sweep.directory + "/" + sweep.name;
+    write_tables(sweep, rows);
     out << "Tables: " << base << ".csv, " << base << ".md\n";
-    const std::string script =
-      std::string(ELASTOSPH_SOURCE_DIR) + "/scripts/plot_benchmark.py";
-    const std::string command =
-      "/usr/bin/python3 -c 'import matplotlib' 2>/dev/null && "
-      "/usr/bin/python3 '" +
-      script + "' '" + base + ".csv' '" + base + ".png' > /dev/null 2>&1";
-    if (std::system(command.c_str()) == 0)
+    // Paths in single quotes, a quote in them closed and escaped.
+    const auto quoted = [](const std::string &path) {
+      std::string q = "'";
+      for (const char c : path)
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      return q + "'";
+    };
+    if (std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") != 0)
+      out << "Plot skipped (python3-matplotlib not available).\n";
+    else if (std::system(("/usr/bin/python3 " +
+                          quoted(std::string(ELASTOSPH_SOURCE_DIR) +
+                                 "/scripts/plot_benchmark.py") +
+                          " " + quoted(base + ".csv") + " " +
+                          quoted(base + ".png") + " > /dev/null 2>&1")
+                           .c_str()) == 0)
       out << "Plot: " << base << ".png\n";
     else
-      out << "Plot skipped (python3-matplotlib not available).\n";
+      out << "Plot skipped: scripts/plot_benchmark.py failed on " << base
+          << ".csv.\n";
   }
 } // namespace elastosph

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 
 namespace
@@ -203,6 +204,10 @@ main(int argc, char **argv)
         {
           if (root)
             {
+              // The scene as a run would check it, with its messages, and
+              // before anything is computed or written.
+              std::ostringstream report;
+              elastosph::validate_scene(scene, report);
               // Before the analysis (minutes on a large box), not after it.
               const std::string dir = scene.output.directory + "/analysis";
               std::error_code   ec;

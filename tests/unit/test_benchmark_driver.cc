@@ -120,6 +120,58 @@ TEST(BenchmarkDriver, ConfigurationsCarryTheirOverrides)
   EXPECT_EQ(fem.fem.polynomial_degree, 4u);
 }
 
+// A variant's name says what runs, whatever the base scene sets: with a
+// base scene of order 4, the highest-order closure and leapfrog, the plain
+// 'summation by parts' is still the default (order 6, the optimised
+// closure, the automatic integrator); before, all variants ran the base
+// scene's order 4 under their own labels.
+TEST(BenchmarkDriver, VariantsSetWhatTheirNamesSay)
+{
+  const auto dir  = scratch("variants");
+  const auto base = dir / "base.prm";
+  {
+    std::ifstream in(lamb_scene);
+    std::ofstream(base)
+      << in.rdbuf()
+      << "\nsubsection SPH\n set Summation by parts order = 4\n"
+         " set Summation by parts closure = highest order\n"
+         "end\nsubsection Time\n set Integrator = leapfrog\n"
+         "end\n";
+  }
+  const auto configs =
+    parse_sweep(" set Scene = " + base.string() +
+                  "\n set SPH runs = summation by parts: 0.5; summation by "
+                  "parts order 4: 0.5; summation by parts highest order: 0.5; "
+                  "summation by parts leapfrog: 0.5; paper: 0.5\n"
+                  " set FEM runs =\n",
+                dir)
+      .configurations();
+  ASSERT_EQ(configs.size(), 5u);
+  struct Expected
+  {
+    unsigned int order;
+    SBPClosure   closure;
+    Integrator   integrator;
+  };
+  const Expected expected[] = {
+    {6, SBPClosure::optimised, Integrator::automatic},
+    {4, SBPClosure::optimised, Integrator::automatic},
+    {6, SBPClosure::highest_order, Integrator::automatic},
+    {6, SBPClosure::optimised, Integrator::leapfrog}};
+  for (unsigned int i = 0; i < 4; ++i)
+    {
+      const Scene scene = read_scene(base.string(), configs[i].prm_lines());
+      EXPECT_EQ(scene.sph.scheme, Scheme::summation_by_parts) << i;
+      EXPECT_EQ(scene.sph.sbp_order, expected[i].order) << configs[i].id();
+      EXPECT_EQ(scene.sph.sbp_closure, expected[i].closure) << configs[i].id();
+      EXPECT_EQ(scene.time.integrator, expected[i].integrator)
+        << configs[i].id();
+    }
+  const Scene paper = read_scene(base.string(), configs[4].prm_lines());
+  EXPECT_EQ(paper.time.integrator, Integrator::automatic);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(BenchmarkDriver, QuickSweepWritesTheTable)
 {
   const auto dir   = scratch("quick");
@@ -235,6 +287,12 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
     EXPECT_EQ(status, 1);
     EXPECT_NE(output.find("'SPH runs'"), std::string::npos) << output;
     EXPECT_NE(output.find("must decrease"), std::string::npos) << output;
+  }
+  {
+    const auto [status, output] =
+      sweep_with(" set SPH runs =\n set FEM runs =\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("nothing to run"), std::string::npos) << output;
   }
   {
     // An entry every configuration sets itself would be ignored.

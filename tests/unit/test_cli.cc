@@ -433,6 +433,26 @@ TEST(CommandLine, UnknownOptionAndMissingFile)
   EXPECT_EQ(analyze.status, 1) << analyze.output;
   EXPECT_NE(analyze.output.find("entry 'Directory'"), std::string::npos)
     << analyze.output;
+  // ... and the scene as a run would, before any symbol is computed: a 2D
+  // box of 8 spacings is too small for the order-6 closures (the analyser
+  // found it after the lattice symbols, in a message without its entry,
+  // and left an empty analysis folder).
+  const auto small_dir = std::filesystem::temp_directory_path() /
+                         ("elastosph_cli_small_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(small_dir);
+  const auto small =
+    run("--analyze -",
+        "set Dimension = 2\nsubsection Geometry\n set Lower corner = -2, -4\n"
+        " set Upper corner = 2, 0\nend\nsubsection Surface load\n"
+        " set Center = 0, 0\nend\nsubsection Receivers\n set Points = 0, 0\n"
+        "end\nsubsection Output\n set Directory = " +
+          small_dir.string() + "\nend\n");
+  EXPECT_EQ(small.status, 1) << small.output;
+  EXPECT_NE(small.output.find("entry 'Particle spacing'"), std::string::npos)
+    << small.output;
+  EXPECT_EQ(small.output.find("lattice symbol"), std::string::npos)
+    << small.output;
+  EXPECT_FALSE(std::filesystem::exists(small_dir));
   const auto both = run("--validate --analyze -");
   EXPECT_EQ(both.status, 2);
   EXPECT_NE(both.output.find("exclude each other"), std::string::npos)
