@@ -32,7 +32,9 @@ namespace
     "  --print-benchmark-parameters\n"
     "                       the same for a sweep file's Benchmark section\n"
     "  --version            program, deal.II and build options\n"
-    "  --help               this text\n";
+    "  --help               this text\n"
+    "Exit status: 0 done, 1 bad scene or sweep, 2 bad command line, 3 the\n"
+    "run went unstable, 4 any other failure.\n";
 
   // Started by an MPI launcher (Open MPI, MPICH's hydra, PMIx)?
   bool

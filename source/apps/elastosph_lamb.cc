@@ -9,6 +9,7 @@
 #include <elastosph/analytic/lamb_2d.h>
 #include <elastosph/analytic/lamb_3d.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
@@ -49,9 +50,9 @@ namespace
       {
         pos = 0;
       }
-    if (pos != value.size() || value.empty())
+    if (pos != value.size() || value.empty() || !std::isfinite(v))
       throw std::invalid_argument("option " + name + ": '" + value +
-                                  "' is not a number");
+                                  "' is not a finite number");
     return v;
   }
 
@@ -112,7 +113,13 @@ main(int argc, char **argv)
             throw std::invalid_argument("unknown option '" + a + "'");
           if (i + 1 >= argc)
             throw std::invalid_argument("option " + a + " needs a value");
-          opt[a == "--centre" ? "--center" : a] = argv[++i];
+          const std::string key = a == "--centre" ? "--center" : a;
+          if (opt.count(key))
+            throw std::invalid_argument(
+              "option " + key +
+              " given twice (one receiver per call: run it once per "
+              "receiver)");
+          opt[key] = argv[++i];
         }
       auto get = [&](const std::string &k, double def) {
         return opt.count(k) ? to_double(k, opt[k]) : def;
@@ -126,6 +133,14 @@ main(int argc, char **argv)
       m.lambda = get("--lambda", 1.0);
       m.mu     = get("--mu", 1.0);
       m.rho    = get("--rho", 1.0);
+      if (!(m.rho > 0))
+        throw std::invalid_argument("option --rho: must be > 0");
+      if (!(m.mu > 0))
+        throw std::invalid_argument("option --mu: must be > 0");
+      if (!(m.lambda >= 0))
+        throw std::invalid_argument(
+          "option --lambda: must be >= 0 (the references need Poisson's "
+          "ratio in [0, 1/2))");
 
       SurfaceLoad load;
       load.half_width = point ? 0.0 : get("--half-width", 0.5);
@@ -138,7 +153,10 @@ main(int argc, char **argv)
         load.time_function = parse_time_function(opt["--time-function"]);
       if (opt.count("--center"))
         {
-          const auto c   = to_list("--center", opt["--center"]);
+          const auto c = to_list("--center", opt["--center"]);
+          if (dim == 2 && c.size() > 1 && c[1] != 0.0)
+            throw std::invalid_argument(
+              "option --center: in 2D give the surface coordinate x only");
           load.centre[0] = c[0];
           load.centre[1] = c.size() > 1 ? c[1] : 0.0;
         }
@@ -148,6 +166,13 @@ main(int argc, char **argv)
       if (dim == 2 && rec.size() != 1 && rec[1] != 0.0)
         throw std::invalid_argument(
           "option --receiver: in 2D give the surface coordinate x only");
+      if (point && std::hypot(rec[0] - load.centre[0],
+                              (rec.size() > 1 ? rec[1] : 0.0) -
+                                (dim == 3 ? load.centre[1] : 0.0)) == 0)
+        throw std::invalid_argument(
+          "option --receiver: at the point (line) load, where the exact "
+          "solution is singular; move it off the load or give the load a "
+          "--half-width");
 
       const double t0 = get("--t0", 0.0), t1 = get("--t1", 8.0);
       const double nn = get("--n", 801);
@@ -169,7 +194,9 @@ main(int argc, char **argv)
 
       std::ostringstream out;
       out << std::setprecision(12);
-      out << "t,uz,vz\n";
+      // The vertical component: z in 3D, y in 2D (as the main program's
+      // files name it).
+      out << (dim == 3 ? "t,uz,vz\n" : "t,uy,vy\n");
       for (long i = 0; i < n; ++i)
         out << tr.time[i] << ',' << tr.displacement_z[i] << ','
             << tr.velocity_z[i] << '\n';

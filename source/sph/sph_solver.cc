@@ -11,6 +11,7 @@
 #include <elastosph/sph/sph_solver.h>
 
 #include <deal.II/base/function_parser.h>
+#include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/timer.h>
 
 #include <algorithm>
@@ -126,9 +127,12 @@ namespace elastosph
             has_row[row.a] = true;
             const double d = layer.coefficient(ps.position[row.a]);
             damped_spring.push_back((0.5 * d) * row.D);
-            // lambda_max(S_a) <= |S_a|_F (symmetric positive semidefinite).
-            spring_bound =
-              std::max(spring_bound, damped_spring.back().norm() / rho);
+            // lambda_max(S_a), S_a symmetric (the Frobenius norm it took
+            // before is up to sqrt(dim) larger: 1.29x on a face).
+            spring_bound = std::max(spring_bound,
+                                    dealii::eigenvalues(dealii::symmetrize(
+                                      damped_spring.back()))[0] /
+                                      rho);
             for (unsigned int i = 0; i < dim; ++i)
               row.D[i][i] += rho * d;
           }
@@ -337,28 +341,7 @@ namespace elastosph
       assign_on_huge_pages(*state, n * dim);
     fixed_next.assign(fixed.size() * dim, 0.0);
     fixed_velocity.assign(fixed.size() * dim, 0.0);
-    // Fixed rows start on their prescribed motion, as the FEM's do: u^0 =
-    // g(0), v^{-1/2} = (g(0) - g(-dt)) / dt (the step moves them on to
-    // g(t_{n+1}); starting at rest they jumped to g in the first step).
-    for (std::size_t k = 0; k < fixed.size(); ++k)
-      for (unsigned int d = 0; d < dim; ++d)
-        {
-          const auto       &x  = disc->particles().position[fixed[k]];
-          const std::size_t i  = std::size_t(fixed[k]) * dim + d;
-          const double      g0 = fixed_displacement(x, d, 0.0);
-          const double      g1 = fixed_displacement(x, d, dt);
-          if (!std::isfinite(g0) || !std::isfinite(g1))
-            scene.fail("Boundary conditions",
-                       "Fixed displacement",
-                       "component " + std::to_string(d) + " is not finite at " +
-                         format_point(&x[0], dim) + " at t = " +
-                         (std::isfinite(g0) ? format_number(dt) : "0") + ".");
-          // g(-dt), or where g is not defined before t = 0 the forward
-          // difference (fixed_displacement's continuation), as the FEM does.
-          u[i]      = g0;
-          v_half[i] = (g0 - fixed_displacement(x, d, -dt)) / dt;
-          v_now[i]  = v_half[i];
-        }
+    impose_fixed_start();
     {
       std::vector<bool> loaded_row(n, false);
       for (const unsigned int a : loaded)
@@ -439,6 +422,36 @@ namespace elastosph
     time        = 0;
     step_number = 0;
     load_work = absorbed = work_ahead = 0;
+    // The caller's state everywhere but on the fixed rows, which follow g.
+    impose_fixed_start();
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::impose_fixed_start()
+  {
+    // Fixed rows start on their prescribed motion, as the FEM's do: u^0 =
+    // g(0), v^{-1/2} = (g(0) - g(-dt)) / dt (the step moves them on to
+    // g(t_{n+1}); starting at rest they jumped to g in the first step).
+    for (std::size_t k = 0; k < fixed.size(); ++k)
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          const auto       &x  = disc->particles().position[fixed[k]];
+          const std::size_t i  = std::size_t(fixed[k]) * dim + d;
+          const double      g0 = fixed_displacement(x, d, 0.0);
+          const double      g1 = fixed_displacement(x, d, dt);
+          if (!std::isfinite(g0) || !std::isfinite(g1))
+            scene.fail("Boundary conditions",
+                       "Fixed displacement",
+                       "component " + std::to_string(d) + " is not finite at " +
+                         format_point(&x[0], dim) + " at t = " +
+                         (std::isfinite(g0) ? format_number(dt) : "0") + ".");
+          // g(-dt), or where g is not defined before t = 0 the forward
+          // difference (fixed_displacement's continuation), as the FEM does.
+          u[i]      = g0;
+          v_half[i] = (g0 - fixed_displacement(x, d, -dt)) / dt;
+          v_now[i]  = v_half[i];
+        }
   }
 
   template <int dim>

@@ -609,6 +609,27 @@ TEST(Lamb3D, LambProgramPrintsTheTraces)
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.output.find("--receiver is required"), std::string::npos)
     << bad.output;
+  // So are arguments it used to take silently: a second receiver (it
+  // replaced the first), a 2D centre off the surface line (its y was
+  // dropped), a receiver at nan (zeros), a negative lambda (named as a
+  // Poisson ratio of -inf), a receiver at a point load (named as a class).
+  for (const auto &[args, words] :
+       std::vector<std::pair<std::string, std::string>>{
+         {"--receiver 2,0 --receiver 1,0", "--receiver given twice"},
+         {"--dim 2 --center 0,3 --receiver 1", "--center: in 2D"},
+         {"--receiver nan,0", "not a finite number"},
+         {"--lambda -1 --receiver 2,0", "--lambda: must be >= 0"},
+         {"--point --receiver 0,0", "--receiver: at the point"}})
+    {
+      const auto refused = run_lamb(args);
+      EXPECT_EQ(refused.status, 2) << args;
+      EXPECT_NE(refused.output.find(words), std::string::npos)
+        << args << ": " << refused.output;
+    }
+  // The 2D vertical component is y, as in the main program's files.
+  const auto strip_header = run_lamb("--dim 2 --receiver 1 --n 2");
+  EXPECT_EQ(strip_header.output.rfind("t,uy,vy\n", 0), 0u)
+    << strip_header.output;
 }
 
 TEST(Lamb3D, InvalidInputThrows)

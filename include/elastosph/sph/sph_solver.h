@@ -139,7 +139,8 @@ namespace elastosph
       return dt;
     }
 
-    /// Set u^0 and v^{-1/2} (interleaved, dim per real particle).
+    /// Set u^0 and v^{-1/2} (interleaved, dim per real particle); the fixed
+    /// rows keep their prescribed start (g(0) and its backward difference).
     void
     set_state(const std::vector<double> &u, const std::vector<double> &v);
     /**
@@ -190,6 +191,9 @@ namespace elastosph
     deconvolve(const std::vector<double> &field) const;
 
   private:
+    // u^0 = g(0) and v^{-1/2} = (g(0) - g(-dt)) / dt on the fixed rows.
+    void
+    impose_fixed_start();
     void
     compute_forces(double t);
     /// Lf = L f + rho F_tt, so that the fourth-order integrator's force is
