@@ -157,7 +157,10 @@ namespace elastosph
       const unsigned int n_vertices = mesh.n_vertices();
       std::vector<int>   index(n_vertices, -1);
       ParticleSet<dim>   particles;
-      particles.spacing    = s;
+      // The vertices' spacing is the refined mesh's, at most s (0.25 for s
+      // = 0.3 on a unit-cell mesh): the load's patches, the virtual layers
+      // and the wide stencils of the consistent scheme measure with it.
+      particles.spacing    = longest_edge();
       const auto &vertices = mesh.get_vertices();
       for (const auto &cell : mesh.active_cell_iterators())
         for (const unsigned int v : cell->vertex_indices())
@@ -196,7 +199,8 @@ namespace elastosph
           {
             const auto n = particles.normal(a);
             for (unsigned int k = 1; k <= scene.sph.virtual_layers; ++k)
-              particles.position.push_back(particles.position[a] + k * s * n);
+              particles.position.push_back(particles.position[a] +
+                                           k * particles.spacing * n);
           }
       return particles;
     }

@@ -111,7 +111,10 @@ namespace elastosph
                       "0.5",
                       Patterns::Double(0.0),
                       "Lattice spacing of the particles (length), > 0. For a "
-                      "box it must divide every side length.");
+                      "box it must divide every side length. On a Gmsh mesh "
+                      "the particles are the vertices of the mesh refined "
+                      "until no edge is longer than this; their spacing is "
+                      "the longest edge then (--validate prints it).");
     prm.declare_entry("Smoothing length",
                       "0",
                       Patterns::Double(0.0),

@@ -1136,7 +1136,15 @@ namespace elastosph
         << " (ratio " << dt / time_step_bound() << "; "
         << (step_eigenvalue.lanczos ? "Lanczos" : "power iteration") << ", "
         << step_eigenvalue.applications << " operator applications), "
-        << n_steps << " steps to t = " << scene.time.end_time << std::endl;
+        << n_steps << " steps to t = " << scene.time.end_time;
+    // Say why an automatic step sits well below the safety factor's.
+    const double pulse_cap =
+      fourth_order ? scene.pulse_step_limit() / 4 : scene.pulse_step_limit();
+    if (scene.time.time_step == 0 &&
+        scene.time.safety_factor * time_step_bound() > pulse_cap * (1 + 1e-9))
+      log << " (the step follows the load's pulse: at most Pulse duration / "
+          << (fourth_order ? 16 : 4) << ")";
+    log << std::endl;
 
     const std::string dir = scene.output.directory +
                             (scene.output.directory.empty() ? "" : "/") + "sph";

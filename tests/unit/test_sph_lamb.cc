@@ -135,9 +135,9 @@ TEST(SPHLamb, DefaultSchemeFirstStepOverTheWholeTrace)
     e.push_back(lamb_vz_errors(scene + spacing_lines(s), false));
   ASSERT_EQ(e[0].size(), 7u);
   ASSERT_EQ(e[1].size(), 7u);
-  // Measured (here and in the sweep): orders 2.83, 1.59, 2.07, 2.37, 1.84,
-  // 2.06, 2.58 at r0-r6; at spacing 0.25 0.090 at the centre and
-  // 0.080-0.122 outside. On the 7 x 7 x 7 box with the short window the
+  // Measured (here and in the sweep): orders 2.87, 1.56, 2.05, 2.33, 1.85,
+  // 2.05, 2.56 at r0-r6; at spacing 0.25 0.088 at the centre and
+  // 0.081-0.125 outside. On the 7 x 7 x 7 box with the short window the
   // same step has 0.32-0.84 at three of these (DefaultSchemeConverges).
   for (unsigned int r = 0; r < 7; ++r)
     {

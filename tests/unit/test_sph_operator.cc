@@ -391,6 +391,44 @@ TEST(SPHOperator, PointForceTotal)
       }
 }
 
+// The square load's overlap rule on a Gmsh mesh: the patches are the
+// vertices' (the mesh refined until no edge exceeds the Particle spacing),
+// so they must measure with the vertices' spacing, not the requested one.
+// On tests/data/small_box.msh (unit cells) a spacing of 0.3 gives vertices
+// 0.25 apart, and the total force of the 0.7 x 0.7 square read -0.444
+// (0.2: -0.517) against the exact -0.49.
+TEST(SPHOperator, SquareLoadTotalOnAGmshMesh)
+{
+  for (const double s : {0.3, 0.25, 0.2, 0.14})
+    {
+      std::ostringstream text;
+      text << "subsection Geometry\n set Shape = gmsh\n set Mesh file = "
+           << ELASTOSPH_TEST_DATA << "/small_box.msh\nend\n"
+           << "subsection SPH\n set Scheme = consistent\n"
+           << " set Particle spacing = " << s
+           << "\n set Smoothing length = " << s
+           << "\nend\nsubsection Boundary conditions\n set Free = 2\n"
+           << " set Transmitting =\nend\nsubsection Surface load\n"
+           << " set Boundary id = 2\n set Center = 1, 0.5, 1\n"
+           << " set Half width = 0.35\nend\n"
+           << "subsection Receivers\n set Points = 1, 0.5, 1\nend\n";
+      const Scene          scene = read_scene_from_string(text.str(), "m.prm");
+      const Domain<3>      domain(scene);
+      SPHDiscretization<3> disc(scene.sph,
+                                scene.boundary,
+                                domain,
+                                generate_particles(scene, domain));
+      const SurfaceLoad<3> load(scene, disc);
+      // The triangle pulse (T = 2) is 1 at t = 1.
+      const auto total = load.total_patch_force(1.0);
+      std::cout << "[measured] Gmsh box, spacing " << s << " (vertices "
+                << disc.particles().spacing << " apart): total force "
+                << total[2] << "\n";
+      // Round-off of the mesh's vertices: 1.2e-12 measured.
+      EXPECT_NEAR(total[2], -0.49, 1e-10) << s;
+    }
+}
+
 TEST(SPHOperator, PaperCorrectionsAgainstLatticeSums)
 {
   // The paper's corrections, each switched off (the ablations of the

@@ -31,7 +31,9 @@ namespace elastosph
    * on a patch is its average over the patch's rectangle (exact overlap of
    * the rectangle [x_b -+ s/2] clipped to the face with the square), so the
    * discrete total force sum_p A_p T_p is exact also when the square's
-   * edges fall between particles. Scheme = summation by parts instead
+   * edges fall between particles (on a Gmsh mesh when its loaded face is a
+   * uniform grid of the particles' spacing; elsewhere to the grid's
+   * unevenness). Scheme = summation by parts instead
    * integrates the square against the tensor-product cardinal functions of
    * piecewise quintic interpolation on the face lattice, A_p T_p =
    * int_square T phi_p dA: the nodal loads (a few of them just outside the
