@@ -146,8 +146,15 @@ namespace elastosph
                const std::vector<std::string> &options)
     {
       const std::string guess = closest(name, options);
-      return "no " + kind + " '" + name + "' " + where +
-             (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
+      // A sweep file given as a scene.
+      const std::string sweep =
+        kind == "subsection" && lower(name) == "benchmark" &&
+            where == "at the top level"
+          ? " (a file with subsection 'Benchmark' is a sweep: run it with "
+            "elastosph --benchmark)"
+          : "";
+      return "no " + kind + " '" + name + "' " + where + sweep +
+             (guess.empty() ? "." : "; did you mean '" + guess + "'?") +
              (kind == "entry" ? " Entries" : " Subsections") +
              " here: " + listed(options) + ".";
     }
@@ -196,10 +203,22 @@ namespace elastosph
   } // namespace
 
   std::string
+  line_place(const std::string  &file_name,
+             const std::string  &line_text,
+             const unsigned long number,
+             const unsigned long own_lines)
+  {
+    if (own_lines == 0 || number <= own_lines)
+      return file_name + ":" + std::to_string(number);
+    return "'" + one_line(line_text) + "' (added to " + file_name + ")";
+  }
+
+  std::string
   parse_error_message(const dealii::ParameterHandler &prm,
                       const std::string              &text,
                       const std::string              &file_name,
-                      const std::string              &deal_message)
+                      const std::string              &deal_message,
+                      const unsigned long             own_lines)
   {
     const std::string fallback =
       "Error in " + file_name + ": " + one_line(deal_message);
@@ -250,7 +269,7 @@ namespace elastosph
         keyword = lower(keyword);
         std::getline(words, rest);
         const std::string place =
-          file_name + ":" + std::to_string(number) + ": ";
+          line_place(file_name, line, number, own_lines) + ": ";
         const std::string where = path.empty()
                                     ? "at the top level"
                                     : "in subsection '" + path.back() + "'";

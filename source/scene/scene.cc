@@ -18,9 +18,12 @@
 
 namespace elastosph
 {
-  SceneSource::SceneSource(std::string name, std::string text)
+  SceneSource::SceneSource(std::string         name,
+                           std::string         text,
+                           const unsigned long own_lines)
     : file_name(std::move(name))
     , content(std::move(text))
+    , own_lines(own_lines)
   {}
 
   std::string
@@ -30,7 +33,14 @@ namespace elastosph
     const unsigned int found = line(subsection, entry);
     if (found == 0)
       return file_name + " (default value)";
-    return file_name + ":" + std::to_string(found);
+    std::istringstream in(content);
+    std::string        text;
+    for (unsigned int i = 0; i < found; ++i)
+      std::getline(in, text);
+    return line_place(file_name,
+                      text.substr(0, text.find('#')),
+                      found,
+                      own_lines);
   }
 
   unsigned int
@@ -481,7 +491,9 @@ namespace elastosph
   namespace
   {
     Scene
-    parse_text(const std::string &text, const std::string &name)
+    parse_text(const std::string  &text,
+               const std::string  &name,
+               const unsigned long own_lines = 0)
     {
       dealii::ParameterHandler prm;
       Scene::declare_parameters(prm);
@@ -498,10 +510,11 @@ namespace elastosph
           // checks do).
           std::ostringstream info;
           e.print_info(info);
-          throw InputError(parse_error_message(prm, text, name, info.str()));
+          throw InputError(
+            parse_error_message(prm, text, name, info.str(), own_lines));
         }
       Scene scene;
-      scene.source = SceneSource(name, text);
+      scene.source = SceneSource(name, text, own_lines);
       scene.parse_parameters(prm);
       return scene;
     }
@@ -510,8 +523,12 @@ namespace elastosph
   Scene
   read_scene(const std::string &file_name, const std::string &extra_lines)
   {
-    return parse_text(read_scene_text(file_name) + "\n" + extra_lines,
-                      scene_display_name(file_name));
+    const std::string base = read_scene_text(file_name) + "\n";
+    return parse_text(base + extra_lines,
+                      scene_display_name(file_name),
+                      extra_lines.empty()
+                        ? 0
+                        : std::count(base.begin(), base.end(), '\n'));
   }
 
   std::string

@@ -289,6 +289,18 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
     EXPECT_NE(output.find("must decrease"), std::string::npos) << output;
   }
   {
+    // A bad override is quoted as the line added to the base scene (it was
+    // named as a line of the base scene past its end).
+    const auto [status, output] = sweep_with(
+      " set Overrides = Time/End tme = 3\n set SPH runs = paper: 0.5\n"
+      " set FEM runs =\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("'set End tme = 3' (added to "), std::string::npos)
+      << output;
+    EXPECT_NE(output.find("did you mean 'End time'?"), std::string::npos)
+      << output;
+  }
+  {
     const auto [status, output] =
       sweep_with(" set SPH runs =\n set FEM runs =\n");
     EXPECT_EQ(status, 1);

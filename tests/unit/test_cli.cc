@@ -111,6 +111,16 @@ TEST(CommandLine, MisspelledEntryNamesEntryAndLine)
                                 "here: "),
             std::string::npos)
     << section.output;
+  // A sweep file run as a scene: the way to run it, and a full stop where
+  // no guess follows.
+  const auto sweep = run("--validate -", "subsection Benchmark\nend\n");
+  EXPECT_EQ(sweep.status, 1);
+  EXPECT_NE(sweep.output.find("no subsection 'Benchmark' at the top level (a "
+                              "file with subsection 'Benchmark' is a sweep: "
+                              "run it with elastosph --benchmark). "
+                              "Subsections here: "),
+            std::string::npos)
+    << sweep.output;
   // Other refusals keep deal.II's own words, not a wrong diagnosis.
   const auto no_value =
     run("--validate -", "subsection Time\n set End time\nend\n");

@@ -24,7 +24,21 @@ namespace elastosph
   parse_error_message(const dealii::ParameterHandler &prm,
                       const std::string              &text,
                       const std::string              &file_name,
-                      const std::string              &deal_message);
+                      const std::string              &deal_message,
+                      unsigned long                   own_lines = 0);
+
+  /**
+   * Where line @p number (from 1) of a text is: "file:number" for the
+   * file's own lines, "'the line' (added to file)" for lines appended to it
+   * (those after the first @p own_lines; 0: all lines are the file's), as
+   * the benchmark driver appends a configuration's overrides to its base
+   * scene.
+   */
+  std::string
+  line_place(const std::string &file_name,
+             const std::string &line_text,
+             unsigned long      number,
+             unsigned long      own_lines);
 } // namespace elastosph
 
 #endif

@@ -23,7 +23,11 @@ namespace elastosph
   {
   public:
     SceneSource() = default;
-    SceneSource(std::string name, std::string text);
+    /// @p own_lines: the file's own lines, those after them were appended
+    /// (a benchmark configuration's overrides); 0: all are the file's.
+    SceneSource(std::string   name,
+                std::string   text,
+                unsigned long own_lines = 0);
 
     const std::string &
     name() const
@@ -39,7 +43,8 @@ namespace elastosph
     /**
      * "file:line" of the last `set @p entry` inside @p subsection (empty for
      * the top level, nested sections joined by '/'), or "file" with "(default
-     * value)" when the entry is never set.
+     * value)" when the entry is never set; an appended line is quoted
+     * instead (line_place()).
      */
     std::string
     where(const std::string &subsection, const std::string &entry) const;
@@ -50,8 +55,9 @@ namespace elastosph
     line(const std::string &subsection, const std::string &entry) const;
 
   private:
-    std::string file_name;
-    std::string content;
+    std::string   file_name;
+    std::string   content;
+    unsigned long own_lines = 0;
   };
 
   /**
