@@ -338,8 +338,10 @@ namespace elastosph
             "'" + o.first +
             "' is set by each configuration (SPH runs, FEM runs, Ablations "
             "and the driver's own output settings) and would be ignored; "
-            "choose it there, or in the base scene (Smoothing length: the "
-            "base scene's ratio to Particle spacing is kept).");
+            "choose it there (the SPH runs' variant names choose the "
+            "Integrator and the summation-by-parts order and closure; "
+            "Smoothing length: the base scene's ratio to Particle spacing is "
+            "kept).");
     receivers = prm.get("Receivers");
     if (!receivers.empty())
       {
@@ -397,6 +399,13 @@ namespace elastosph
       return result;
     };
     sph_runs = series("SPH runs");
+    for (const auto &r : sph_runs)
+      if ((r.first.find(" highest order") != std::string::npos ||
+           r.first.find(" order ") != std::string::npos) &&
+          r.first.rfind("summation by parts", 0) != 0)
+        fail_for("SPH runs")("'" + r.first +
+                             "': the order and 'highest order' variants are "
+                             "those of 'summation by parts' only.");
     fem_runs.clear();
     for (const auto &s : series("FEM runs"))
       {
@@ -520,11 +529,16 @@ namespace elastosph
          ++i)
       for (const auto &a : benchmark_ablations())
         if (a.first == ablations[i])
-          sph("paper",
-              "paper " + a.first,
-              ablation_spacing,
-              a.first == "h 1.2" ? 1.2 : ratio,
-              a.second);
+          {
+            Overrides extra = a.second;
+            extra.emplace_back("Time/Integrator",
+                               scene_default("Time", "Integrator"));
+            sph("paper",
+                "paper " + a.first,
+                ablation_spacing,
+                a.first == "h 1.2" ? 1.2 : ratio,
+                extra);
+          }
     for (const auto &f : fem_runs)
       for (unsigned int i = 0; i < (quick ? 1u : f.second.size()); ++i)
         {

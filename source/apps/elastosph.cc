@@ -206,10 +206,10 @@ main(int argc, char **argv)
         {
           if (root)
             {
-              // The scene as a run would check it, with its messages, and
-              // before anything is computed or written.
-              std::ostringstream report;
-              elastosph::validate_scene(scene, report);
+              // The scene as a run would check it (but the stability guard:
+              // the analyser is there to analyse what it refuses), with
+              // its messages, before anything is computed or written.
+              elastosph::validate_scene(scene, std::cout, true);
               // Before the analysis (minutes on a large box), not after it.
               const std::string dir = scene.output.directory + "/analysis";
               std::error_code   ec;

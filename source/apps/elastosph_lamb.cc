@@ -4,7 +4,7 @@
 //                  --center 0,0 --amplitude 1 --time-function triangle
 //                  --duration 2 --receiver 2,0 --t0 0 --t1 8 --n 801
 //
-// Output: header "t,uz,vz" then one line per sample (z up, 2D: y up).
+// Output: header "t,uz,vz" (2D: "t,uy,vy") then one line per sample.
 
 #include <elastosph/analytic/lamb_2d.h>
 #include <elastosph/analytic/lamb_3d.h>
@@ -35,7 +35,8 @@ namespace
     "  --receiver x[,y]        surface receiver (required)\n"
     "  --t0 a --t1 b --n N     N samples uniformly on [a, b] (0 8 801)\n"
     "  --help                  this text\n"
-    "Prints CSV: t,uz,vz (vertical displacement and velocity, z up).\n";
+    "Prints CSV: t,uz,vz (vertical displacement and velocity, z up; in 2D\n"
+    "t,uy,vy, y up).\n";
 
   double
   to_double(const std::string &name, const std::string &value)
@@ -116,9 +117,10 @@ main(int argc, char **argv)
           const std::string key = a == "--centre" ? "--center" : a;
           if (opt.count(key))
             throw std::invalid_argument(
-              "option " + key +
-              " given twice (one receiver per call: run it once per "
-              "receiver)");
+              "option " + key + " given twice" +
+              (key == "--receiver" ? " (one receiver per call: run it once "
+                                     "per receiver)"
+                                   : ""));
           opt[key] = argv[++i];
         }
       auto get = [&](const std::string &k, double def) {
@@ -166,9 +168,11 @@ main(int argc, char **argv)
       if (dim == 2 && rec.size() != 1 && rec[1] != 0.0)
         throw std::invalid_argument(
           "option --receiver: in 2D give the surface coordinate x only");
-      if (point && std::hypot(rec[0] - load.centre[0],
-                              (rec.size() > 1 ? rec[1] : 0.0) -
-                                (dim == 3 ? load.centre[1] : 0.0)) == 0)
+      if (point &&
+          std::hypot(rec[0] - load.centre[0],
+                     (rec.size() > 1 ? rec[1] : 0.0) -
+                       (dim == 3 ? load.centre[1] : 0.0)) <=
+            1e-9 * (1 + std::abs(load.centre[0]) + std::abs(load.centre[1])))
         throw std::invalid_argument(
           "option --receiver: at the point (line) load, where the exact "
           "solution is singular; move it off the load or give the load a "

@@ -176,36 +176,80 @@ namespace elastosph
 
     // The earlier results a run replaces wait in this folder of the output
     // directory until the run has written its own, so that a run that fails
-    // (or is killed) gives them back. The file `replaced` there lists what
-    // the run writes, i.e. what is to go when they come back.
+    // (or is killed) gives them back. The file `replaced` there lists each
+    // path the run writes as "moved <path>" (an earlier result was there)
+    // or "new <path>", written before anything moves, and removed first
+    // when a successful run clears the folder; restoring works path by path
+    // and may be cut off and redone at any point without losing either.
     const std::string previous_results = ".elastosph_previous";
 
+    struct Restored
+    {
+      bool any      = false; ///< earlier results were put back
+      bool complete = true;  ///< all of them (else they stay in the folder)
+    };
+
     // Remove what the run that moved the earlier results aside wrote and
-    // move those back. Returns whether there were any.
-    bool
+    // move those back.
+    Restored
     restore_previous_results(const std::string &dir)
     {
       namespace fs        = std::filesystem;
       const fs::path  put = fs::path(dir) / previous_results;
       std::error_code ec;
+      Restored        result;
       if (!fs::is_directory(put, ec))
-        return false;
+        return result;
+      if (!fs::exists(put / "replaced", ec))
+        {
+          // A successful run's clearing, cut off.
+          fs::remove_all(put, ec);
+          return result;
+        }
       std::ifstream list(put / "replaced");
-      bool          any = false;
-      for (std::string p; std::getline(list, p);)
-        if (!p.empty())
-          {
-            fs::remove_all(fs::path(dir) / p, ec);
-            if (fs::exists(put / p, ec))
-              {
-                fs::create_directories((fs::path(dir) / p).parent_path(), ec);
-                fs::rename(put / p, fs::path(dir) / p, ec);
-                any = true;
-              }
-          }
+      for (std::string line; std::getline(list, line);)
+        {
+          const auto space = line.find(' ');
+          if (space == std::string::npos)
+            continue;
+          const std::string kind  = line.substr(0, space);
+          const fs::path    here  = fs::path(dir) / line.substr(space + 1);
+          const fs::path    aside = put / line.substr(space + 1);
+          if (kind == "new")
+            fs::remove_all(here, ec); // the run's own, if it wrote it
+          else if (fs::exists(aside, ec))
+            {
+              fs::remove_all(here, ec);
+              fs::create_directories(here.parent_path(), ec);
+              ec.clear();
+              fs::rename(aside, here, ec);
+              if (ec)
+                result.complete = false;
+              else
+                result.any = true;
+            }
+          // "moved" without its copy aside: back already, or never moved.
+        }
+      list.close();
       fs::remove(fs::path(dir) / "analytic", ec); // only if empty
+      if (result.complete)
+        {
+          fs::remove(put / "replaced", ec);
+          fs::remove_all(put, ec);
+        }
+      return result;
+    }
+
+    // After a successful run the earlier results go, the list first (so
+    // that a clearing cut off is not taken for a run to undo).
+    void
+    discard_previous_results(const std::string &dir)
+    {
+      namespace fs        = std::filesystem;
+      const fs::path  put = fs::path(dir) / previous_results;
+      std::error_code ec;
+      fs::remove(put / "replaced", ec);
       fs::remove_all(put, ec);
-      return any;
     }
 
     // Before any method runs, the output directory must exist and take
@@ -236,25 +280,39 @@ namespace elastosph
                    "Directory",
                    "'" + dir + "' cannot be created or written to" +
                      (ec ? " (" + ec.message() + ")" : std::string()) + ".");
-      if (restore_previous_results(dir))
+      const fs::path put      = fs::path(dir) / previous_results;
+      const auto     restored = restore_previous_results(dir);
+      if (!restored.complete)
+        scene.fail("Output",
+                   "Directory",
+                   "an interrupted run left earlier results in '" +
+                     put.string() +
+                     "' that cannot be moved back; move them back by hand "
+                     "(or remove that folder) and run again.");
+      if (restored.any)
         out << "Restored the results in " << dir
             << " that an interrupted run had moved aside.\n";
-      const fs::path put = fs::path(dir) / previous_results;
       fs::create_directories(put, ec);
-      const auto paths = result_paths(scene);
+      const auto        paths = result_paths(scene);
+      std::vector<bool> moved;
       {
-        std::ofstream list(put / "replaced");
+        std::ofstream list(put / "replaced.tmp");
         for (const auto &p : paths)
-          list << p << "\n";
+          {
+            moved.push_back(fs::exists(fs::path(dir) / p, ec));
+            list << (moved.back() ? "moved " : "new ") << p << "\n";
+          }
         if (!(list << std::flush))
           ec = std::make_error_code(std::errc::io_error);
       }
-      for (const auto &p : paths)
-        if (!ec && fs::exists(fs::path(dir) / p, ec))
+      if (!ec)
+        fs::rename(put / "replaced.tmp", put / "replaced", ec);
+      for (std::size_t i = 0; i < paths.size(); ++i)
+        if (!ec && moved[i])
           {
-            fs::create_directories((put / p).parent_path(), ec);
+            fs::create_directories((put / paths[i]).parent_path(), ec);
             if (!ec)
-              fs::rename(fs::path(dir) / p, put / p, ec);
+              fs::rename(fs::path(dir) / paths[i], put / paths[i], ec);
           }
       if (ec)
         {
@@ -301,7 +359,9 @@ namespace elastosph
 
   template <int dim>
   void
-  Simulation<dim>::validate(std::ostream &out, const bool report_particles)
+  Simulation<dim>::validate(std::ostream &out,
+                            const bool    report_particles,
+                            const bool    stability_guard)
   {
     domain = std::make_unique<Domain<dim>>(scene);
     check_against_domain(scene, *domain);
@@ -402,7 +462,7 @@ namespace elastosph
         // The cell size must divide the box.
         fem_box_subdivisions(scene, *domain);
       }
-    if (scene.run_sph)
+    if (scene.run_sph && stability_guard)
       {
         // Protection from the stability map (doc/stability.md).
         std::vector<BoundaryKind> kinds;
@@ -567,17 +627,21 @@ namespace elastosph
                ++k)
             times.push_back(k * dt_out);
         }
-        if (!results.empty())
-          for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
-            if (!error_window_holds_samples(scene, r, times))
-              out << "Note: receiver " << r << " at "
-                  << format_point(&scene.receivers.points[r][0], dim)
-                  << ": its error window [0, " << error_window_end(scene, r)
-                  << "] holds fewer than two samples of the receivers' "
-                     "grid (every "
-                  << (times.size() > 1 ? times[1] : scene.time.end_time)
-                  << "): no error for it; a smaller Receivers/Interval (or "
-                     "a later Error window end) gives one.\n";
+        // A note where an error would be measured (against the exact
+        // solution, or SPH against FEM) but the window is too short.
+        const bool exact = !results.empty() && lamb_reference_applies(scene);
+        for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
+          if (((exact && on_lamb_surface(scene, r)) ||
+               (scene.run_sph && scene.run_fem)) &&
+              !error_window_holds_samples(scene, r, times))
+            out << "Note: receiver " << r << " at "
+                << format_point(&scene.receivers.points[r][0], dim)
+                << ": its error window [0, " << error_window_end(scene, r)
+                << "] holds fewer than two samples of the receivers' "
+                   "grid (every "
+                << (times.size() > 1 ? times[1] : scene.time.end_time)
+                << "): no error for it; a smaller Receivers/Interval (or "
+                   "a later Error window end) gives one.\n";
         if (!results.empty() && lamb_reference_applies(scene, &why))
           {
             for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
@@ -717,21 +781,24 @@ namespace elastosph
         json << "\n  ]\n}\n";
         close_checked(json, json_path);
         out << "Summary in " << scene.output.directory << "/summary.json\n";
-        std::error_code ec;
-        std::filesystem::remove_all(
-          std::filesystem::path(output_directory(scene)) / previous_results,
-          ec);
+        discard_previous_results(output_directory(scene));
       }
     catch (...)
       {
         if (root)
           {
-            const bool restored =
+            const auto restored =
               restore_previous_results(output_directory(scene));
             out << "The run failed: its incomplete results are removed from "
                 << output_directory(scene)
-                << (restored ? "; the earlier results there are back.\n"
-                             : ".\n");
+                << (!restored.complete
+                      ? "; some earlier results could not be moved back: "
+                        "they are in " +
+                          output_directory(scene) + "/" + previous_results +
+                          ".\n"
+                    : restored.any
+                      ? std::string("; the earlier results there are back.\n")
+                      : std::string(".\n"));
             std::error_code ec;
             if (created_directory) // and it is empty
               std::filesystem::remove(output_directory(scene), ec);
@@ -741,12 +808,12 @@ namespace elastosph
   }
 
   void
-  validate_scene(const Scene &scene, std::ostream &out)
+  validate_scene(const Scene &scene, std::ostream &out, const bool for_analysis)
   {
     if (scene.dimension == 2)
-      Simulation<2>(scene).validate(out);
+      Simulation<2>(scene).validate(out, !for_analysis, !for_analysis);
     else
-      Simulation<3>(scene).validate(out);
+      Simulation<3>(scene).validate(out, !for_analysis, !for_analysis);
   }
 
   bool

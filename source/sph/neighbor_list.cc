@@ -70,7 +70,7 @@ namespace elastosph
     // bit of their coordinates, and with them rows whose weights do not
     // vanish there (the consistent scheme's corrections): an operator that
     // is not translation invariant, and a symmetric pair that is not.
-    const double r2 = radius * radius * (1 - 1e-12);
+    const double r2 = radius * radius * (1 - 1e-9);
     // Visit the 3^dim cells around a query; call f(j) for each neighbour.
     const auto for_neighbors = [&](const unsigned int a, auto &&f) {
       std::array<std::int64_t, dim> ca;

@@ -195,9 +195,11 @@ namespace elastosph
                               format_number(damping_rate)
                         : fourth_order && spring_eigenvalue > 0
                           ? "fourth-order integrator with the damping layer's "
-                            "explicit face springs (their eigenvalue bound " +
+                            "explicit face springs (doc/theory.md, section 6; "
+                            "springs' eigenvalue bound " +
                               format_number(spring_eigenvalue) +
-                              " and the operator's (doc/theory.md, section 6)"
+                              ", operator's " +
+                              format_number(lambda_max - spring_eigenvalue)
                         : fourth_order ? "fourth-order integrator (2 sqrt(3) / "
                                          "sqrt(lambda_max)"
                                        : "leapfrog (2 / sqrt(lambda_max)") +

@@ -301,6 +301,15 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
       << output;
   }
   {
+    // A variant of summation by parts on another scheme ran that scheme
+    // under the variant's label.
+    const auto [status, output] =
+      sweep_with(" set SPH runs = paper highest order: 0.5\n");
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(output.find("'paper highest order'"), std::string::npos)
+      << output;
+  }
+  {
     const auto [status, output] =
       sweep_with(" set SPH runs =\n set FEM runs =\n");
     EXPECT_EQ(status, 1);

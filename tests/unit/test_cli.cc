@@ -463,6 +463,18 @@ TEST(CommandLine, UnknownOptionAndMissingFile)
   EXPECT_EQ(small.output.find("lattice symbol"), std::string::npos)
     << small.output;
   EXPECT_FALSE(std::filesystem::exists(small_dir));
+  // What the stability guard refuses in a run (h / s = 1.5) is what the
+  // analyser is there to analyse.
+  const auto wide =
+    run("--analyze -",
+        "set Dimension = 2\nsubsection SPH\n set Scheme = paper\n"
+        " set Smoothing length = 0.75\nend\nsubsection Output\n"
+        " set Directory = " +
+          small_dir.string() + "\nend\n");
+  EXPECT_EQ(wide.status, 0) << wide.output;
+  EXPECT_TRUE(
+    std::filesystem::exists(small_dir / "analysis" / "stability.csv"));
+  std::filesystem::remove_all(small_dir);
   const auto both = run("--validate --analyze -");
   EXPECT_EQ(both.status, 2);
   EXPECT_NE(both.output.find("exclude each other"), std::string::npos)
@@ -652,12 +664,13 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "notes.txt") << "mine\n";
+  // Leapfrog at three times its bound: unstable within the run.
+  const std::string unstable =
+    "subsection Time\n set Integrator = leapfrog\n set Time step = 0.5\n"
+    " set Force time step = true\n set End time = 30\nend\n";
   const auto r =
     run("-",
-        scene_with("subsection Time\n set Integrator = leapfrog\n"
-                   " set Time step = 0.5\n set Force time step = true\n"
-                   " set End time = 30\nend\n"
-                   "subsection Output\n set Directory = " +
+        scene_with(unstable + "subsection Output\n set Directory = " +
                    dir.string() + "\n set Snapshot interval = 1\nend\n"));
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("unstable"), std::string::npos) << r.output;
@@ -678,14 +691,11 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
                             "subsection Output\n set Directory = " +
                             dir.string() + "\n set Plot = false\nend\n";
   ASSERT_EQ(run("-", scene_with(quick)).status, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir / ".elastosph_previous"));
   const std::string traces  = read(dir / "sph" / "receivers.csv");
   const std::string summary = read(dir / "summary.json");
   ASSERT_FALSE(traces.empty());
-  const auto failed =
-    run("-",
-        scene_with(quick + "subsection Time\n set Integrator = leapfrog\n"
-                           " set Time step = 0.5\n set Force time step = "
-                           "true\n set End time = 30\nend\n"));
+  const auto failed = run("-", scene_with(quick + unstable));
   EXPECT_EQ(failed.status, 3) << failed.output;
   EXPECT_NE(failed.output.find("the earlier results there are back"),
             std::string::npos)
@@ -700,17 +710,25 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
   std::filesystem::rename(dir / "sph" / "receivers.csv",
                           dir / ".elastosph_previous" / "sph" /
                             "receivers.csv");
-  std::ofstream(dir / ".elastosph_previous" / "replaced") << "sph\n";
+  std::ofstream(dir / ".elastosph_previous" / "replaced")
+    << "moved sph\nnew errors.csv\n";
   std::ofstream(dir / "sph" / "receivers.csv") << "partial\n";
-  const auto after_kill =
-    run("-",
-        scene_with(quick + "subsection Time\n set Integrator = leapfrog\n"
-                           " set Time step = 0.5\n set Force time step = "
-                           "true\n set End time = 30\nend\n"));
+  const auto after_kill = run("-", scene_with(quick + unstable));
   EXPECT_EQ(after_kill.status, 3) << after_kill.output;
   EXPECT_NE(after_kill.output.find("that an interrupted run had moved aside"),
             std::string::npos)
     << after_kill.output;
+  EXPECT_EQ(read(dir / "sph" / "receivers.csv"), traces);
+  // Listed as the killed run's own ("new"): removed.
+  EXPECT_FALSE(std::filesystem::exists(dir / "errors.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / ".elastosph_previous"));
+  // A clearing after a successful run, cut off before the folder went (its
+  // list gone first): nothing of it is taken for results, and a successful
+  // run then leaves its own results and no folder.
+  std::filesystem::create_directories(dir / ".elastosph_previous" / "sph");
+  std::ofstream(dir / ".elastosph_previous" / "sph" / "receivers.csv")
+    << "stale\n";
+  ASSERT_EQ(run("-", scene_with(quick)).status, 0);
   EXPECT_EQ(read(dir / "sph" / "receivers.csv"), traces);
   EXPECT_FALSE(std::filesystem::exists(dir / ".elastosph_previous"));
   std::filesystem::remove(dir / "summary.json");
@@ -723,10 +741,7 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
         std::filesystem::create_directories(dir);
       const auto again =
         run("-",
-            scene_with("subsection Time\n set Integrator = leapfrog\n"
-                       " set Time step = 0.5\n set Force time step = true\n"
-                       " set End time = 30\nend\n"
-                       "subsection Output\n set Directory = " +
+            scene_with(unstable + "subsection Output\n set Directory = " +
                        dir.string() + "\nend\n"));
       EXPECT_EQ(again.status, 3) << again.output;
       EXPECT_EQ(std::filesystem::exists(dir), made_by_user);

@@ -417,7 +417,7 @@ TEST(DampingLayer, AbsorbedEnergyClosesTheBalance)
 // step's modified operator, so they do not get its sqrt(3): the step is
 // bounded by leapfrog's condition on A - dt^2/12 A^2 + S (doc/theory.md,
 // section 6). On the default 2D Lamb box at spacing 0.5 with a layer of 1.5
-// (the springs' bound about 1.6x the operator's eigenvalue) a run at that
+// (the springs' bound about half the operator's eigenvalue) a run at that
 // bound stays bounded over 40 time units, while 0.9 of the old bound (2
 // sqrt(3) / sqrt(lambda + sigma), 1.6x larger) grows at the bottom
 // corners within them. The load is a long pulse, so that the pulse's step

@@ -25,10 +25,14 @@ namespace elastosph
     /**
      * Build the geometry (and, with @p report_particles, the particles) and
      * check everything that needs them; print a report of the set-up to @p out.
-     * Throws InputError; writes nothing to the output directory.
+     * With @p stability_guard, refuse the settings of the stability map
+     * (doc/stability.md; --analyze, which is there to analyse them, does
+     * not). Throws InputError; writes nothing to the output directory.
      */
     void
-    validate(std::ostream &out, bool report_particles = true);
+    validate(std::ostream &out,
+             bool          report_particles = true,
+             bool          stability_guard  = true);
 
     /// validate(), then run each method and write all outputs.
     void
@@ -39,9 +43,12 @@ namespace elastosph
     std::unique_ptr<Domain<dim>> domain;
   };
 
-  /// Dispatch on scene.dimension; returns the exit status.
+  /// Dispatch on scene.dimension. @p for_analysis: what --analyze needs,
+  /// without the particles' report and the stability guard.
   void
-  validate_scene(const Scene &scene, std::ostream &out);
+  validate_scene(const Scene  &scene,
+                 std::ostream &out,
+                 bool          for_analysis = false);
   void
   run_scene(const Scene &scene, std::ostream &out);
 

@@ -18,7 +18,7 @@ namespace elastosph
   public:
     /**
      * Lists for the first @p n_queries of @p points against all of them,
-     * pairs with distance < @p radius (less a relative 1e-12, so that
+     * pairs with distance < @p radius (less a relative 1e-9, so that
      * pairs at the radius are out whatever the rounding of their
      * coordinates).
      */
