@@ -165,21 +165,6 @@ namespace elastosph
     return fem_ranks_entry;
   }
 
-  namespace
-  {
-    // The program's default of a scene entry.
-    std::string
-    scene_default(const std::string &subsection, const std::string &entry)
-    {
-      dealii::ParameterHandler prm;
-      Scene::declare_parameters(prm);
-      prm.enter_subsection(subsection);
-      const std::string value = prm.get(entry);
-      prm.leave_subsection();
-      return value;
-    }
-  } // namespace
-
   void
   BenchmarkParameters::declare_parameters(dealii::ParameterHandler &prm)
   {
@@ -481,6 +466,21 @@ namespace elastosph
       c.overrides.insert(c.overrides.end(), extra.begin(), extra.end());
       common(c);
     };
+    // The program's defaults of the entries the variant names choose.
+    dealii::ParameterHandler defaults;
+    Scene::declare_parameters(defaults);
+    const auto default_of = [&defaults](const std::string &subsection,
+                                        const std::string &entry) {
+      defaults.enter_subsection(subsection);
+      const std::string value = defaults.get(entry);
+      defaults.leave_subsection();
+      return value;
+    };
+    const std::string default_integrator = default_of("Time", "Integrator"),
+                      default_closure =
+                        default_of("SPH", "Summation by parts closure"),
+                      default_order =
+                        default_of("SPH", "Summation by parts order");
     for (const auto &s : sph_runs)
       {
         // Variants of a scheme: '<scheme> leapfrog' (Time/Integrator =
@@ -501,15 +501,12 @@ namespace elastosph
         // program's default where the name does not say otherwise: a base
         // scene's own Integrator or order would make the rows' labels lie.
         extra.emplace_back("Time/Integrator",
-                           strip(" leapfrog")
-                             ? "leapfrog"
-                             : scene_default("Time", "Integrator"));
+                           strip(" leapfrog") ? "leapfrog"
+                                              : default_integrator);
         const std::string sbp = "summation by parts", tag = sbp + " order ";
-        std::string       closure =
-          strip(" highest order")
-                  ? "highest order"
-                  : scene_default("SPH", "Summation by parts closure");
-        std::string order = scene_default("SPH", "Summation by parts order");
+        const std::string closure =
+          strip(" highest order") ? "highest order" : default_closure;
+        std::string order = default_order;
         if (scheme.rfind(tag, 0) == 0)
           {
             order  = scheme.substr(tag.size());
@@ -531,8 +528,7 @@ namespace elastosph
         if (a.first == ablations[i])
           {
             Overrides extra = a.second;
-            extra.emplace_back("Time/Integrator",
-                               scene_default("Time", "Integrator"));
+            extra.emplace_back("Time/Integrator", default_integrator);
             sph("paper",
                 "paper " + a.first,
                 ablation_spacing,
@@ -1138,22 +1134,14 @@ namespace elastosph
         rows.push_back(row);
         write_tables(sweep, rows);
       }
-    write_tables(sweep, rows);
     out << "Tables: " << base << ".csv, " << base << ".md\n";
-    // Paths in single quotes, a quote in them closed and escaped.
-    const auto quoted = [](const std::string &path) {
-      std::string q = "'";
-      for (const char c : path)
-        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-      return q + "'";
-    };
     if (std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") != 0)
       out << "Plot skipped (python3-matplotlib not available).\n";
     else if (std::system(("/usr/bin/python3 " +
-                          quoted(std::string(ELASTOSPH_SOURCE_DIR) +
-                                 "/scripts/plot_benchmark.py") +
-                          " " + quoted(base + ".csv") + " " +
-                          quoted(base + ".png") + " > /dev/null 2>&1")
+                          shell_quoted(std::string(ELASTOSPH_SOURCE_DIR) +
+                                       "/scripts/plot_benchmark.py") +
+                          " " + shell_quoted(base + ".csv") + " " +
+                          shell_quoted(base + ".png") + " > /dev/null 2>&1")
                            .c_str()) == 0)
       out << "Plot: " << base << ".png\n";
     else

@@ -37,19 +37,16 @@ namespace elastosph
   bool
   lamb_reference_applies(const Scene &scene, std::string *why)
   {
-    const auto fail = [why](const std::string &reason) {
-      if (why)
-        *why = reason;
-      return false;
-    };
     if (!is_lamb_problem(scene, why))
       return false;
-    if (scene.receivers.points.empty())
-      return fail("there are no receivers");
     for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
       if (on_lamb_surface(scene, r))
         return true;
-    return fail("no receiver is on the free surface");
+    if (why)
+      *why = scene.receivers.points.empty()
+               ? "there are no receivers"
+               : "no receiver is on the free surface";
+    return false;
   }
 
   bool

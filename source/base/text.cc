@@ -122,6 +122,15 @@ namespace elastosph
       throw std::runtime_error("error while writing '" + path + "'");
   }
 
+  std::string
+  shell_quoted(const std::string &text)
+  {
+    std::string q = "'";
+    for (const char c : text)
+      q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  }
+
   const std::map<std::string, double> &
   expression_constants()
   {

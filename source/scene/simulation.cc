@@ -189,6 +189,19 @@ namespace elastosph
       bool complete = true;  ///< all of them (else they stay in the folder)
     };
 
+    // The earlier results go (after a successful run, or once they are
+    // back), the list first, so that a clearing cut off is not taken for a
+    // run to undo.
+    void
+    discard_previous_results(const std::string &dir)
+    {
+      namespace fs        = std::filesystem;
+      const fs::path  put = fs::path(dir) / previous_results;
+      std::error_code ec;
+      fs::remove(put / "replaced", ec);
+      fs::remove_all(put, ec);
+    }
+
     // Remove what the run that moved the earlier results aside wrote and
     // move those back.
     Restored
@@ -203,7 +216,7 @@ namespace elastosph
       if (!fs::exists(put / "replaced", ec))
         {
           // A successful run's clearing, cut off.
-          fs::remove_all(put, ec);
+          discard_previous_results(dir);
           return result;
         }
       std::ifstream list(put / "replaced");
@@ -233,23 +246,8 @@ namespace elastosph
       list.close();
       fs::remove(fs::path(dir) / "analytic", ec); // only if empty
       if (result.complete)
-        {
-          fs::remove(put / "replaced", ec);
-          fs::remove_all(put, ec);
-        }
+        discard_previous_results(dir);
       return result;
-    }
-
-    // After a successful run the earlier results go, the list first (so
-    // that a clearing cut off is not taken for a run to undo).
-    void
-    discard_previous_results(const std::string &dir)
-    {
-      namespace fs        = std::filesystem;
-      const fs::path  put = fs::path(dir) / previous_results;
-      std::error_code ec;
-      fs::remove(put / "replaced", ec);
-      fs::remove_all(put, ec);
     }
 
     // Before any method runs, the output directory must exist and take
@@ -341,8 +339,9 @@ namespace elastosph
         std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") == 0;
       const std::string script =
         std::string(ELASTOSPH_SOURCE_DIR) + "/scripts/plot_traces.py";
-      const std::string command = "/usr/bin/python3 '" + script + "' '" +
-                                  scene.output.directory + "' --methods " +
+      const std::string command = "/usr/bin/python3 " + shell_quoted(script) +
+                                  " " + shell_quoted(scene.output.directory) +
+                                  " --methods " +
                                   (scene.run_sph && scene.run_fem ? "sph,fem"
                                    : scene.run_sph                ? "sph"
                                                                   : "fem") +
@@ -629,7 +628,8 @@ namespace elastosph
         }
         // A note where an error would be measured (against the exact
         // solution, or SPH against FEM) but the window is too short.
-        const bool exact = !results.empty() && lamb_reference_applies(scene);
+        const bool exact =
+          !results.empty() && lamb_reference_applies(scene, &why);
         for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
           if (((exact && on_lamb_surface(scene, r)) ||
                (scene.run_sph && scene.run_fem)) &&
@@ -642,7 +642,7 @@ namespace elastosph
                 << (times.size() > 1 ? times[1] : scene.time.end_time)
                 << "): no error for it; a smaller Receivers/Interval (or "
                    "a later Error window end) gives one.\n";
-        if (!results.empty() && lamb_reference_applies(scene, &why))
+        if (exact)
           {
             for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
               if (!on_lamb_surface(scene, r))

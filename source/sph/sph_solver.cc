@@ -214,8 +214,9 @@ namespace elastosph
         // spacings it would sample the load's pulse with a handful of steps
         // (Lamb, spacing 0.5: 7 per pulse duration), and the pulse, not the
         // operator, would set the error. Keep 16 steps per Pulse duration.
-        dt = std::min(scene.time.safety_factor * bound,
-                      fourth_order ? pulse_step / 4 : pulse_step);
+        const double cap   = fourth_order ? pulse_step / 4 : pulse_step;
+        step_follows_pulse = cap < scene.time.safety_factor * bound;
+        dt                 = std::min(scene.time.safety_factor * bound, cap);
       }
     // Land exactly on the end time.
     const unsigned int n_steps =
@@ -1140,10 +1141,7 @@ namespace elastosph
         << step_eigenvalue.applications << " operator applications), "
         << n_steps << " steps to t = " << scene.time.end_time;
     // Say why an automatic step sits well below the safety factor's.
-    const double pulse_cap =
-      fourth_order ? scene.pulse_step_limit() / 4 : scene.pulse_step_limit();
-    if (scene.time.time_step == 0 &&
-        scene.time.safety_factor * time_step_bound() > pulse_cap * (1 + 1e-9))
+    if (step_follows_pulse)
       log << " (the step follows the load's pulse: at most Pulse duration / "
           << (fourth_order ? 16 : 4) << ")";
     log << std::endl;

@@ -13,6 +13,11 @@ namespace elastosph
   std::vector<std::string>
   split_list(const std::string &text, char separator);
 
+  /// @p text for a POSIX shell: in single quotes, a quote in it closed,
+  /// escaped and reopened ('it'\''s').
+  std::string
+  shell_quoted(const std::string &text);
+
   /// The named constants a scene's expressions may use (Traction /
   /// Expression, Fixed displacement): pi.
   const std::map<std::string, double> &

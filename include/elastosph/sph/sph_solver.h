@@ -244,6 +244,8 @@ namespace elastosph
     // The damping-layer springs' share of lambda_max (explicit, outside the
     // fourth-order step's modified operator).
     double spring_eigenvalue = 0;
+    // The automatic step is the load pulse's cap, not the stability bound's.
+    bool step_follows_pulse = false;
     // Upper bound of the Stabilization's damping rate (1/time), 0 without.
     double         damping_rate = 0;
     StepEigenvalue step_eigenvalue;
