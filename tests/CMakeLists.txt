@@ -19,6 +19,9 @@ endif()
 deal_ii_setup_target(elastosph_unit_tests)
 gtest_discover_tests(elastosph_unit_tests
   DISCOVERY_TIMEOUT 60
+  # Names without the parameters' bytes (they hold pointers, which change
+  # from build to build and break ctest --rerun-failed).
+  NO_PRETTY_VALUES
   # A hang (an MPI deadlock, a run that never ends) fails its test instead
   # of stalling CI; the longest test (StabilitySlow*) takes about 6 min.
   PROPERTIES LABELS "unit" TIMEOUT 1200

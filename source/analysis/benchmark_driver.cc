@@ -1108,7 +1108,9 @@ namespace elastosph
                        std::chrono::steady_clock::now() - start)
                        .count();
         row.peak_mb = child.peak_mb;
-        if (child.timed_out)
+        // A run that finished as the limit passed (past its time loop,
+        // writing) is a result.
+        if (child.timed_out && rc != 0)
           row.status =
             "timed out (limit " + format_number(sweep.run_time_limit) + " s)";
         else if (rc == 0)

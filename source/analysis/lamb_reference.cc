@@ -173,16 +173,21 @@ namespace elastosph
   }
 
   double
-  error_window_end(const Scene &scene, const unsigned int r)
+  error_window_end(const Scene       &scene,
+                   const unsigned int r,
+                   const bool         between_methods)
   {
-    // The traces end at End time, so does every window; without a surface
-    // load (SPH against FEM only) there is no source to time a reflection
-    // from, and on a Gmsh mesh no box face to reflect at (its corners are
-    // not the domain's): the window is the whole run.
+    // The traces end at End time, so does every window. Two methods model
+    // the same box, reflections included: their difference is measured
+    // over the whole run. Against the half space's exact solution the
+    // window ends at the first reflection; without a surface load there is
+    // no source to time one from, and on a Gmsh mesh no box face to reflect
+    // at (its corners are not the domain's).
     double t_end = scene.time.end_time;
     if (scene.receivers.error_window_end > 0)
       t_end = std::min(t_end, scene.receivers.error_window_end);
-    else if (scene.surface_load.active() && scene.geometry.shape == Shape::box)
+    else if (!between_methods && scene.surface_load.active() &&
+             scene.geometry.shape == Shape::box)
       t_end =
         std::min(t_end,
                  analysis::first_reflection_time(scene.material.p_wave_speed(),
@@ -196,9 +201,10 @@ namespace elastosph
   bool
   error_window_holds_samples(const Scene               &scene,
                              const unsigned int         r,
-                             const std::vector<double> &times)
+                             const std::vector<double> &times,
+                             const bool                 between_methods)
   {
-    const double t_end = error_window_end(scene, r);
+    const double t_end = error_window_end(scene, r, between_methods);
     return std::count_if(times.begin(), times.end(), [&](const double t) {
              return t >= 0 && t <= t_end;
            }) >= 2;
@@ -209,7 +215,8 @@ namespace elastosph
   compare_traces(const Scene               &scene,
                  const ReceiverSeries<dim> &reference,
                  const ReceiverSeries<dim> &computed_series,
-                 const std::string         &method_name)
+                 const std::string         &method_name,
+                 const bool                 between_methods)
   {
     const auto  computed = resample(computed_series, reference.times());
     const char *axes     = "xyz";
@@ -224,30 +231,39 @@ namespace elastosph
           continue;
         // A window of fewer than two samples has no error (the caller
         // says so, error_window_holds_samples()).
-        const double t_end = error_window_end(scene, r);
-        if (!error_window_holds_samples(scene, r, reference.times()))
+        const double t_end = error_window_end(scene, r, between_methods);
+        if (!error_window_holds_samples(scene,
+                                        r,
+                                        reference.times(),
+                                        between_methods))
           continue;
-        for (const bool velocity : {false, true})
-          {
-            const auto ref = velocity
-                               ? reference.velocity_trace(r, dim - 1)
-                               : reference.displacement_trace(r, dim - 1);
-            const auto cmp = velocity ? computed.velocity_trace(r, dim - 1)
-                                      : computed.displacement_trace(r, dim - 1);
-            const auto m =
-              analysis::compare_traces(reference.times(), ref, cmp, 0.0, t_end);
-            analysis::ErrorRow row;
-            row.method      = method_name;
-            row.receiver    = std::to_string(r);
-            row.component   = std::string(velocity ? "v" : "u") + axes[dim - 1];
-            row.rel_l2      = m.rel_l2;
-            row.rel_max     = m.rel_max;
-            row.time_shift  = m.time_shift;
-            row.correlation = m.correlation;
-            row.window_start = 0.0;
-            row.window_end   = t_end;
-            rows.push_back(row);
-          }
+        // The exact solution has the vertical component only; two methods
+        // are compared in every one (a load on a side face moves the
+        // receivers mostly sideways).
+        for (unsigned int d = between_methods ? 0 : dim - 1; d < dim; ++d)
+          for (const bool velocity : {false, true})
+            {
+              const auto         ref = velocity ? reference.velocity_trace(r, d)
+                                                : reference.displacement_trace(r, d);
+              const auto         cmp = velocity ? computed.velocity_trace(r, d)
+                                                : computed.displacement_trace(r, d);
+              const auto         m = analysis::compare_traces(reference.times(),
+                                                      ref,
+                                                      cmp,
+                                                      0.0,
+                                                      t_end);
+              analysis::ErrorRow row;
+              row.method       = method_name;
+              row.receiver     = std::to_string(r);
+              row.component    = std::string(velocity ? "v" : "u") + axes[d];
+              row.rel_l2       = m.rel_l2;
+              row.rel_max      = m.rel_max;
+              row.time_shift   = m.time_shift;
+              row.correlation  = m.correlation;
+              row.window_start = 0.0;
+              row.window_end   = t_end;
+              rows.push_back(row);
+            }
       }
     return rows;
   }
@@ -262,7 +278,8 @@ namespace elastosph
     const Scene &,                                                         \
     const ReceiverSeries<dim> &,                                           \
     const ReceiverSeries<dim> &,                                           \
-    const std::string &);
+    const std::string &,                                                   \
+    bool);
   ELASTOSPH_INSTANTIATE(2)
   ELASTOSPH_INSTANTIATE(3)
 #undef ELASTOSPH_INSTANTIATE

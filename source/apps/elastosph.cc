@@ -2,6 +2,7 @@
 #include <elastosph/analysis/benchmark_driver.h>
 #include <elastosph/analysis/stability_analyzer.h>
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/stop_signal.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/scene/simulation.h>
 
@@ -34,7 +35,9 @@ namespace
     "  --version            program, deal.II and build options\n"
     "  --help               this text\n"
     "Exit status: 0 done, 1 bad scene or sweep, 2 bad command line, 3 the\n"
-    "run went unstable, 4 any other failure.\n";
+    "run went unstable, 4 any other failure, 128 + N stopped by signal N\n"
+    "(Ctrl-C: 130; the run's results are removed, the earlier ones put\n"
+    "back; a second Ctrl-C ends it at once).\n";
 
   // Started by an MPI launcher (Open MPI, MPICH's hydra, PMIx)?
   bool
@@ -66,6 +69,9 @@ main(int argc, char **argv)
   else
     dealii::MultithreadInfo::set_thread_limit(1);
   const bool root = elastosph::first_rank();
+  // Progress reaches a log file as it is printed, not 4 KiB at a time (the
+  // standard output is fully buffered when redirected).
+  std::cout << std::unitbuf;
 
   std::string scene_file;
   bool        validate = false;
@@ -198,7 +204,10 @@ main(int argc, char **argv)
         start_mpi();
       if (validate)
         {
-          elastosph::validate_scene(scene, root ? std::cout : std::clog);
+          elastosph::validate_scene(scene,
+                                    root ? std::cout : std::clog,
+                                    false,
+                                    true);
           if (root)
             std::cout << "Scene is valid.\n";
         }
@@ -224,7 +233,10 @@ main(int argc, char **argv)
             }
         }
       else
-        elastosph::run_scene(scene, std::cout);
+        {
+          elastosph::catch_stop_signals();
+          elastosph::run_scene(scene, std::cout);
+        }
     }
   catch (const elastosph::InputError &e)
     {
@@ -239,6 +251,12 @@ main(int argc, char **argv)
       if (root)
         std::cerr << "elastosph: the run went unstable: " << e.what() << "\n";
       return 3;
+    }
+  catch (const elastosph::InterruptedError &e)
+    {
+      if (root)
+        std::cerr << "elastosph: " << e.what() << "\n";
+      return 128 + e.signal;
     }
   catch (const std::exception &e)
     {

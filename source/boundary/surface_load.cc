@@ -198,6 +198,23 @@ namespace elastosph
         for (unsigned int p = 0; p < square_traction.size(); ++p)
           square_traction[p] *= 1.0 / (point_weight_sum * patch_area[p]);
       }
+    if (load.active() && load.half_width > 0 && load.amplitude != 0)
+      {
+        // A square off the loaded faces would run with no load at all (a
+        // Center on a face of another id, on a Gmsh mesh).
+        double total = 0;
+        for (unsigned int p = 0; p < square_traction.size(); ++p)
+          total += std::fabs(square_traction[p][dim - 1]) * patch_area[p];
+        if (!(total > 0))
+          scene.fail("Surface load",
+                     "Center",
+                     format_point(&c[0], dim) + " with Half width " +
+                       format_number(load.half_width) +
+                       " covers no particle patch of the loaded Boundary id " +
+                       std::to_string(load.boundary_id) +
+                       "; the square |x - Center|_inf <= Half width must "
+                       "meet a face of that id.");
+      }
     if (load.active())
       {
         std::string name = load.time_function;
@@ -250,7 +267,20 @@ namespace elastosph
     const auto &alpha = disc.alpha();
     own_patch.assign(n, -1);
     for (unsigned int p = 0; p < patch_particle.size(); ++p)
-      own_patch[patch_particle[p]] = p;
+      {
+        // T(x_a) of the paper's rule is one traction per particle: at an
+        // edge where two loaded faces meet there are two.
+        if (particle_quadrature && own_patch[patch_particle[p]] >= 0)
+          scene.fail("SPH",
+                     "Traction quadrature",
+                     "particle (T(x_a) sum_b W_ab A_b) takes one traction per "
+                     "particle, but the particle at " +
+                       format_point(&x[patch_particle[p]][0], dim) +
+                       " lies on two loaded faces (Surface load and "
+                       "Traction ids that meet); use neighbour, or loaded "
+                       "faces that do not meet.");
+        own_patch[patch_particle[p]] = p;
+      }
     std::vector<std::vector<unsigned int>> patches_of(n);
     for (unsigned int p = 0; p < patch_particle.size(); ++p)
       patches_of[patch_particle[p]].push_back(p);

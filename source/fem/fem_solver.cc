@@ -8,6 +8,7 @@
 // in it). See doc/fem.md for the design and the measurements.
 #include <elastosph/analytic/time_function.h>
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/stop_signal.h>
 #include <elastosph/base/text.h>
 #include <elastosph/boundary/damping_layer.h>
 #include <elastosph/fem/fem_solver.h>
@@ -1764,13 +1765,22 @@ namespace elastosph
                                               absorbed_end,
                                             mean_kinetic,
                                             work_end,
-                                            std::isfinite(fixed_bad) ? 1. : 0.};
+                                            std::isfinite(fixed_bad) ? 1. : 0.,
+                                            // Asked to stop: every rank
+                                            // stops at the same step.
+                                            double(stop_requested())};
             std::vector<double>       global(local.size());
             Utilities::MPI::sum(local, comm, global);
             // A non-finite Fixed displacement is the scene's fault, not an
             // instability: say so before the energy check sees the NaN.
             if (global[6] > 0)
               check_fixed_finite(fixed_bad, fixed_bad_point);
+            if (global[7] > 0)
+              throw_interrupted(stop_requested() != 0 ? stop_requested()
+                                                      : SIGTERM,
+                                "FEM",
+                                n,
+                                t);
             const double energy = global[4] + global[1];
             if (n == 0)
               initial_energy = energy;

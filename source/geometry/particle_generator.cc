@@ -131,20 +131,27 @@ namespace elastosph
     }
 
     template <int dim>
-    ParticleSet<dim>
-    mesh_vertices(const Scene &scene, const Domain<dim> &domain)
+    double
+    longest_edge(const dealii::Triangulation<dim> &mesh)
     {
-      const double               s = scene.sph.particle_spacing;
-      dealii::Triangulation<dim> mesh;
+      double longest = 0;
+      for (const auto &cell : mesh.active_cell_iterators())
+        for (unsigned int l = 0; l < cell->n_lines(); ++l)
+          longest = std::max(longest, cell->line(l)->diameter());
+      return longest;
+    }
+
+    // The domain's mesh refined until no edge is longer than the Particle
+    // spacing: its vertices are the particles.
+    template <int dim>
+    void
+    refine_to_spacing(const Scene                &scene,
+                      const Domain<dim>          &domain,
+                      dealii::Triangulation<dim> &mesh)
+    {
+      const double s = scene.sph.particle_spacing;
       mesh.copy_triangulation(domain.coarse_mesh());
-      const auto longest_edge = [&mesh]() {
-        double longest = 0;
-        for (const auto &cell : mesh.active_cell_iterators())
-          for (unsigned int l = 0; l < cell->n_lines(); ++l)
-            longest = std::max(longest, cell->line(l)->diameter());
-        return longest;
-      };
-      while (longest_edge() > s * (1 + 1e-9))
+      while (longest_edge(mesh) > s * (1 + 1e-9))
         {
           if (mesh.n_active_cells() > 20000000)
             scene.fail("SPH",
@@ -153,6 +160,14 @@ namespace elastosph
                          " needs more than 2e7 cells on this mesh.");
           mesh.refine_global(1);
         }
+    }
+
+    template <int dim>
+    ParticleSet<dim>
+    mesh_vertices(const Scene &scene, const Domain<dim> &domain)
+    {
+      dealii::Triangulation<dim> mesh;
+      refine_to_spacing(scene, domain, mesh);
 
       const unsigned int n_vertices = mesh.n_vertices();
       std::vector<int>   index(n_vertices, -1);
@@ -160,7 +175,7 @@ namespace elastosph
       // The vertices' spacing is the refined mesh's, at most s (0.25 for s
       // = 0.3 on a unit-cell mesh): the load's patches, the virtual layers
       // and the wide stencils of the consistent scheme measure with it.
-      particles.spacing    = longest_edge();
+      particles.spacing    = longest_edge(mesh);
       const auto &vertices = mesh.get_vertices();
       for (const auto &cell : mesh.active_cell_iterators())
         for (const unsigned int v : cell->vertex_indices())
@@ -235,6 +250,22 @@ namespace elastosph
             }
     }
   } // namespace
+
+  template <int dim>
+  double
+  particle_spacing_on(const Scene &scene, const Domain<dim> &domain)
+  {
+    if (domain.is_box())
+      return scene.sph.particle_spacing;
+    dealii::Triangulation<dim> mesh;
+    refine_to_spacing(scene, domain, mesh);
+    return longest_edge(mesh);
+  }
+
+  template double
+  particle_spacing_on(const Scene &, const Domain<2> &);
+  template double
+  particle_spacing_on(const Scene &, const Domain<3> &);
 
   template <int dim>
   ParticleSet<dim>

@@ -30,14 +30,16 @@ namespace elastosph
     prm.declare_entry("Error window end",
                       "0",
                       Patterns::Double(0.0),
-                      "End of the time window of the error measures against "
-                      "an analytic reference (time), capped at End time; 0: "
+                      "End of the time window of the error measures (time), "
+                      "capped at End time; 0: against an analytic reference "
                       "the time a P wave from the load centre, reflected once "
                       "at a face of the box other than the top (free) face, "
                       "reaches the receiver (on a Gmsh mesh, and without a "
-                      "surface load: End time). From the edge of a square load "
-                      "the reflection can arrive up to Half width sqrt(2) / "
-                      "c_p earlier (doc/benchmarks.md, \"Convergence\").");
+                      "surface load: End time), SPH against FEM End time "
+                      "(both model the same box, reflections included). From "
+                      "the edge of a square load the reflection can arrive up "
+                      "to Half width sqrt(2) / c_p earlier (doc/benchmarks.md, "
+                      "\"Convergence\").");
     prm.declare_entry("Surface times",
                       "",
                       Patterns::Anything(),

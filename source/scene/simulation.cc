@@ -2,6 +2,7 @@
 #include <elastosph/analysis/stability_guard.h>
 #include <elastosph/analysis/surface_error.h>
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/stop_signal.h>
 #include <elastosph/base/text.h>
 #include <elastosph/boundary/damping_layer.h>
 #include <elastosph/fem/fem_solver.h>
@@ -16,6 +17,8 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/base/utilities.h>
+
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -363,6 +366,25 @@ namespace elastosph
                             const bool    stability_guard)
   {
     domain = std::make_unique<Domain<dim>>(scene);
+    std::ostringstream spacing_note;
+    if (scene.run_sph && !domain->is_box())
+      {
+        // A mesh's vertices are up to half the Particle spacing apart: the
+        // default smoothing length, the stability guard and the checks of
+        // the support radius measure with their own spacing.
+        const double s = particle_spacing_on(scene, *domain);
+        if (std::fabs(s - scene.sph.particle_spacing) >
+            1e-9 * scene.sph.particle_spacing)
+          {
+            spacing_note
+              << "  Particle spacing " << scene.sph.particle_spacing
+              << " gives particles " << s
+              << " apart on this mesh (its refined longest edge): the SPH "
+                 "uses "
+              << s << "\n";
+            scene.sph.particle_spacing = s;
+          }
+      }
     check_against_domain(scene, *domain);
     // A given Time step against the pulse (the stability bound needs the
     // operator: the solvers check it when the run starts).
@@ -377,7 +399,8 @@ namespace elastosph
         << scene.material.lame_lambda << ", mu " << scene.material.lame_mu
         << " (c_p " << scene.material.p_wave_speed() << ", c_s "
         << scene.material.s_wave_speed() << ", nu "
-        << scene.material.poisson_ratio() << ")\n";
+        << scene.material.poisson_ratio() << ")\n"
+        << spacing_note.str();
     if (scene.run_sph && scene.sph.scheme == Scheme::summation_by_parts)
       {
         // Its operators run along the lines of a box lattice.
@@ -498,6 +521,46 @@ namespace elastosph
 
   template <int dim>
   void
+  Simulation<dim>::set_up_methods(std::ostream &out)
+  {
+    if (scene.run_fem)
+      {
+        const FEMSolver<dim> fem(scene, *domain);
+        const auto          &s = fem.summary();
+        out << "  FEM: Q" << s.degree << " " << s.operator_name << ", "
+            << s.n_cells << " cells, " << s.n_dofs << " DoFs, dt "
+            << s.time_step << " (bound " << s.stability_bound << "), "
+            << s.n_steps << " steps\n";
+      }
+    if (!first_rank())
+      return;
+    if (scene.run_sph)
+      {
+        const SPHSolver<dim> sph(scene, *domain);
+        out << "  SPH: dt " << sph.time_step() << " (bound "
+            << sph.time_step_bound() << "), "
+            << std::lround(scene.time.end_time / sph.time_step()) << " steps\n";
+      }
+    // The directory as the run would create it: the first existing folder
+    // on its path must take a new entry (nothing is created here).
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::path        dir = fs::absolute(output_directory(scene), ec);
+    while (!dir.empty() && !fs::exists(dir, ec) && dir != dir.parent_path())
+      dir = dir.parent_path();
+    if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK | X_OK) != 0)
+      scene.fail("Output",
+                 "Directory",
+                 "'" + output_directory(scene) +
+                   "' cannot be created or "
+                   "written to ('" +
+                   dir.string() +
+                   (fs::is_directory(dir, ec) ? "' is not writable)."
+                                              : "' is not a folder)."));
+  }
+
+  template <int dim>
+  void
   Simulation<dim>::run(std::ostream &out)
   {
     // The scene report once, from the first rank (FEM runs on all).
@@ -555,6 +618,10 @@ namespace elastosph
           {
             if (scene.run_sph)
               sph = std::make_unique<SPHSolver<dim>>(scene, *domain);
+            // From the first move of earlier results on, a stop signal
+            // waits for the next step, to put them back (it ends the
+            // set-up at once).
+            defer_stop_signals();
             created_directory = prepare_output_directory(scene, out);
           }
         catch (...)
@@ -562,6 +629,8 @@ namespace elastosph
             error = std::current_exception();
           }
       agree(error);
+      // The other ranks' FEM stops with the first rank's, at one step.
+      defer_stop_signals();
     }
     // From here on a failure (an unstable run, a write error) takes what
     // the run wrote with it: no half result stays behind.
@@ -631,17 +700,24 @@ namespace elastosph
         const bool exact =
           !results.empty() && lamb_reference_applies(scene, &why);
         for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
-          if (((exact && on_lamb_surface(scene, r)) ||
-               (scene.run_sph && scene.run_fem)) &&
-              !error_window_holds_samples(scene, r, times))
-            out << "Note: receiver " << r << " at "
-                << format_point(&scene.receivers.points[r][0], dim)
-                << ": its error window [0, " << error_window_end(scene, r)
-                << "] holds fewer than two samples of the receivers' "
-                   "grid (every "
-                << (times.size() > 1 ? times[1] : scene.time.end_time)
-                << "): no error for it; a smaller Receivers/Interval (or "
-                   "a later Error window end) gives one.\n";
+          {
+            const bool exact_short =
+              exact && on_lamb_surface(scene, r) &&
+              !error_window_holds_samples(scene, r, times);
+            const bool methods_short =
+              scene.run_sph && scene.run_fem &&
+              !error_window_holds_samples(scene, r, times, true);
+            if (exact_short || methods_short)
+              out << "Note: receiver " << r << " at "
+                  << format_point(&scene.receivers.points[r][0], dim)
+                  << ": its error window [0, "
+                  << error_window_end(scene, r, !exact_short)
+                  << "] holds fewer than two samples of the receivers' "
+                     "grid (every "
+                  << (times.size() > 1 ? times[1] : scene.time.end_time)
+                  << "): no error for it; a smaller Receivers/Interval (or "
+                     "a later Error window end) gives one.\n";
+          }
         if (exact)
           {
             for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
@@ -701,7 +777,8 @@ namespace elastosph
                compare_traces(scene,
                               resample(results.back().second, times),
                               results.front().second,
-                              "sph_vs_fem"))
+                              "sph_vs_fem",
+                              true))
             errors.push_back(row);
         if (!errors.empty())
           {
@@ -787,9 +864,21 @@ namespace elastosph
       {
         if (root)
           {
+            bool stopped = false;
+            try
+              {
+                throw;
+              }
+            catch (const InterruptedError &)
+              {
+                stopped = true;
+              }
+            catch (...)
+              {}
             const auto restored =
               restore_previous_results(output_directory(scene));
-            out << "The run failed: its incomplete results are removed from "
+            out << (stopped ? "The run stopped" : "The run failed")
+                << ": its incomplete results are removed from "
                 << output_directory(scene)
                 << (!restored.complete
                       ? "; some earlier results could not be moved back: "
@@ -808,12 +897,20 @@ namespace elastosph
   }
 
   void
-  validate_scene(const Scene &scene, std::ostream &out, const bool for_analysis)
+  validate_scene(const Scene  &scene,
+                 std::ostream &out,
+                 const bool    for_analysis,
+                 const bool    set_up)
   {
+    const auto check = [&](auto &&simulation) {
+      simulation.validate(out, !for_analysis, !for_analysis);
+      if (set_up)
+        simulation.set_up_methods(out);
+    };
     if (scene.dimension == 2)
-      Simulation<2>(scene).validate(out, !for_analysis, !for_analysis);
+      check(Simulation<2>(scene));
     else
-      Simulation<3>(scene).validate(out, !for_analysis, !for_analysis);
+      check(Simulation<3>(scene));
   }
 
   bool

@@ -1,6 +1,7 @@
 #include <elastosph/base/before_start.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/huge_pages.h>
+#include <elastosph/base/stop_signal.h>
 #include <elastosph/base/text.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/geometry/particle_generator.h>
@@ -771,8 +772,17 @@ namespace elastosph
     for (std::size_t k = 0; k < fixed.size(); ++k)
       for (unsigned int d = 0; d < dim; ++d)
         {
-          const auto       &x     = disc->particles().position[fixed[k]];
-          const double      g1    = fixed_displacement(x, d, time + dt);
+          const auto  &x  = disc->particles().position[fixed[k]];
+          const double g1 = fixed_displacement(x, d, time + dt);
+          // The scene's expression, not an instability (NaN reached the
+          // state otherwise, and the energy check blamed the step).
+          if (!std::isfinite(g1))
+            scene.fail("Boundary conditions",
+                       "Fixed displacement",
+                       "component " + std::to_string(d) + " is not finite at " +
+                         format_point(&x[0], dim) +
+                         " at t = " + format_number(time + dt) +
+                         " (the SPH needs it from t = 0 to End time).");
           const std::size_t i     = std::size_t(fixed[k]) * dim + d;
           fixed_next[k * dim + d] = g1;
           fixed_velocity[k * dim + d] =
@@ -1194,6 +1204,7 @@ namespace elastosph
     // n_steps (v^n needs the next half step) and samples it.
     for (unsigned int s = 0; s <= n_steps; ++s)
       {
+        stop_if_requested("SPH", s, time);
         const bool want_sample =
           sample_interval == 0 || time >= next_sample - 1e-9 * dt;
         const bool want_energy =

@@ -2,15 +2,20 @@
 // the entry, line and value, a non-zero exit, and no output; the parameter
 // reference in doc/ is what --print-parameters prints.
 #include "cli_test_tools.h"
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <array>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 namespace
 {
@@ -41,7 +46,8 @@ namespace
       run("-",
           scene_with("subsection Output\n set Directory = " + out_dir.string() +
                      "\nend\n" + lines));
-    EXPECT_NE(r.status, 0) << lines;
+    // 1: a bad scene (not a crash, nor a failure of the run).
+    EXPECT_EQ(r.status, 1) << lines << r.output;
     for (const auto &w : words)
       EXPECT_NE(r.output.find(w), std::string::npos)
         << "'" << w << "' missing in: " << r.output;
@@ -289,6 +295,12 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                " set Expression = 0; 0; 1/(t-0.5)\nend\n"
                "subsection Time\n set End time = 1\nend\n",
                {"Expression", "1/(t-0.5)", "not finite", "t = 0.5"});
+  // The same for a Fixed displacement (SPH blamed the step for its NaN:
+  // "unstable", exit 3).
+  expect_error("subsection Boundary conditions\n set Transmitting = 0, 1, 2, 3"
+               "\n set Fixed = 4\n set Fixed displacement = 0; 0; "
+               "1/(t-0.5)\nend\nsubsection Time\n set End time = 1\nend\n",
+               {"Fixed displacement", "component 2", "not finite", "t = 0.5"});
   // 1793^2 x 897 points: a 32-bit count wrapped before.
   expect_error("subsection SPH\n set Particle spacing = 0.00390625\n"
                " set Smoothing length = 0.00390625\nend\n",
@@ -620,8 +632,9 @@ TEST(CommandLine, SPHAgainstFEMOnUnevenSamples)
     " set Half width = 0.5\n set Time function = triangle\n"
     " set Pulse duration = 1\nend\n"
     "subsection Time\n set End time = 2\nend\n"
+    // One window for all three rows (SPH against FEM: the whole run).
     "subsection Receivers\n set Points = 0, 0; 1, 0\n set Interval = 0.13\n"
-    "end\n"
+    " set Error window end = 2\nend\n"
     "subsection Output\n set Directory = " +
       out_dir.string() + "\n set Plot = false\nend\n");
   ASSERT_EQ(r.status, 0) << r.output;
@@ -749,6 +762,88 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
   std::filesystem::remove_all(dir);
 }
 
+// SIGTERM or Ctrl-C during the time loop stops the run at its next step as
+// a failure does (what it wrote removed, the earlier results back) and it
+// exits with 128 + the signal's number.
+TEST(CommandLine, StopSignalRestoresEarlierResults)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_signal_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto read = [](const std::filesystem::path &f) {
+    std::ifstream     in(f);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  const std::string output =
+    "subsection Output\n set Directory = " + dir.string() +
+    "\n set Plot = false\nend\n";
+  ASSERT_EQ(
+    run("-", scene_with(output + "subsection Time\n set End time = 0.5\nend\n"))
+      .status,
+    0);
+  const std::string traces  = read(dir / "sph" / "receivers.csv");
+  const std::string summary = read(dir / "summary.json");
+  ASSERT_FALSE(traces.empty());
+  // Millions of steps: the run is still in its time loop when stopped.
+  const auto scene_file = dir.string() + ".prm";
+  std::ofstream(scene_file)
+    << scene_with(output + "subsection Time\n set End time = 1e6\nend\n");
+  const auto log_file = dir.string() + ".log";
+  for (const int stop : {SIGTERM, SIGINT})
+    {
+      std::filesystem::remove(log_file);
+      const pid_t child = fork();
+      ASSERT_GE(child, 0);
+      if (child == 0)
+        {
+          // As from a terminal: a background job's children start with
+          // SIGINT ignored, which the program leaves so.
+          std::signal(SIGINT, SIG_DFL);
+          const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT, 0644);
+          ::dup2(fd, 1);
+          ::dup2(fd, 2);
+          ::execl(ELASTOSPH_BINARY,
+                  ELASTOSPH_BINARY,
+                  scene_file.c_str(),
+                  static_cast<char *>(nullptr));
+          ::_exit(127);
+        }
+      // The first progress line comes after 2 s in the time loop.
+      bool stepping = false;
+      for (int k = 0; k < 1200 && !stepping; ++k)
+        {
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          stepping = read(log_file).find("  step ") != std::string::npos;
+        }
+      EXPECT_TRUE(stepping) << read(log_file);
+      ::kill(child, stop);
+      int status = 0;
+      ASSERT_EQ(::waitpid(child, &status, 0), child);
+      const std::string log = read(log_file);
+      ASSERT_TRUE(WIFEXITED(status)) << log;
+      EXPECT_EQ(WEXITSTATUS(status), 128 + stop) << log;
+      EXPECT_NE(log.find("stopped by signal " + std::to_string(stop) + " (" +
+                         strsignal(stop) + ") at SPH step"),
+                std::string::npos)
+        << log;
+      EXPECT_NE(log.find("The run stopped: its incomplete results are "
+                         "removed"),
+                std::string::npos)
+        << log;
+      EXPECT_NE(log.find("the earlier results there are back"),
+                std::string::npos)
+        << log;
+      EXPECT_EQ(read(dir / "sph" / "receivers.csv"), traces);
+      EXPECT_EQ(read(dir / "summary.json"), summary);
+      EXPECT_FALSE(std::filesystem::exists(dir / ".elastosph_previous"));
+    }
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(scene_file);
+  std::filesystem::remove(log_file);
+}
+
 // A traction defined from t = 0 on only (sqrt(t)): the fourth-order step's
 // F_tt at t = 0 reads it at t = -dt, where it continues linearly as the
 // fixed displacement does (it stopped as "not finite at t = -0.125").
@@ -806,8 +901,53 @@ TEST(CommandLine, SPHAgainstFEMOnAGmshMesh)
         // window_end is the last column: the whole run.
         EXPECT_EQ(line.substr(line.rfind(',') + 1), "2") << line;
       }
-  EXPECT_EQ(rows, 2u); // u_y and v_y at the one receiver
+  EXPECT_EQ(rows, 4u); // u and v, x and y, at the one receiver
   std::filesystem::remove_all(dir);
+}
+
+// On a mesh the particles are the refined mesh's vertices, up to half the
+// Particle spacing apart (l_shape.msh has edges of 1: 0.1 is met at 1/16 =
+// 0.0625): the default smoothing length and the stability guard use their
+// spacing (h 0.1 = 1.6 of it passed the guard as 1.0 before). A square load
+// on a face of another id is refused, as the FEM refuses it (the SPH ran
+// without load).
+TEST(CommandLine, GmshMeshSpacingAndLoad)
+{
+  const std::string scene =
+    "set Dimension = 2\nset Methods = sph\n"
+    "subsection Geometry\n set Shape = gmsh\n set Mesh file = " +
+    std::string(ELASTOSPH_SOURCE_DIR) +
+    "/tests/data/l_shape.msh\nend\n"
+    "subsection SPH\n set Scheme = consistent\n set Particle spacing = 0.1\n"
+    "end\nsubsection Boundary conditions\n set Fixed = 1\n"
+    " set Fixed displacement = 0; 0\n set Free = 3, 4\n"
+    " set Transmitting = 2, 5\nend\n"
+    "subsection Surface load\n set Boundary id = 4\n set Center = 0.5, 2\n"
+    " set Half width = 0.25\nend\n"
+    "subsection Receivers\n set Points = 0.5, 0.5\nend\n";
+  const auto valid = run("--validate -", scene);
+  ASSERT_EQ(valid.status, 0) << valid.output;
+  EXPECT_NE(valid.output.find("gives particles 0.0625 apart"),
+            std::string::npos)
+    << valid.output;
+  EXPECT_NE(valid.output.find("spacing 0.0625, h 0.0625"), std::string::npos)
+    << valid.output;
+  const auto wide =
+    run("--validate -",
+        scene + "subsection SPH\n set Smoothing length = 0.1\nend\n");
+  EXPECT_EQ(wide.status, 1) << wide.output;
+  EXPECT_NE(wide.output.find("1.6 particle spacings"), std::string::npos)
+    << wide.output;
+  // (1.5, 1) is on id 3.
+  const auto off =
+    run("--validate -",
+        scene + "subsection Surface load\n set Center = 1.5, 1\nend\n");
+  EXPECT_EQ(off.status, 1) << off.output;
+  EXPECT_NE(off.output.find("'Center'"), std::string::npos) << off.output;
+  EXPECT_NE(off.output.find("(1.5, 1) with Half width 0.25 covers no particle "
+                            "patch of the loaded Boundary id 4"),
+            std::string::npos)
+    << off.output;
 }
 
 // Expressions know the constant pi; one that depends on t with the
@@ -891,9 +1031,6 @@ TEST(CommandLine, ReceiverSeriesStartAtRestAndEndAtEndTime)
   std::filesystem::remove_all(dir);
 }
 
-// A receiver below the free surface has no exact solution: it gets no
-// error and a note, and the receivers on the surface keep theirs (one
-// such receiver removed the comparison for all of them).
 // Edge cases of the error measures, each of which lost or spoiled the
 // results before: (a) a receiver whose window (the reflection from a
 // nearby side, 0.29) holds fewer than two samples of the Interval 0.5 grid
@@ -967,6 +1104,9 @@ TEST(CommandLine, ErrorMeasureEdgeCases)
   std::filesystem::remove_all(dir);
 }
 
+// A receiver below the free surface has no exact solution: it gets no
+// error and a note, and the receivers on the surface keep theirs (one
+// such receiver removed the comparison for all of them).
 TEST(CommandLine, ReceiversBelowTheSurfaceGetNoErrorOnly)
 {
   const auto dir = std::filesystem::temp_directory_path() /

@@ -839,8 +839,10 @@ TEST(FEMMesh, GmshMeshIsRefined)
     "gmsh");
   const Domain<3> domain(scene);
   FEMSolver<3>    solver(scene, domain, quiet());
-  EXPECT_LE(solver.summary().cell_size, 0.3 * (1 + 1e-10));
-  EXPECT_GT(solver.summary().n_cells, 1u);
+  // Two unit cubes; edges 1 -> 0.5 -> 0.25 <= 0.3: two global
+  // refinements, 2 x 8^2 cells.
+  EXPECT_NEAR(solver.summary().cell_size, 0.25, 1e-9); // the file's digits
+  EXPECT_EQ(solver.summary().n_cells, 128u);
 }
 
 namespace

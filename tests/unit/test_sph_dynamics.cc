@@ -1,6 +1,8 @@
 // The paper's SPH scheme in time: energy of a free box (growing modes
-// measured against the spectrum), the filter's effect, transmitting
-// boundaries (reflection of plane waves), and the Lamb scene end to end.
+// measured against the spectrum), the filter's effect, a transmitting box,
+// the consistent scheme's spectrum, the automatic step against the load's
+// pulse and prescribed motion (plane-wave reflection: test_sph_transmitting;
+// the Lamb scene: test_sph_lamb).
 #include <elastosph/analysis/lamb_reference.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/geometry/domain.h>

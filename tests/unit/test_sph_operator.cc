@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 using namespace elastosph;
@@ -201,6 +202,47 @@ TEST(SPHOperator, SmallFreeBoxSpectrum)
   EXPECT_GT(n_complex, 0u);
   EXPECT_GT(growth, 0.01);
   EXPECT_EQ(n_rigid, 0u);
+}
+
+// A Traction expression on the top face (7 x 7, no surface load) gives the
+// total force area x T(t) on the patches, with its sign and in every
+// component, for each scheme's face areas (the geometric, exact ones); the
+// nodal quadrature of the summation-by-parts and weak-form schemes hands
+// exactly that to the particles' momentum, sum_a V_a F_a.
+TEST(SPHOperator, TractionExpressionTotalForce)
+{
+  for (const char *scheme :
+       {"paper", "consistent", "summation by parts", "weak form"})
+    {
+      const std::string extra =
+        std::string(scheme) == "paper" ? " set Area rule = geometric\n" : "";
+      const Scene s = elastosph_test::paper_scene(
+        std::string("subsection SPH\n set Scheme = ") + scheme + "\n" + extra +
+        "end\nsubsection Surface load\n set Boundary id = -1\nend\n"
+        "subsection Traction\n set Boundary ids = 5\n"
+        " set Expression = 0.5; -0.25 * t; -2 * t * t\nend\n");
+      const Domain<3>             domain(s);
+      SPHDiscretization<3>        disc(s.sph,
+                                s.boundary,
+                                domain,
+                                generate_particles(s, domain));
+      const SurfaceLoad<3>        load(s, disc);
+      const double                t     = 1.5;
+      const std::array<double, 3> exact = {
+        {49 * 0.5, -49 * 0.25 * t, -49 * 2 * t * t}};
+      const auto patch    = load.total_patch_force(t);
+      const auto momentum = load.total_particle_force(t);
+      std::cout << "[measured] " << scheme << ": sum A_p T_p = " << patch
+                << ", sum V_a F_a = " << momentum << "\n";
+      const bool nodal = std::string(scheme) == "summation by parts" ||
+                         std::string(scheme) == "weak form";
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          EXPECT_NEAR(patch[d], exact[d], 1e-11) << scheme << " " << d;
+          if (nodal)
+            EXPECT_NEAR(momentum[d], exact[d], 1e-11) << scheme << " " << d;
+        }
+    }
 }
 
 TEST(SPHOperator, SurfaceLoadTotalForce)

@@ -65,7 +65,7 @@ TEST(SPHOutputs, DirichletAndSnapshots)
   std::ostringstream log;
   solver.run(log);
   // The bottom particles (id 2, y = 0) hold u = (0, 0.01 t x) at the end
-  // (the run ends one step past End time, see SPHSolver::run)
+  // of the run (t = current_time(), End time)
   const auto  &x       = solver.discretization().particles().position;
   const double t       = solver.current_time();
   unsigned int n_fixed = 0;

@@ -437,8 +437,9 @@ TEST(SummationByParts, FreeBoxStaysBoundedOver100000Steps)
   // The real stepping (SPHSolver::advance) of an undamped 2D free box (15 x
   // 15 particles, the default order 6) from a random displacement at 0.95 of
   // the solver's time-step bound: a symmetric semidefinite operator has no
-  // growing mode, so the displacement norm stays bounded (leapfrog conserves a
-  // modified energy).
+  // growing mode, so the displacement norm stays bounded (the scheme's
+  // automatic integrator, fourth order, conserves a modified energy as
+  // leapfrog does).
   const Scene free = elastosph_test::free_box(2, 8, sbp, 0.5);
   const Scene box  = small_box_scene(free, 9, false);
 #ifdef _OPENMP

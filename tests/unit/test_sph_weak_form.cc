@@ -366,7 +366,7 @@ TEST(SPHWeakForm, HourglassModeHasNoStrainInTheInterior)
 
 TEST(SPHWeakForm, StepBoundEstimateMatchesSpectrum)
 {
-  // A free 7 x 7 x 7 box: the solver's power iteration against the dense
+  // A free 7 x 7 x 7 box: the solver's Lanczos estimate against the dense
   // spectrum of the probed matrix (V-symmetric, so V^1/2 (-L) V^-1/2 is
   // symmetric and its eigenvalues are those of -L).
   const Scene box = elastosph_test::free_box(
@@ -475,8 +475,9 @@ TEST(SPHWeakForm, AblationEntriesAreRejected)
 
 TEST(SPHWeakForm, AnalyzerWorksMatrixFree)
 {
-  // --analyze on the weak form: rows from operator applications. The
-  // symmetric semidefinite operator has no growing mode on a free box.
+  // --analyze on the weak form, whose operator exists only as
+  // applications (no assembled matrix): the box rows are probed from them.
+  // The symmetric semidefinite operator has no growing mode on a free box.
   Scene scene = elastosph_test::free_box(2, 8, " set Scheme = weak form\n");
   StabilityOptions options;
   options.runs = false;

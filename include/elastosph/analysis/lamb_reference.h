@@ -59,14 +59,17 @@ namespace elastosph
 
   /// The end of receiver @p r's error window (see compare_traces()).
   double
-  error_window_end(const Scene &scene, unsigned int r);
+  error_window_end(const Scene &scene,
+                   unsigned int r,
+                   bool         between_methods = false);
 
   /// Whether that window holds two or more of @p times (else the receiver
   /// has no error: compare_traces() leaves it out).
   bool
   error_window_holds_samples(const Scene               &scene,
                              unsigned int               r,
-                             const std::vector<double> &times);
+                             const std::vector<double> &times,
+                             bool between_methods = false);
 
   /**
    * Error rows of @p computed against @p reference (same receivers; the
@@ -78,14 +81,18 @@ namespace elastosph
    * reflection arrives up to half width x sqrt(2) / c_p earlier; the
    * window may hold that much reflected P (doc/benchmarks.md: 0.29 at
    * (2, 0, 0) on the Lamb scene). Receivers whose window holds fewer than
-   * two reference times get no rows.
+   * two reference times get no rows. With @p between_methods (@p reference
+   * is another method's series) every component is compared, over
+   * [0, Error window end] or the whole run: both methods model the same
+   * box, its reflections included.
    */
   template <int dim>
   std::vector<analysis::ErrorRow>
   compare_traces(const Scene               &scene,
                  const ReceiverSeries<dim> &reference,
                  const ReceiverSeries<dim> &computed,
-                 const std::string         &method_name);
+                 const std::string         &method_name,
+                 bool                       between_methods = false);
 } // namespace elastosph
 
 #endif

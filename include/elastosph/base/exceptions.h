@@ -26,6 +26,24 @@ namespace elastosph
   public:
     using std::runtime_error::runtime_error;
   };
+
+  /**
+   * A run asked to stop by a signal (Ctrl-C, kill, hang-up; see
+   * catch_stop_signals()): it removes what it wrote, like a failed run, and
+   * the program exits with 128 + the signal's number, as the shell reports
+   * a process that signal ended.
+   */
+  class InterruptedError : public std::runtime_error
+  {
+  public:
+    InterruptedError(const int signal, const std::string &what)
+      : std::runtime_error(what)
+      , signal(signal)
+    {}
+
+    /// The signal that asked to stop.
+    int signal;
+  };
 } // namespace elastosph
 
 #endif

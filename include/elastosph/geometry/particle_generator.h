@@ -10,6 +10,15 @@ namespace elastosph
   struct Scene;
 
   /**
+   * The particles' spacing: the Particle spacing on a box; on a Gmsh mesh
+   * the longest edge of the mesh refined until none is longer than it (up
+   * to half of it).
+   */
+  template <int dim>
+  double
+  particle_spacing_on(const Scene &scene, const Domain<dim> &domain);
+
+  /**
    * Generate the particles of @p domain at the scene's Particle spacing.
    *
    * - Box: exactly the lattice of spacing s whose outermost particles lie on

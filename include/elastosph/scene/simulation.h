@@ -34,21 +34,33 @@ namespace elastosph
              bool          report_particles = true,
              bool          stability_guard  = true);
 
+    /**
+     * After validate(): set each method up as a run would (its operator,
+     * time step and bound, loads, receivers) and check that the output
+     * directory can be written, without running or writing anything, so
+     * that a scene --validate passes is one the run starts.
+     */
+    void
+    set_up_methods(std::ostream &out);
+
     /// validate(), then run each method and write all outputs.
     void
     run(std::ostream &out);
 
   private:
-    const Scene                  scene;
+    /// The scene; on a Gmsh mesh with the particles' own spacing (validate()).
+    Scene                        scene;
     std::unique_ptr<Domain<dim>> domain;
   };
 
   /// Dispatch on scene.dimension. @p for_analysis: what --analyze needs,
-  /// without the particles' report and the stability guard.
+  /// without the particles' report and the stability guard. @p set_up:
+  /// then set_up_methods() (--validate; the FEM's needs MPI started).
   void
   validate_scene(const Scene  &scene,
                  std::ostream &out,
-                 bool          for_analysis = false);
+                 bool          for_analysis = false,
+                 bool          set_up       = false);
   void
   run_scene(const Scene &scene, std::ostream &out);
 
