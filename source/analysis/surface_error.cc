@@ -68,13 +68,12 @@ namespace elastosph
       {
         const double t = samples.times[k];
         // The exact field is symmetric in x and y about the load centre
-        // (square patch or point): evaluate once per (|dx|, |dy|) pair.
-        std::map<std::pair<long, long>, double> cache;
-        SurfaceErrorRow                         row;
-        row.method           = method;
-        row.time             = t;
-        row.n_points         = kept.size();
-        row.exclusion_radius = exclusion;
+        // (square patch or point): evaluated once per (|dx|, |dy|) pair,
+        // the pairs in parallel (thousands of quadratures on a fine
+        // surface: seconds each way).
+        std::map<std::pair<long, long>, unsigned int> index;
+        std::vector<std::pair<double, double>>        offsets; // (max, min)
+        std::vector<unsigned int>                     of_point;
         for (const unsigned int i : kept)
           {
             const auto  &p  = samples.points[i];
@@ -84,21 +83,32 @@ namespace elastosph
             const auto key =
               std::make_pair(std::lround(std::min(dx, dy) * 1e9),
                              std::lround(std::max(dx, dy) * 1e9));
-            auto it = cache.find(key);
-            if (it == cache.end())
-              {
-                const double x = load.centre[0] + std::max(dx, dy);
-                const double y = load.centre[1] + std::min(dx, dy);
-                it             = cache
-                       .emplace(key,
-                                dim == 3 ? lamb3->displacement_z(x, y, t)
-                                         : lamb2->displacement_z(x, t))
-                       .first;
-              }
-            const double exact = it->second;
-            row.err_inf        = std::max(row.err_inf,
-                                   std::abs(samples.values[k * n + i] - exact));
-            row.sol_inf        = std::max(row.sol_inf, std::abs(exact));
+            const auto it = index.emplace(key, offsets.size()).first;
+            if (it->second == offsets.size())
+              offsets.emplace_back(std::max(dx, dy), std::min(dx, dy));
+            of_point.push_back(it->second);
+          }
+        std::vector<double> exact(offsets.size());
+#pragma omp parallel for schedule(dynamic)
+        for (std::size_t j = 0; j < offsets.size(); ++j)
+          {
+            const double x = load.centre[0] + offsets[j].first;
+            const double y = load.centre[1] + offsets[j].second;
+            exact[j]       = dim == 3 ? lamb3->displacement_z(x, y, t)
+                                      : lamb2->displacement_z(x, t);
+          }
+        SurfaceErrorRow row;
+        row.method           = method;
+        row.time             = t;
+        row.n_points         = kept.size();
+        row.exclusion_radius = exclusion;
+        for (unsigned int m = 0; m < kept.size(); ++m)
+          {
+            const double e = exact[of_point[m]];
+            row.err_inf =
+              std::max(row.err_inf,
+                       std::abs(samples.values[k * n + kept[m]] - e));
+            row.sol_inf = std::max(row.sol_inf, std::abs(e));
           }
         row.relative = row.sol_inf > 0 ? row.err_inf / row.sol_inf : NAN;
         rows.push_back(row);

@@ -6,6 +6,7 @@
 
 #include <deal.II/grid/tria.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -186,7 +187,13 @@ namespace elastosph
             }
       const unsigned int n_real = particles.position.size();
       particles.lumped_volume.assign(n_real, 0.0);
-      std::vector<std::map<unsigned int, dealii::Tensor<1, dim>>> patch(n_real);
+      // Each particle's patches: one per boundary id and direction. Faces
+      // of one id that meet at a fold (more than 45 degrees apart: the
+      // L-shape's re-entrant corner) keep patches of their own, since a
+      // traction, a dashpot's C(n) |A| and the patch area are not linear in
+      // the vector area (merged, the fold's area was 1/sqrt(2) of the
+      // faces'); a smoothly curved face stays one patch.
+      std::vector<std::vector<BoundaryPatch<dim>>> patch(n_real);
       for (const auto &cell : mesh.active_cell_iterators())
         {
           for (const unsigned int v : cell->vertex_indices())
@@ -198,15 +205,34 @@ namespace elastosph
                 const auto area = face_vector_area<dim>(cell, f);
                 const auto face = cell->face(f);
                 for (unsigned int v = 0; v < face->n_vertices(); ++v)
-                  patch[index[face->vertex_index(v)]][face->boundary_id()] +=
-                    area / face->n_vertices();
+                  {
+                    auto      &own = patch[index[face->vertex_index(v)]];
+                    const auto same =
+                      std::find_if(own.begin(), own.end(), [&](const auto &q) {
+                        return q.boundary_id == face->boundary_id() &&
+                               q.vector_area * area > std::sqrt(0.5) *
+                                                        q.vector_area.norm() *
+                                                        area.norm();
+                      });
+                    if (same != own.end())
+                      same->vector_area += area / face->n_vertices();
+                    else
+                      own.push_back(
+                        {face->boundary_id(), area / face->n_vertices()});
+                  }
               }
         }
       particles.patch_start.push_back(0);
       for (unsigned int a = 0; a < n_real; ++a)
         {
+          // By id, as the patches of a box's particles come.
+          std::stable_sort(patch[a].begin(),
+                           patch[a].end(),
+                           [](const auto &p, const auto &q) {
+                             return p.boundary_id < q.boundary_id;
+                           });
           for (const auto &p : patch[a])
-            particles.patches.push_back({p.first, p.second});
+            particles.patches.push_back(p);
           particles.patch_start.push_back(particles.patches.size());
         }
       for (unsigned int a = 0; a < n_real; ++a)

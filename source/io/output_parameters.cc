@@ -15,8 +15,12 @@ namespace elastosph
                       Patterns::Anything(),
                       "Receiver positions, separated by ';', each with one "
                       "coordinate per dimension separated by ','. Each must "
-                      "lie in the domain (its boundary included). 2D default "
-                      "on the default box: 0, 0; 2, 0.");
+                      "lie in the domain (its boundary included). SPH reads a "
+                      "receiver on a particle from it, one between particles "
+                      "by quadratic moving least squares over the particles "
+                      "within 3 spacings (less accurate than on a particle: "
+                      "0.008 against 0.005 on the 2D Lamb scene at spacing "
+                      "0.125). 2D default on the default box: 0, 0; 2, 0.");
     prm.declare_entry("Interval",
                       "0.02",
                       Patterns::Double(0.0),

@@ -15,11 +15,15 @@
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/timer.h>
 
+#include <Eigen/Dense>
+
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
@@ -27,6 +31,85 @@
 
 namespace elastosph
 {
+  namespace
+  {
+    // Moving least squares of total degree @p q at @p x over the first @p n
+    // particles of @p pos within (q + 1) spacings @p s, with weights
+    // (1 - r^2 / rho^2)^4: phi_b = w_b p(x_b - x) . c with M c = p(0), M =
+    // sum_b w_b p p^T over the monomials, exact for polynomial fields of
+    // degree q, where a Shepard average is exact for constants only (on the
+    // 2D Lamb scene at spacing 0.125 a receiver between particles read v_y
+    // 8x less accurately than one on a particle). q + 1 spacings: below a
+    // free surface the stencil needs q + 1 layers of particles. False (and
+    // @p result untouched) where the stencil is singular.
+    template <int dim>
+    bool
+    moving_least_squares(const dealii::Point<dim>                     &x,
+                         const std::vector<dealii::Point<dim>>        &pos,
+                         const unsigned int                            n,
+                         const double                                  s,
+                         const unsigned int                            q,
+                         std::vector<std::pair<unsigned int, double>> &result)
+    {
+      const double                                 rho = (q + 1) * s;
+      std::vector<std::pair<unsigned int, double>> w;
+      for (unsigned int b = 0; b < n; ++b)
+        {
+          const double r2 = x.distance_square(pos[b]) / (rho * rho);
+          if (r2 < 1)
+            w.emplace_back(b, std::pow(1 - r2, 4));
+        }
+      // The exponents of the monomials of degree <= q.
+      std::vector<std::array<unsigned int, dim>>            exponents;
+      std::array<unsigned int, dim>                         e{};
+      const std::function<void(unsigned int, unsigned int)> add =
+        [&](const unsigned int d, const unsigned int left) {
+          if (d == dim)
+            {
+              exponents.push_back(e);
+              return;
+            }
+          for (unsigned int k = 0; k <= left; ++k)
+            {
+              e[d] = k;
+              add(d + 1, left - k);
+            }
+        };
+      add(0, q);
+      const unsigned int m     = exponents.size();
+      const auto         basis = [&](const dealii::Point<dim> &y) {
+        Eigen::VectorXd p(m);
+        for (unsigned int k = 0; k < m; ++k)
+          {
+            p[k] = 1;
+            for (unsigned int d = 0; d < dim; ++d)
+              p[k] *= std::pow((y[d] - x[d]) / s, exponents[k][d]);
+          }
+        return p;
+      };
+      if (w.size() < m)
+        return false;
+      Eigen::MatrixXd M = Eigen::MatrixXd::Zero(m, m);
+      for (const auto &b : w)
+        {
+          const Eigen::VectorXd p = basis(pos[b.first]);
+          M += b.second * p * p.transpose();
+        }
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
+      const auto &lambda = eig.eigenvalues();
+      if (!(lambda[0] > 1e-10 * lambda[m - 1]))
+        return false;
+      // p(0) is the first unit vector (the constant comes first).
+      const Eigen::VectorXd c =
+        eig.eigenvectors() *
+        eig.eigenvectors().row(0).transpose().cwiseQuotient(lambda);
+      for (auto &b : w)
+        b.second *= basis(pos[b.first]).dot(c);
+      result = std::move(w);
+      return true;
+    }
+  } // namespace
+
   namespace
   {
     // The velocity at t = 0 that receivers and snapshots report: the
@@ -272,7 +355,8 @@ namespace elastosph
             }
       }
 
-    // Receivers: the coincident particle if there is one, else Shepard.
+    // Receivers: the coincident particle if there is one, else quadratic
+    // moving least squares, else (too few particles around) Shepard.
     const double R = disc->kernel().support_radius();
     for (const auto &coords : scene.receivers.points)
       {
@@ -299,6 +383,15 @@ namespace elastosph
           }
         if (st.nearest < 1e-6 * ps.spacing)
           st.raw = {{nn, 1.0}};
+        else if (moving_least_squares(xr,
+                                      ps.position,
+                                      n,
+                                      ps.spacing,
+                                      2,
+                                      st.raw))
+          // Quadratic: on that 2D Lamb scene 0.038 -> 0.0081 at (1.0625, 0)
+          // against 0.0048 on a particle (cubic 0.021, quartic 0.0094).
+          {}
         else if (st.raw.empty() || !(st.weight_sum > 0))
           // An empty Shepard stencil would record zeros silently.
           scene.fail("Receivers",
@@ -1245,7 +1338,7 @@ namespace elastosph
           {
             const double elapsed =
               std::chrono::duration<double>(now - step_start).count();
-            log << "  step " << s << " / " << n_steps
+            log << "  SPH step " << s << " / " << n_steps
                 << ", t = " << std::setprecision(4) << time << " ("
                 << std::setprecision(3) << 100.0 * s / n_steps << " %), ETA "
                 << elapsed * (n_steps - s) / std::max(1u, s) << " s, energy "

@@ -1,4 +1,5 @@
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/text.h>
 #include <elastosph/sph/neighbor_list.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/very_weak_operator.h>
@@ -272,14 +273,20 @@ namespace elastosph
             }
       }
     if (!singular.empty())
-      throw InputError(
-        "Scheme = consistent: the moment matrix of particle " +
-        std::to_string(*std::min_element(singular.begin(), singular.end())) +
-        " is singular (its stencil has fewer distinct points than the " +
-        std::to_string(Nq) +
-        " quadratic monomials); increase SPH/Smoothing length (the support "
-        "must reach the diagonal neighbours, h > 0.71 spacing for the cubic "
-        "spline).");
+      {
+        const unsigned int a =
+          *std::min_element(singular.begin(), singular.end());
+        throw InputError(
+          "Scheme = consistent: the moment matrix of particle " +
+          std::to_string(a) + " at " + format_point(&x[a][0], dim) +
+          " is singular (" + std::to_string(nb.start[a + 1] - nb.start[a]) +
+          " particles in its kernel support, radius " +
+          format_number(kernel.support_radius()) + ", do not determine the " +
+          std::to_string(Nq) +
+          " quadratic monomials); increase SPH/Smoothing length so that the "
+          "support reaches the diagonal neighbours on the lattice (and "
+          "farther with Particle jitter or on an uneven mesh).");
+      }
   }
 
   template class VeryWeakOperator<2>;

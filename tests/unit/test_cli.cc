@@ -241,9 +241,6 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Points", "(0, 0, 0)", "point force", "singular"});
   expect_error("subsection Surface load\n set Center = 0, 0, -3\nend\n",
                {"Center", "(0, 0, -3)", "not on the loaded face", "z = 0"});
-  expect_error("subsection SPH\n set Smoothing length = 0.1\nend\n"
-               "subsection Receivers\n set Points = 0.25, 0, 0\nend\n",
-               {"Points", "(0.25, 0, 0)", "no particle", "Smoothing length"});
   // Kernel sums without neighbours (support 0.4 < spacing 0.5), and the
   // consistent scheme's moment matrix with fewer stencil points than the
   // 10 quadratic monomials (support 0.6 < diagonal 0.71), both found by
@@ -815,7 +812,7 @@ TEST(CommandLine, StopSignalRestoresEarlierResults)
       for (int k = 0; k < 1200 && !stepping; ++k)
         {
           std::this_thread::sleep_for(std::chrono::milliseconds(100));
-          stepping = read(log_file).find("  step ") != std::string::npos;
+          stepping = read(log_file).find("  SPH step ") != std::string::npos;
         }
       EXPECT_TRUE(stepping) << read(log_file);
       ::kill(child, stop);

@@ -197,3 +197,73 @@ TEST(SPHLamb, DefaultSchemeWithOtherMaterials)
   EXPECT_GT(order(e[0].first, e[1].first), 3.0);
   EXPECT_GT(order(e[1].first, e[2].first), 1.0);
 }
+
+namespace
+{
+  // v_y errors of the default scheme on a 2D Lamb scene (plane strain, the
+  // strip load |x| <= 0.5 with the c6 bump of duration 2, an 8 x 4 box with
+  // transmitting sides and bottom, t in [0, 4]) against the exact Lamb2D
+  // solution, at the receivers of @p points.
+  std::vector<double>
+  lamb_2d_vy_errors(const std::string &spacing, const std::string &points)
+  {
+    using namespace elastosph;
+    const Scene scene = read_scene_from_string(
+      "set Dimension = 2\n"
+      "subsection Geometry\n set Lower corner = -4, -4\n"
+      " set Upper corner = 4, 0\nend\n"
+      "subsection SPH\n set Particle spacing = " +
+        spacing +
+        "\nend\n"
+        "subsection Boundary conditions\n set Free = 3\n"
+        " set Transmitting = 0, 1, 2\nend\n"
+        "subsection Surface load\n set Boundary id = 3\n set Center = 0, 0\n"
+        " set Half width = 0.5\n set Time function = c6 bump\n"
+        " set Pulse duration = 2\nend\n"
+        "subsection Time\n set End time = 4\nend\n"
+        "subsection Receivers\n set Points = " +
+        points + "\nend\n",
+      "lamb_2d.prm");
+    const Domain<2>    domain(scene);
+    SPHSolver<2>       solver(scene, domain);
+    std::ostringstream log;
+    solver.run(log);
+    std::vector<double> times;
+    for (unsigned int k = 0; k <= 200; ++k)
+      times.push_back(k * 0.02);
+    std::vector<double> vy;
+    for (const auto &row : compare_traces(scene,
+                                          lamb_reference<2>(scene, times),
+                                          solver.traces(false),
+                                          "sph"))
+      if (row.component == "vy")
+        vy.push_back(row.rel_l2);
+    return vy;
+  }
+} // namespace
+
+// The 2D default scheme against the exact plane-strain Lamb solution: the
+// v_y error at surface points on particles falls with an observed order of
+// at least 1.5 from spacing 0.25 to 0.125, and a receiver between
+// particles (quadratic moving least squares) reads within 2.5x of the
+// error on a particle (its Shepard average read 8x: 0.038 against 0.0048
+// at spacing 0.125).
+TEST(SPHLamb, TwoDimensionalDefaultSchemeAgainstTheExactSolution)
+{
+  const std::string points = "0, 0; 1, 0; 2, 0; 1.0625, 0; 1.03, 0";
+  const auto        coarse = lamb_2d_vy_errors("0.25", points);
+  const auto        fine   = lamb_2d_vy_errors("0.125", points);
+  ASSERT_EQ(coarse.size(), 5u);
+  ASSERT_EQ(fine.size(), 5u);
+  for (unsigned int r = 0; r < 5; ++r)
+    std::cout << "[measured] receiver " << r << ": v_y error " << coarse[r]
+              << " -> " << fine[r] << ", order "
+              << std::log2(coarse[r] / fine[r]) << "\n";
+  for (unsigned int r = 0; r < 3; ++r)
+    {
+      EXPECT_LT(fine[r], 0.02) << r;
+      EXPECT_GE(std::log2(coarse[r] / fine[r]), 1.5) << r;
+    }
+  for (unsigned int r = 3; r < 5; ++r)
+    EXPECT_LT(fine[r], 2.5 * fine[1]) << r;
+}

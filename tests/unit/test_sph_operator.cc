@@ -245,6 +245,43 @@ TEST(SPHOperator, TractionExpressionTotalForce)
     }
 }
 
+// On a Gmsh mesh a boundary id that folds (l_shape.msh's id 3 turns by 90
+// degrees at the re-entrant corner, length 2) gets one patch per direction
+// at the fold: a unit normal traction there integrates to the id's length
+// (one merged patch had 1/sqrt(2) of the two faces' area: -1.927 at
+// spacing 0.25, -1.963 at 0.125).
+TEST(SPHOperator, TractionOnAFoldedMeshFace)
+{
+  for (const char *spacing : {"0.25", "0.125"})
+    {
+      const Scene s = read_scene_from_string(
+        "set Dimension = 2\n"
+        "subsection Geometry\n set Shape = gmsh\n set Mesh file = " +
+          std::string(ELASTOSPH_SOURCE_DIR) +
+          "/tests/data/l_shape.msh\nend\n"
+          "subsection SPH\n set Scheme = weak form\n set Particle spacing = " +
+          spacing +
+          "\nend\nsubsection Boundary conditions\n set Fixed = 1\n"
+          " set Fixed displacement = 0; 0\nend\n"
+          "subsection Surface load\n set Boundary id = -1\nend\n"
+          "subsection Traction\n set Boundary ids = 3\n"
+          " set Expression = 0; -1\nend\n"
+          "subsection Receivers\n set Points =\nend\n",
+        "fold.prm");
+      const Domain<2>      domain(s);
+      SPHDiscretization<2> disc(s.sph,
+                                s.boundary,
+                                domain,
+                                generate_particles(s, domain));
+      const SurfaceLoad<2> load(s, disc);
+      const auto           total = load.total_patch_force(0.0);
+      std::cout << "[measured] spacing " << spacing
+                << ": traction total on id 3 = " << total << "\n";
+      EXPECT_NEAR(total[0], 0.0, 1e-12);
+      EXPECT_NEAR(total[1], -2.0, 1e-9);
+    }
+}
+
 TEST(SPHOperator, SurfaceLoadTotalForce)
 {
   // The discrete traction integrates to amplitude x square area exactly
