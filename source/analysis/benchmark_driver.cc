@@ -461,8 +461,13 @@ namespace elastosph
       c.overrides      = {{"Methods", "sph"},
                           {"SPH/Scheme", scheme},
                           {"SPH/Particle spacing", format_number(spacing)},
+                          // A base scene's default h (the particles'
+                          // spacing: on a Gmsh mesh up to half the
+                          // requested one) stays the default.
                           {"SPH/Smoothing length",
-                           format_number(h_ratio * spacing)}};
+                      base.sph.smoothing_length > 0
+                             ? format_number(h_ratio * spacing)
+                             : std::string("0")}};
       c.overrides.insert(c.overrides.end(), extra.begin(), extra.end());
       common(c);
     };

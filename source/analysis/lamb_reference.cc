@@ -238,13 +238,32 @@ namespace elastosph
                                         between_methods))
           continue;
         // The exact solution has the vertical component only; two methods
-        // are compared in every one (a load on a side face moves the
-        // receivers mostly sideways).
+        // are compared in every one that moves (a load on a side face moves
+        // the receivers mostly sideways; one that is zero by symmetry, the
+        // horizontal ones at a centred load's centre, holds round-off, whose
+        // relative difference is noise).
+        const auto largest = [&](const std::vector<double> &x) {
+          double m = 0;
+          for (const double y : x)
+            m = std::max(m, std::fabs(y));
+          return m;
+        };
+        std::array<double, 2> peak{{0, 0}};
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            peak[0] =
+              std::max(peak[0], largest(reference.displacement_trace(r, d)));
+            peak[1] =
+              std::max(peak[1], largest(reference.velocity_trace(r, d)));
+          }
         for (unsigned int d = between_methods ? 0 : dim - 1; d < dim; ++d)
           for (const bool velocity : {false, true})
             {
-              const auto         ref = velocity ? reference.velocity_trace(r, d)
-                                                : reference.displacement_trace(r, d);
+              const auto ref = velocity ? reference.velocity_trace(r, d)
+                                        : reference.displacement_trace(r, d);
+              if (between_methods && d + 1 < dim &&
+                  !(largest(ref) > 1e-6 * peak[velocity]))
+                continue;
               const auto         cmp = velocity ? computed.velocity_trace(r, d)
                                                 : computed.displacement_trace(r, d);
               const auto         m = analysis::compare_traces(reference.times(),

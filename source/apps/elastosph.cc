@@ -36,8 +36,9 @@ namespace
     "  --help               this text\n"
     "Exit status: 0 done, 1 bad scene or sweep, 2 bad command line, 3 the\n"
     "run went unstable, 4 any other failure, 128 + N stopped by signal N\n"
-    "(Ctrl-C: 130; the run's results are removed, the earlier ones put\n"
-    "back; a second Ctrl-C ends it at once).\n";
+    "in the time loop (Ctrl-C: 130; the run's results are removed, the\n"
+    "earlier ones put back; a second Ctrl-C ends it at once; before the\n"
+    "loop the signal ends the set-up, after it the run completes).\n";
 
   // Started by an MPI launcher (Open MPI, MPICH's hydra, PMIx)?
   bool
@@ -229,7 +230,10 @@ main(int argc, char **argv)
                            "'" + dir + "' cannot be created (" +
                              (ec ? ec.message() : std::string("not a folder")) +
                              ").");
-              elastosph::analyze_scene(scene, std::cout);
+              // At the particles' spacing (on a Gmsh mesh not the
+              // requested one), as a run.
+              elastosph::analyze_scene(elastosph::with_particle_spacing(scene),
+                                       std::cout);
             }
         }
       else

@@ -39,6 +39,9 @@ namespace elastosph
     struct sigaction catcher
     {};
     catcher.sa_handler = remember_stop_signal;
+    // Reads and writes go on after the signal (the run stops at its next
+    // step, not in the middle of a system call).
+    catcher.sa_flags = SA_RESTART;
     sigemptyset(&catcher.sa_mask);
     for (const int s : std::array<int, 3>{{SIGINT, SIGTERM, SIGHUP}})
       {

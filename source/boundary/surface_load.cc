@@ -99,6 +99,7 @@ namespace elastosph
 
     // The loaded patches and their traction per unit f(t).
     std::map<unsigned int, unsigned int> patch_index; // global patch -> p
+    std::vector<unsigned int>            patch_id;    // p -> boundary id
     dealii::Point<dim>                   c;
     if (load.active())
       for (unsigned int d = 0; d < dim; ++d)
@@ -182,6 +183,7 @@ namespace elastosph
             }
           patch_index[q] = patch_particle.size();
           patch_particle.push_back(b);
+          patch_id.push_back(id);
           patch_area.push_back(disc.patch_area()[q]);
           square_traction.push_back(t);
           expression_patch.push_back(by_expr);
@@ -269,8 +271,12 @@ namespace elastosph
     for (unsigned int p = 0; p < patch_particle.size(); ++p)
       {
         // T(x_a) of the paper's rule is one traction per particle: at an
-        // edge where two loaded faces meet there are two.
-        if (particle_quadrature && own_patch[patch_particle[p]] >= 0)
+        // edge where two loaded faces meet there are two (where one face
+        // folds, as on a mesh, one: its first patch's).
+        const int first = own_patch[patch_particle[p]];
+        if (first >= 0 && patch_id[first] == patch_id[p])
+          continue;
+        if (particle_quadrature && first >= 0)
           scene.fail("SPH",
                      "Traction quadrature",
                      "particle (T(x_a) sum_b W_ab A_b) takes one traction per "

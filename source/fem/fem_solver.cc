@@ -59,7 +59,12 @@ namespace elastosph
     format_seconds(const double s)
     {
       std::ostringstream out;
-      out << std::fixed << std::setprecision(s < 10 ? 1 : 0) << s << " s";
+      // Three significant digits below 10 s (a small run's 0.04 s is not
+      // "0.0 s"), whole seconds above.
+      if (s < 10)
+        out << std::setprecision(3) << s << " s";
+      else
+        out << std::fixed << std::setprecision(0) << s << " s";
       return out.str();
     }
 

@@ -111,7 +111,9 @@ namespace elastosph
                              " is not on the loaded face (Boundary id " +
                              std::to_string(id) + ", the plane " +
                              std::string(1, "xyz"[d]) + " = " +
-                             format_number(plane) + ").");
+                             format_number(plane) +
+                             "); a scene without a surface load sets "
+                             "Surface load/Boundary id = -1.");
             }
         }
       for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
@@ -753,7 +755,9 @@ namespace elastosph
             std::ofstream csv(path);
             write_surface_error_csv(csv, surface_rows);
             close_checked(csv, path);
-            out << "Surface errors (max |u_z error| / max |u_z| over the free "
+            const std::string u = dim == 3 ? "u_z" : "u_y";
+            out << "Surface errors (max |" << u << " error| / max |" << u
+                << "| over the free "
                    "surface, SW4's measure):\n";
             for (const auto &row : surface_rows)
               {
@@ -840,6 +844,7 @@ namespace elastosph
                << ", \"rel_max\": " << json_number(errors[i].rel_max)
                << ", \"time_shift\": " << json_number(errors[i].time_shift)
                << ", \"correlation\": " << json_number(errors[i].correlation)
+               << ", \"window_start\": " << json_number(errors[i].window_start)
                << ", \"window_end\": " << json_number(errors[i].window_end)
                << "}";
         json << "\n  ],\n  \"surface_errors\": [";
@@ -918,6 +923,19 @@ namespace elastosph
   {
     return !dealii::Utilities::MPI::job_supports_mpi() ||
            dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  }
+
+  Scene
+  with_particle_spacing(const Scene &scene)
+  {
+    Scene s = scene;
+    if (scene.geometry.shape == Shape::box)
+      return s;
+    if (scene.dimension == 2)
+      s.sph.particle_spacing = particle_spacing_on(scene, Domain<2>(scene));
+    else
+      s.sph.particle_spacing = particle_spacing_on(scene, Domain<3>(scene));
+    return s;
   }
 
   void

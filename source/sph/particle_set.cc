@@ -1,5 +1,7 @@
 #include <elastosph/sph/particle_set.h>
 
+#include <set>
+
 namespace elastosph
 {
   template <int dim>
@@ -25,8 +27,15 @@ namespace elastosph
   ParticleSet<dim>::count_per_boundary_id() const
   {
     std::map<unsigned int, unsigned int> counts;
-    for (const auto &p : patches)
-      ++counts[p.boundary_id];
+    for (unsigned int a = 0; a + 1 < patch_start.size(); ++a)
+      {
+        // A particle on a fold has two patches of one id: it counts once.
+        std::set<unsigned int> ids;
+        for (unsigned int p = patch_start[a]; p < patch_start[a + 1]; ++p)
+          ids.insert(patches[p].boundary_id);
+        for (const unsigned int id : ids)
+          ++counts[id];
+      }
     return counts;
   }
 

@@ -74,8 +74,13 @@ namespace elastosph
               for (unsigned int q = particle_set.patch_start[c];
                    q < particle_set.patch_start[c + 1];
                    ++q)
+                // Once per neighbour, also where its face of that id folds
+                // (two patches).
                 if (particle_set.patches[q].boundary_id == patch.boundary_id)
-                  sum += S * kernel_function.value(x[b].distance(x[c]));
+                  {
+                    sum += S * kernel_function.value(x[b].distance(x[c]));
+                    break;
+                  }
             }
           const double fa = prm.area_correction
                               ? domain.area_fraction(x[b], patch_normal(p), R)

@@ -58,7 +58,9 @@ namespace elastosph
       "moments are exact to degree 5 (doc/theory.md, section 4). Needs a "
       "box lattice (Shape = box, Particle jitter = 0, at least 14 (order "
       "4: 8) spacings per side); Smoothing length and Kernel do not enter "
-      "its operator, only the spreading of a point load (Half width = 0). "
+      "its operator, only the spreading of a point load (Half width = 0) "
+      "and the Shepard average of a receiver whose moving least squares "
+      "stencil is singular. "
       "paper: exactly the seed paper's scheme (Shepard volumes and areas "
       "with the FV/FA corrections, kernel correction of boundary particles, "
       "virtual particles, traction at the particle, filter 0.1, "
@@ -118,8 +120,10 @@ namespace elastosph
                       "0",
                       Patterns::Double(0.0),
                       "Absolute smoothing length h (length); 0 means h = "
-                      "Particle spacing (the paper's choice). The support "
-                      "radius is 2h (cubic spline, Wendland) or 3h (quintic).");
+                      "Particle spacing (the paper's choice; on a Gmsh mesh "
+                      "the particles' own spacing, which --validate prints). "
+                      "The support radius is 2h (cubic spline, Wendland) or "
+                      "3h (quintic).");
     prm.declare_entry("Kernel",
                       "cubic spline",
                       Patterns::Selection(

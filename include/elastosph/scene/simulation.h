@@ -64,6 +64,12 @@ namespace elastosph
   void
   run_scene(const Scene &scene, std::ostream &out);
 
+  /// @p scene with SPH/Particle spacing the particles' own: on a Gmsh mesh
+  /// the refined mesh's longest edge (what a run uses, Simulation::validate()),
+  /// on a box the given one.
+  Scene
+  with_particle_spacing(const Scene &scene);
+
   /// Whether this process is the first MPI rank; true when MPI was never
   /// started (SPH-only runs do without it; deal.II's this_mpi_process would
   /// call into an uninitialised MPI there).
