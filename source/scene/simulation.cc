@@ -457,6 +457,15 @@ namespace elastosph
                   << "): it records damped motion, not the solid's.\n";
           }
       }
+    // An expression set for no boundary id acts nowhere: said, not ignored.
+    if (scene.boundary.fixed_ids.empty() &&
+        scene.source.line("Boundary conditions", "Fixed displacement") > 0)
+      out << "  Warning: Boundary conditions/Fixed displacement is set, but "
+             "no boundary id is Fixed: it acts nowhere.\n";
+    if (scene.traction.boundary_ids.empty() &&
+        scene.source.line("Traction", "Expression") > 0)
+      out << "  Warning: Traction/Expression is set, but Traction/Boundary "
+             "ids is empty: it acts nowhere.\n";
     // The automatic step knows the load pulse (Pulse duration / 4, / 16
     // with the fourth-order step) but not the time scale of an expression:
     // a pulse there may be sampled by a few steps only.

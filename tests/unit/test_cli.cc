@@ -978,6 +978,20 @@ TEST(CommandLine, ExpressionsKnowPiAndTheStepWarns)
               " set Expression = 0; -0.1 * tan(x / 20)\nend\n");
   EXPECT_EQ(steady.status, 0) << steady.output;
   EXPECT_EQ(steady.output.find("Warning"), std::string::npos) << steady.output;
+  // Expressions set for no boundary id act nowhere: said.
+  const auto nowhere =
+    run("--validate -",
+        box + "subsection Time\n set Time step = 0.05\nend\n"
+              "subsection Boundary conditions\n set Fixed =\n"
+              " set Free = 2, 3\nend\n"
+              "subsection Traction\n set Boundary ids =\nend\n");
+  EXPECT_EQ(nowhere.status, 0) << nowhere.output;
+  for (const std::string entry :
+       {"Boundary conditions/Fixed displacement is set, but no boundary id is "
+        "Fixed: it acts nowhere",
+        "Traction/Expression is set, but Traction/Boundary ids is empty: it "
+        "acts nowhere"})
+    EXPECT_NE(nowhere.output.find(entry), std::string::npos) << nowhere.output;
 }
 
 // The receiver series start at the initial state (the body at rest: v = 0
