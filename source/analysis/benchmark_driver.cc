@@ -1,5 +1,6 @@
 #include <elastosph/analysis/benchmark_driver.h>
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/stop_signal.h>
 #include <elastosph/base/text.h>
 #include <elastosph/scene/input_check.h>
 #include <elastosph/scene/scene.h>
@@ -672,29 +673,12 @@ namespace elastosph
       envp.push_back(nullptr);
       // Caught from before the start, so that none is lost in between (the
       // child starts with the default actions: exec resets caught signals).
-      struct sigaction catcher
-      {};
-      catcher.sa_handler = remember_stop_signal;
-      sigemptyset(&catcher.sa_mask);
-      const std::array<int, 4> stop_signals = {
-        {SIGINT, SIGTERM, SIGHUP, SIGQUIT}};
-      std::array<struct sigaction, 4> previous{};
       // A signal the driver ignores (SIGHUP under nohup) stays ignored.
-      std::array<bool, 4> caught{};
-      for (unsigned int k = 0; k < stop_signals.size(); ++k)
-        {
-          sigaction(stop_signals[k], nullptr, &previous[k]);
-          caught[k] = previous[k].sa_handler != SIG_IGN;
-          if (caught[k])
-            sigaction(stop_signals[k], &catcher, nullptr);
-        }
-      const auto restore_signals = [&]() {
-        for (unsigned int k = 0; k < stop_signals.size(); ++k)
-          if (caught[k])
-            sigaction(stop_signals[k], &previous[k], nullptr);
-      };
-      pid_t     pid = 0;
-      const int err = posix_spawn(&pid,
+      const CaughtSignals caught(remember_stop_signal,
+                                 {SIGINT, SIGTERM, SIGHUP, SIGQUIT},
+                                 0);
+      pid_t               pid = 0;
+      const int           err = posix_spawn(&pid,
                                   args.front().c_str(),
                                   &actions,
                                   &attributes,
@@ -704,7 +688,7 @@ namespace elastosph
       posix_spawnattr_destroy(&attributes);
       if (err != 0)
         {
-          restore_signals();
+          caught.restore();
           throw std::runtime_error("could not start '" + args.front() + "'");
         }
       int           status = 0;
@@ -753,7 +737,7 @@ namespace elastosph
             }
           std::this_thread::sleep_for(std::chrono::milliseconds(5));
         }
-      restore_signals();
+      caught.restore();
       // What the group started and left behind when its leader went on the
       // first SIGTERM (mpirun's ranks): gone too (nothing if none is left).
       if (kill_at >= 0)

@@ -219,21 +219,16 @@ main(int argc, char **argv)
               // The scene as a run would check it (but the stability guard:
               // the analyser is there to analyse what it refuses), with
               // its messages, before anything is computed or written.
-              elastosph::validate_scene(scene, std::cout, true);
+              const elastosph::Scene validated =
+                elastosph::validate_scene(scene, std::cout, true);
               // Before the analysis (minutes on a large box), not after it.
-              const std::string dir = scene.output.directory + "/analysis";
-              std::error_code   ec;
-              std::filesystem::create_directories(dir, ec);
-              if (ec || !std::filesystem::is_directory(dir))
-                scene.fail("Output",
-                           "Directory",
-                           "'" + dir + "' cannot be created (" +
-                             (ec ? ec.message() : std::string("not a folder")) +
-                             ").");
-              // At the particles' spacing (on a Gmsh mesh not the
-              // requested one), as a run.
-              elastosph::analyze_scene(elastosph::with_particle_spacing(scene),
-                                       std::cout);
+              elastosph::require_writable_directory(scene,
+                                                    scene.output.directory +
+                                                      "/analysis",
+                                                    true);
+              // As a run (on a Gmsh mesh at the particles' spacing, not
+              // the requested one).
+              elastosph::analyze_scene(validated, std::cout);
             }
         }
       else

@@ -1,7 +1,6 @@
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/stop_signal.h>
 
-#include <array>
 #include <cstring>
 #include <sstream>
 
@@ -33,25 +32,41 @@ namespace elastosph
     }
   } // namespace
 
-  void
-  catch_stop_signals()
+  CaughtSignals::CaughtSignals(void (*handler)(int),
+                               const std::initializer_list<int> signals,
+                               const int                        flags)
   {
     struct sigaction catcher
     {};
-    catcher.sa_handler = remember_stop_signal;
+    catcher.sa_handler = handler;
+    catcher.sa_flags   = flags;
+    sigemptyset(&catcher.sa_mask);
+    for (const int s : signals)
+      {
+        struct sigaction before
+        {};
+        sigaction(s, nullptr, &before);
+        if (before.sa_handler != SIG_IGN)
+          {
+            sigaction(s, &catcher, nullptr);
+            previous.emplace_back(s, before);
+          }
+      }
+  }
+
+  void
+  CaughtSignals::restore() const
+  {
+    for (const auto &p : previous)
+      sigaction(p.first, &p.second, nullptr);
+  }
+
+  void
+  catch_stop_signals()
+  {
     // Reads and writes go on after the signal (the run stops at its next
     // step, not in the middle of a system call).
-    catcher.sa_flags = SA_RESTART;
-    sigemptyset(&catcher.sa_mask);
-    for (const int s : std::array<int, 3>{{SIGINT, SIGTERM, SIGHUP}})
-      {
-        struct sigaction previous
-        {};
-        sigaction(s, nullptr, &previous);
-        // One that is ignored (SIGHUP under nohup) stays ignored.
-        if (previous.sa_handler != SIG_IGN)
-          sigaction(s, &catcher, nullptr);
-      }
+    CaughtSignals(remember_stop_signal, {SIGINT, SIGTERM, SIGHUP}, SA_RESTART);
   }
 
   void

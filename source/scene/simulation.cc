@@ -267,22 +267,7 @@ namespace elastosph
       const std::string dir = output_directory(scene);
       std::error_code   ec;
       const bool        created = !fs::exists(dir, ec);
-      fs::create_directories(dir, ec);
-      bool writable = !ec;
-      if (writable)
-        {
-          const std::string probe = dir + "/.elastosph_write_test";
-          {
-            std::ofstream f(probe);
-            writable = static_cast<bool>(f << "x" << std::flush);
-          }
-          fs::remove(probe, ec);
-        }
-      if (!writable)
-        scene.fail("Output",
-                   "Directory",
-                   "'" + dir + "' cannot be created or written to" +
-                     (ec ? " (" + ec.message() + ")" : std::string()) + ".");
+      require_writable_directory(scene, dir, true);
       const fs::path put      = fs::path(dir) / previous_results;
       const auto     restored = restore_previous_results(dir);
       if (!restored.complete)
@@ -362,7 +347,7 @@ namespace elastosph
   } // namespace
 
   template <int dim>
-  void
+  const Scene &
   Simulation<dim>::validate(std::ostream &out,
                             const bool    report_particles,
                             const bool    stability_guard)
@@ -528,6 +513,7 @@ namespace elastosph
                 << "\n";
           }
       }
+    return scene;
   }
 
   template <int dim>
@@ -552,22 +538,7 @@ namespace elastosph
             << sph.time_step_bound() << "), "
             << std::lround(scene.time.end_time / sph.time_step()) << " steps\n";
       }
-    // The directory as the run would create it: the first existing folder
-    // on its path must take a new entry (nothing is created here).
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    fs::path        dir = fs::absolute(output_directory(scene), ec);
-    while (!dir.empty() && !fs::exists(dir, ec) && dir != dir.parent_path())
-      dir = dir.parent_path();
-    if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK | X_OK) != 0)
-      scene.fail("Output",
-                 "Directory",
-                 "'" + output_directory(scene) +
-                   "' cannot be created or "
-                   "written to ('" +
-                   dir.string() +
-                   (fs::is_directory(dir, ec) ? "' is not writable)."
-                                              : "' is not a folder)."));
+    require_writable_directory(scene, output_directory(scene), false);
   }
 
   template <int dim>
@@ -910,21 +881,69 @@ namespace elastosph
       }
   }
 
-  void
+  Scene
   validate_scene(const Scene  &scene,
                  std::ostream &out,
                  const bool    for_analysis,
                  const bool    set_up)
   {
     const auto check = [&](auto &&simulation) {
-      simulation.validate(out, !for_analysis, !for_analysis);
+      Scene validated = simulation.validate(out, !for_analysis, !for_analysis);
       if (set_up)
         simulation.set_up_methods(out);
+      return validated;
     };
     if (scene.dimension == 2)
-      check(Simulation<2>(scene));
+      return check(Simulation<2>(scene));
+    return check(Simulation<3>(scene));
+  }
+
+  void
+  require_writable_directory(const Scene       &scene,
+                             const std::string &directory,
+                             const bool         create)
+  {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    std::string     why;
+    if (create)
+      {
+        fs::create_directories(directory, ec);
+        if (ec)
+          why = ec.message();
+        else if (!fs::is_directory(directory, ec))
+          why = "not a folder";
+        else
+          {
+            // access() can pass where a write fails (a read-only mount
+            // seen by root): write a file.
+            const std::string probe = directory + "/.elastosph_write_test";
+            bool              wrote;
+            {
+              std::ofstream f(probe);
+              wrote = static_cast<bool>(f << "x" << std::flush);
+            }
+            fs::remove(probe, ec);
+            if (!wrote)
+              why = "a file cannot be written there";
+          }
+      }
     else
-      check(Simulation<3>(scene));
+      {
+        // The first existing folder on its path must take a new entry.
+        fs::path dir = fs::absolute(directory, ec);
+        while (!dir.empty() && !fs::exists(dir, ec) && dir != dir.parent_path())
+          dir = dir.parent_path();
+        if (!fs::is_directory(dir, ec))
+          why = "'" + dir.string() + "' is not a folder";
+        else if (::access(dir.c_str(), W_OK | X_OK) != 0)
+          why = "'" + dir.string() + "' is not writable";
+      }
+    if (!why.empty())
+      scene.fail("Output",
+                 "Directory",
+                 "'" + directory + "' cannot be created or written to (" + why +
+                   ").");
   }
 
   bool
@@ -932,19 +951,6 @@ namespace elastosph
   {
     return !dealii::Utilities::MPI::job_supports_mpi() ||
            dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  }
-
-  Scene
-  with_particle_spacing(const Scene &scene)
-  {
-    Scene s = scene;
-    if (scene.geometry.shape == Shape::box)
-      return s;
-    if (scene.dimension == 2)
-      s.sph.particle_spacing = particle_spacing_on(scene, Domain<2>(scene));
-    else
-      s.sph.particle_spacing = particle_spacing_on(scene, Domain<3>(scene));
-    return s;
   }
 
   void

@@ -2,7 +2,10 @@
 #define elastosph_base_stop_signal_h
 
 #include <csignal>
+#include <initializer_list>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace elastosph
 {
@@ -13,6 +16,25 @@ namespace elastosph
     /// Whether a stop signal waits for the next step (defer_stop_signals()).
     extern volatile std::sig_atomic_t stop_deferred;
   } // namespace internal
+
+  /**
+   * @p handler installed for each of @p signals that is not ignored (one
+   * that is, SIGHUP under nohup, stays ignored), with sigaction's @p flags;
+   * restore() puts the earlier actions back.
+   */
+  class CaughtSignals
+  {
+  public:
+    CaughtSignals(void (*handler)(int),
+                  std::initializer_list<int> signals,
+                  int                        flags);
+
+    void
+    restore() const;
+
+  private:
+    std::vector<std::pair<int, struct sigaction>> previous;
+  };
 
   /**
    * Catch SIGINT, SIGTERM and SIGHUP (those not ignored). Until

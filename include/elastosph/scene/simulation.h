@@ -5,6 +5,7 @@
 
 #include <iosfwd>
 #include <memory>
+#include <string>
 
 namespace elastosph
 {
@@ -28,8 +29,10 @@ namespace elastosph
      * With @p stability_guard, refuse the settings of the stability map
      * (doc/stability.md; --analyze, which is there to analyse them, does
      * not). Throws InputError; writes nothing to the output directory.
+     * Returns the scene as the run uses it (on a Gmsh mesh with the
+     * particles' own spacing).
      */
-    void
+    const Scene &
     validate(std::ostream &out,
              bool          report_particles = true,
              bool          stability_guard  = true);
@@ -56,7 +59,8 @@ namespace elastosph
   /// Dispatch on scene.dimension. @p for_analysis: what --analyze needs,
   /// without the particles' report and the stability guard. @p set_up:
   /// then set_up_methods() (--validate; the FEM's needs MPI started).
-  void
+  /// Returns the scene as a run uses it (Simulation::validate()).
+  Scene
   validate_scene(const Scene  &scene,
                  std::ostream &out,
                  bool          for_analysis = false,
@@ -64,11 +68,13 @@ namespace elastosph
   void
   run_scene(const Scene &scene, std::ostream &out);
 
-  /// @p scene with SPH/Particle spacing the particles' own: on a Gmsh mesh
-  /// the refined mesh's longest edge (what a run uses, Simulation::validate()),
-  /// on a box the given one.
-  Scene
-  with_particle_spacing(const Scene &scene);
+  /// Throw the InputError of Output/Directory unless @p directory can take
+  /// files: with @p create made (and a file written and removed there),
+  /// without it only checked (its first existing parent takes new entries).
+  void
+  require_writable_directory(const Scene       &scene,
+                             const std::string &directory,
+                             bool               create);
 
   /// Whether this process is the first MPI rank; true when MPI was never
   /// started (SPH-only runs do without it; deal.II's this_mpi_process would
