@@ -28,6 +28,17 @@ namespace elastosph
     if (scene.surface_load.boundary_id != top)
       return fail("the surface load is not on the top face (id " +
                   std::to_string(top) + ")");
+    if (scene.surface_load.half_width > 0)
+      for (unsigned int d = 0; d + 1 < dim; ++d)
+        {
+          const double c   = scene.surface_load.center[d];
+          const double l   = scene.surface_load.half_width;
+          const double lo  = scene.geometry.lower_corner[d];
+          const double hi  = scene.geometry.upper_corner[d];
+          const double tol = 1e-9 * (hi - lo);
+          if (c - l < lo - tol || c + l > hi + tol)
+            return fail("the loaded square reaches past the top face");
+        }
     if (!scene.traction.boundary_ids.empty() ||
         !scene.boundary.fixed_ids.empty())
       return fail("there are other tractions or fixed boundaries");

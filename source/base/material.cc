@@ -1,4 +1,5 @@
 #include <elastosph/base/material.h>
+#include <elastosph/base/text.h>
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -31,7 +32,7 @@ namespace elastosph
     prm.enter_subsection("Material");
     prm.declare_entry("Density",
                       "1",
-                      Double(0.0),
+                      elastosph::positive_number(),
                       "Mass density rho (mass / length^3), > 0.");
     prm.declare_entry("Lame lambda",
                       "1",
@@ -40,7 +41,7 @@ namespace elastosph
                       "ratio between 0 and 1/2).");
     prm.declare_entry("Lame mu",
                       "1",
-                      Double(0.0),
+                      elastosph::positive_number(),
                       "Shear modulus mu (stress), > 0.");
     prm.leave_subsection();
   }

@@ -1,17 +1,32 @@
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
 
+#include <deal.II/base/patterns.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 namespace elastosph
 {
+  dealii::Patterns::Double
+  positive_number()
+  {
+    return dealii::Patterns::Double(std::numeric_limits<double>::min());
+  }
+
+  dealii::Patterns::Double
+  positive_number(const double upper)
+  {
+    return dealii::Patterns::Double(std::numeric_limits<double>::min(), upper);
+  }
+
   namespace
   {
     std::string

@@ -152,13 +152,29 @@ namespace elastosph
     {
       const double s = scene.sph.particle_spacing;
       mesh.copy_triangulation(domain.coarse_mesh());
-      while (longest_edge(mesh) > s * (1 + 1e-9))
+      // Each refinement halves the edges (of straight cells) and multiplies
+      // the cells by 2^dim: a spacing past the cap is refused before any
+      // memory is spent on it (the loop's check guards curved cells).
+      const double max_cells = 2e7;
+      const double coarse    = longest_edge(mesh);
+      const double max_levels =
+        std::floor(std::log2(max_cells / mesh.n_active_cells()) / dim);
+      const auto refuse = [&](const double smallest) {
+        scene.fail("SPH",
+                   "Particle spacing",
+                   format_number(s) +
+                     " needs more than 2e7 cells on this mesh; the smallest "
+                     "spacing it allows is " +
+                     format_number(smallest) + ".");
+      };
+      if (coarse > s * (1 + 1e-9) &&
+          std::ceil(std::log2(coarse / (s * (1 + 1e-9)))) > max_levels)
+        refuse(coarse / std::pow(2.0, std::max(0.0, max_levels)));
+      for (double edge = coarse; edge > s * (1 + 1e-9);
+           edge        = longest_edge(mesh))
         {
-          if (mesh.n_active_cells() > 20000000)
-            scene.fail("SPH",
-                       "Particle spacing",
-                       format_number(s) +
-                         " needs more than 2e7 cells on this mesh.");
+                 if (mesh.n_active_cells() * std::pow(2.0, dim) > max_cells)
+            refuse(edge);
           mesh.refine_global(1);
         }
     }

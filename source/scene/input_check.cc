@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <limits>
 #include <regex>
 #include <sstream>
 #include <vector>
@@ -182,10 +183,21 @@ namespace elastosph
         return std::regex_match(pattern, m, std::regex(re));
       };
       std::string words;
+      // positive_number()'s lower bound, the smallest normal double, as
+      // deal.II writes it: the number must be > 0.
+      const auto inclusive = [&m]() {
+        std::ostringstream smallest;
+        smallest << std::numeric_limits<double>::min();
+        return m[1] != smallest.str();
+      };
       if (is(R"(\[Double (\S+)\.\.\.(\S+) \(inclusive\)\])"))
-        words = m[2] == "MAX_DOUBLE" ? "a number >= " + std::string(m[1])
-                                     : "a number from " + std::string(m[1]) +
-                                         " to " + std::string(m[2]);
+        words =
+          m[2] == "MAX_DOUBLE"
+            ? (inclusive() ? "a number >= " + std::string(m[1])
+                           : std::string("a number > 0"))
+            : (inclusive() ? "a number from " + std::string(m[1]) + " to " +
+                               std::string(m[2])
+                           : "a number in (0, " + std::string(m[2]) + "]");
       else if (is(R"(\[Integer range (\S+)\.\.\.(\S+) \(inclusive\)\])"))
         words = m[2] == "MAX_INT" ? "an integer >= " + std::string(m[1])
                                   : "an integer from " + std::string(m[1]) +
@@ -198,6 +210,10 @@ namespace elastosph
                 std::regex_replace(std::string(m[1]), std::regex("\\|"), ", ");
       else if (is(R"(\[Bool\])"))
         words = "true or false";
+      // deal.II's form of a "> 0" bound (2.22507e-308) would confuse.
+      if (words.find("> 0") != std::string::npos ||
+          words.find("(0, ") != std::string::npos)
+        return words;
       return words.empty() ? pattern : words + " " + pattern;
     }
   } // namespace

@@ -308,17 +308,6 @@ namespace elastosph
              " needs Scheme = consistent (it damps by the residual of that "
              "scheme's quadratic-reproducing weights); use 0.");
 
-    // Values that the patterns cannot express.
-    if (!(material.density > 0))
-      fail("Material", "Density", "must be > 0, got 0.");
-    if (!(material.lame_mu > 0))
-      fail("Material", "Lame mu", "must be > 0, got 0.");
-    if (!(sph.particle_spacing > 0))
-      fail("SPH", "Particle spacing", "must be > 0, got 0.");
-    if (!(time.end_time > 0))
-      fail("Time", "End time", "must be > 0, got 0.");
-    if (!(time.safety_factor > 0))
-      fail("Time", "Safety factor", "must be in (0, 1], got 0.");
     // The default 0.02 on a shorter run: every step.
     if (receivers.interval > time.end_time &&
         source.line("Receivers", "Interval") == 0)

@@ -442,6 +442,31 @@ namespace elastosph
                   << "): it records damped motion, not the solid's.\n";
           }
       }
+    // A square reaching past its box face loads only the part on the face
+    // (less force than (2 Half width)^dim-1 Amplitude; no Lamb reference).
+    if (scene.surface_load.active() && scene.surface_load.half_width > 0 &&
+        domain->is_box() &&
+        scene.surface_load.boundary_id < static_cast<int>(2 * dim))
+      {
+        const unsigned int normal = scene.surface_load.boundary_id / 2;
+        const double       l      = scene.surface_load.half_width;
+        for (unsigned int d = 0; d < dim; ++d)
+          if (d != normal)
+            {
+              const double c = scene.surface_load.center[d];
+              if (c - l < domain->lower()[d] - domain->tolerance() ||
+                  c + l > domain->upper()[d] + domain->tolerance())
+                {
+                  out << "  Warning: Surface load/Half width "
+                      << format_number(l) << " about Center "
+                      << format_number(c) << " reaches past the face in "
+                      << "xyz"[d] << " (" << format_number(domain->lower()[d])
+                      << " to " << format_number(domain->upper()[d])
+                      << "): only the part on the face is loaded.\n";
+                  break;
+                }
+            }
+      }
     // An expression set for no boundary id acts nowhere: said, not ignored.
     if (scene.boundary.fixed_ids.empty() &&
         scene.source.line("Boundary conditions", "Fixed displacement") > 0)

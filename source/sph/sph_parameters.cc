@@ -1,4 +1,5 @@
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/text.h>
 #include <elastosph/sph/sph_parameters.h>
 
 #include <deal.II/base/parameter_handler.h>
@@ -110,7 +111,7 @@ namespace elastosph
       "section 4).");
     prm.declare_entry("Particle spacing",
                       "0.5",
-                      Patterns::Double(0.0),
+                      positive_number(),
                       "Lattice spacing of the particles (length), > 0. For a "
                       "box it must divide every side length. On a Gmsh mesh "
                       "the particles are the vertices of the mesh refined "

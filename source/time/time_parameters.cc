@@ -1,3 +1,4 @@
+#include <elastosph/base/text.h>
 #include <elastosph/time/time_parameters.h>
 
 #include <deal.II/base/parameter_handler.h>
@@ -11,7 +12,7 @@ namespace elastosph
     prm.enter_subsection("Time");
     prm.declare_entry("End time",
                       "8",
-                      Patterns::Double(0.0),
+                      positive_number(),
                       "Simulated time span (time), > 0.");
     prm.declare_entry(
       "Time step",
@@ -31,7 +32,7 @@ namespace elastosph
       "time.");
     prm.declare_entry("Safety factor",
                       "0.9",
-                      Patterns::Double(0.0, 1.0),
+                      positive_number(1.0),
                       "Fraction of the stability bound used when Time step is "
                       "0, in (0, 1].");
     prm.declare_entry("Force time step",

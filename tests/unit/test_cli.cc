@@ -150,9 +150,25 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
 {
   expect_error("subsection Materal\nend\n", {"Materal"});
   expect_error("subsection Material\n set Density = -1\nend\n",
-               {"Density", "-1", "Double 0"});
+               {"Density", "'-1' is not allowed; allowed: a number > 0."});
   expect_error("subsection Material\n set Lame mu = 0\nend\n",
-               {"Lame mu", "> 0"});
+               {"Lame mu", "'0' is not allowed; allowed: a number > 0."});
+  expect_error("subsection Time\n set Safety factor = 0\nend\n",
+               {"Safety factor", "allowed: a number in (0, 1]."});
+  expect_error("subsection Material\n set Lame lambda = -1\nend\n",
+               {"Lame lambda", "allowed: a number >= 0 [Double 0..."});
+  // A mesh refined past the cell cap: refused before it is refined, with
+  // the smallest spacing it allows (l_shape.msh: 3 unit cells, 11 levels).
+  expect_error("set Dimension = 2\nsubsection Geometry\n set Shape = gmsh\n"
+               " set Mesh file = " +
+                 std::string(ELASTOSPH_SOURCE_DIR) +
+                 "/tests/data/l_shape.msh\nend\nsubsection SPH\n"
+                 " set Particle spacing = 1e-4\nend\n"
+                 "subsection Surface load\n set Center = 0, 1\nend\n"
+                 "subsection Receivers\n set Points = 0, 1.5\nend\n",
+               {"Particle spacing",
+                "0.0001 needs more than 2e7 cells on this mesh; the smallest "
+                "spacing it allows is 0.00048828125."});
   expect_error("subsection Output\n set Snapshot interval = 20\nend\n",
                {"Snapshot interval", "20", "End time"});
   expect_error("subsection SPH\n set Kernel = gauss\nend\n",
@@ -978,6 +994,19 @@ TEST(CommandLine, ExpressionsKnowPiAndTheStepWarns)
               " set Expression = 0; -0.1 * tan(x / 20)\nend\n");
   EXPECT_EQ(steady.status, 0) << steady.output;
   EXPECT_EQ(steady.output.find("Warning"), std::string::npos) << steady.output;
+  // A load square reaching past its face: said (only its part on the face
+  // is loaded).
+  const auto wide =
+    run("--validate -",
+        "subsection Surface load\n set Center = 3, 0, 0\n"
+        "end\nsubsection Receivers\n set Points = 1, 0, 0\nend\n"
+        "subsection Surface load\n set Half width = 1\nend\n");
+  EXPECT_EQ(wide.status, 0) << wide.output;
+  EXPECT_NE(wide.output.find("Warning: Surface load/Half width 1 about Center "
+                             "3 reaches past the face in x (-3.5 to 3.5): only "
+                             "the part on the face is loaded."),
+            std::string::npos)
+    << wide.output;
   // Expressions set for no boundary id act nowhere: said.
   const auto nowhere =
     run("--validate -",

@@ -225,3 +225,33 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
         }
     }
 }
+
+// The exact half-space solution stands for a box run only when the box
+// carries the load it assumes: the whole square on the top face.
+TEST(LambReference, AppliesToAWholeSquareOnTheTopOnly)
+{
+  const auto scene_with = [](const std::string &load) {
+    return read_scene_from_string("subsection Surface load\n" + load + "end\n",
+                                  "lamb.prm");
+  };
+  std::string why;
+  EXPECT_TRUE(is_lamb_problem(scene_with(""), &why)) << why;
+  // 3.5 is the default box's half side: a square of half width 3.5 fills
+  // the face, one of 3.6 (or of 1 about x = 3) reaches past it.
+  EXPECT_TRUE(is_lamb_problem(scene_with(" set Half width = 3.5\n"), &why))
+    << why;
+  for (const std::string load :
+       {" set Half width = 3.6\n",
+        " set Center = 3, 0, 0\n set Half width = 1\n",
+        " set Center = 0, -3, 0\n set Half width = 1\n"})
+    {
+      why.clear();
+      EXPECT_FALSE(is_lamb_problem(scene_with(load), &why)) << load;
+      EXPECT_EQ(why, "the loaded square reaches past the top face") << load;
+    }
+  // A point force has no extent.
+  EXPECT_TRUE(is_lamb_problem(
+    scene_with(" set Center = 3.5, 0, 0\n set Half width = 0\n"),
+    &why))
+    << why;
+}

@@ -6,8 +6,24 @@
 #include <string>
 #include <vector>
 
+namespace dealii
+{
+  namespace Patterns
+  {
+    class Double;
+  }
+} // namespace dealii
+
 namespace elastosph
 {
+  /// The pattern of a number > 0 (and <= @p upper): deal.II's bounds are
+  /// inclusive, so its lower one is the smallest normal double, which the
+  /// input messages read as "> 0".
+  dealii::Patterns::Double
+  positive_number();
+  dealii::Patterns::Double
+  positive_number(double upper);
+
   /// Split @p text at @p separator and trim white space from each piece;
   /// empty pieces are dropped.
   std::vector<std::string>
