@@ -1,6 +1,7 @@
 #include <elastosph/analysis/lamb_reference.h>
 #include <elastosph/analysis/stability_guard.h>
 #include <elastosph/analysis/surface_error.h>
+#include <elastosph/analytic/lamb_3d.h>
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/stop_signal.h>
 #include <elastosph/base/text.h>
@@ -27,6 +28,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <memory>
 #include <ostream>
 #include <regex>
@@ -388,6 +390,42 @@ namespace elastosph
         << scene.material.s_wave_speed() << ", nu "
         << scene.material.poisson_ratio() << ")\n"
         << spacing_note.str();
+    // How many points per wavelength the pulse gets: the shortest wave it
+    // sends, the Rayleigh wave of length c_R T, sets the error (doc/
+    // benchmarks/lamb_3d_layer.md: v_z errors of 0.5-0.8 at 3.7 points, 0.08
+    // to 0.2 at 7.4, for each method).
+    if (scene.surface_load.active() && (scene.run_sph || domain->is_box()))
+      {
+        const double wavelength =
+          analytic::rayleigh_speed(lamb_material(scene)) *
+          scene.surface_load.pulse_duration;
+        out << "  pulse: Rayleigh wavelength c_R T = " << std::setprecision(3)
+            << wavelength << std::setprecision(6) << ",";
+        double fewest = std::numeric_limits<double>::max();
+        if (scene.run_sph)
+          {
+            fewest = wavelength / scene.sph.particle_spacing;
+            out << " " << std::setprecision(2) << fewest << std::setprecision(6)
+                << " particle spacings (SPH)";
+          }
+        if (scene.run_fem && domain->is_box())
+          {
+            const double cell = scene.fem.cell_size > 0
+                                  ? scene.fem.cell_size
+                                  : scene.sph.particle_spacing;
+            const double nodes =
+              wavelength * scene.fem.polynomial_degree / cell;
+            fewest = std::min(fewest, nodes);
+            out << (scene.run_sph ? "," : "") << " " << std::setprecision(2)
+                << nodes << std::setprecision(6) << " node spacings (FEM Q"
+                << scene.fem.polynomial_degree << ")";
+          }
+        out << "\n";
+        if (fewest < 6)
+          out << "  Note: under 6 points per wavelength expect errors of tens "
+                 "of percent (the Lamb benchmark: 0.5-0.8 at 3.7, 0.08-0.2 "
+                 "at 7.4; doc/benchmarks/lamb_3d_layer.md).\n";
+      }
     if (scene.run_sph && scene.sph.scheme == Scheme::summation_by_parts)
       {
         // Its operators run along the lines of a box lattice.

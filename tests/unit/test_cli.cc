@@ -82,6 +82,29 @@ TEST(CommandLine, EveryShippedSceneValidates)
       EXPECT_EQ(r.status, 0) << scene << ": " << r.output;
       EXPECT_NE(r.output.find("Scene is valid."), std::string::npos) << scene;
     }
+  // Points per wavelength of the pulse (c_R = 0.919 c_s at nu = 1/4, T = 2):
+  // the shipped spacing 0.5 and Q2 cells of 0.5 get 3.7 and 7.4, the first
+  // with the note on what that costs; at spacing 0.25 no note.
+  const std::string compare =
+    std::string(ELASTOSPH_SOURCE_DIR) + "/prm/lamb_3d_compare.prm";
+  const auto coarse = run("--validate " + compare);
+  EXPECT_NE(coarse.output.find(
+              "pulse: Rayleigh wavelength c_R T = 1.84, 3.7 particle spacings "
+              "(SPH), 7.4 node spacings (FEM Q2)\n  Note: under 6 points per "
+              "wavelength"),
+            std::string::npos)
+    << coarse.output;
+  std::ifstream      file(compare);
+  std::ostringstream text;
+  text << file.rdbuf()
+       << "subsection SPH\n set Particle spacing = 0.25\nend\n"
+          "subsection FEM\n set Cell size = 0.5\nend\n";
+  const auto fine = run("--validate -", text.str());
+  EXPECT_NE(fine.output.find("7.4 particle spacings (SPH), 7.4 node spacings"),
+            std::string::npos)
+    << fine.output;
+  EXPECT_EQ(fine.output.find("Note: under 6"), std::string::npos)
+    << fine.output;
 }
 
 TEST(CommandLine, MisspelledEntryNamesEntryAndLine)
