@@ -1453,12 +1453,17 @@ namespace
   // t = 5 (before reflections from the side faces reach the receivers):
   // max |v_z - v_z,exact| / max |v_z,exact| at the load centre and at
   // (2, 0, 0).
+  // With @p smooth the c6 bump pulse (T = 2), whose exact solution has no
+  // kinks, instead of the triangle.
   LambErrors
-  lamb_errors(const unsigned int p, const double h)
+  lamb_errors(const unsigned int p, const double h, const bool smooth = false)
   {
     std::ifstream in(std::string(ELASTOSPH_SOURCE_DIR) + "/prm/lamb_3d.prm");
     std::ostringstream text;
     text << in.rdbuf() << "\nset Methods = fem\n"
+         << (smooth ? "subsection Surface load\n set Time function = c6 "
+                      "bump\nend\n"
+                    : "")
          << "subsection FEM\n set Polynomial degree = " << p
          << "\n set Cell size = " << h << "\nend\n"
          << "subsection Time\n set End time = 5\nend\n"
@@ -1470,7 +1475,9 @@ namespace
     solver.run(log);
     const auto &rec = solver.receivers();
 
-    analytic::SurfaceLoad  load;
+    analytic::SurfaceLoad load;
+    if (smooth)
+      load.time_function = analytic::TimeFunction::c6_bump;
     const analytic::Lamb3D lamb(analytic::Material{}, load);
     LambErrors             e;
     for (unsigned int r = 0; r < 2; ++r)
@@ -1514,6 +1521,32 @@ TEST(FEMLamb, AgainstAnalytic)
   EXPECT_LT(fine.outside, 0.37);
   EXPECT_LT(fine.centre, 0.6 * coarse.centre);
   EXPECT_LT(fine.outside, 0.7 * coarse.outside);
+}
+
+// Higher degrees with a smooth pulse (c6 bump): Q2 from cell size 1 to 0.5
+// converges at an order above 1.5, and Q4 on cells of 1, with the same
+// DoFs as Q2 on cells of 0.5 (186591), is more accurate than it.
+TEST(FEMLamb, HigherDegreesWithASmoothPulse)
+{
+  init_mpi();
+  const LambErrors q2_coarse = lamb_errors(2, 1.0, true);
+  const LambErrors q2_fine   = lamb_errors(2, 0.5, true);
+  const LambErrors q4        = lamb_errors(4, 1.0, true);
+  std::cout << "FEM Lamb 3D, c6 bump, relative max error of v_z up to t = 5 "
+               "(centre, (2,0,0)):\n"
+            << "  Q2 h = 1:   " << q2_coarse.centre << ", " << q2_coarse.outside
+            << "\n  Q2 h = 0.5: " << q2_fine.centre << ", " << q2_fine.outside
+            << "\n  Q4 h = 1:   " << q4.centre << ", " << q4.outside << "\n";
+  EXPECT_EQ(q4.dofs, q2_fine.dofs);
+  for (const auto &[coarse, fine] :
+       {std::pair{q2_coarse.centre, q2_fine.centre},
+        std::pair{q2_coarse.outside, q2_fine.outside}})
+    EXPECT_GT(std::log2(coarse / fine), 1.5) << coarse << " -> " << fine;
+  // Measured: Q2 0.675, 0.690 -> 0.110, 0.208 (orders 2.6, 1.7); Q4 0.057,
+  // 0.103 (about half of Q2's at the same DoFs).
+  EXPECT_LT(q4.centre, 0.7 * q2_fine.centre);
+  EXPECT_LT(q4.outside, 0.7 * q2_fine.outside);
+  EXPECT_LT(q4.outside, 0.13);
 }
 
 // For doc/fem.md (slow, run by hand with --gtest_also_run_disabled_tests):

@@ -160,6 +160,78 @@ TEST(SPHDynamics, FilterSlowsTheGrowth)
   EXPECT_LT(rate, 0.9 * energy_growth(unfiltered, 10000));
 }
 
+TEST(SPHDynamics, DisplacementFilter)
+{
+  // Filter field = displacement smooths u after each step, u' = F(u + dt
+  // v'), instead of v, u' = u + dt F(v'); F is linear, so from one state the
+  // two differ by F(u) - u = alpha (M u - u), M the Shepard mean over the
+  // neighbours b != a with weights W_ab V_b (eq. 33), computed here by
+  // brute force over all pairs.
+  const Scene velocity_scene = elastosph_test::free_box(3, 4);
+  const Scene displacement_scene =
+    elastosph_test::free_box(3, 4, " set Filter field = displacement\n");
+  const Domain<3>                        domain(velocity_scene);
+  SPHSolver<3>                           on_v(velocity_scene, domain);
+  SPHSolver<3>                           on_u(displacement_scene, domain);
+  const auto                            &disc = on_u.discretization();
+  const unsigned                         n    = disc.n_particles();
+  std::mt19937                           random(5);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  std::vector<double>                    u(3 * n), v(3 * n);
+  for (auto &x : u)
+    x = uniform(random);
+  for (auto &x : v)
+    x = uniform(random);
+  on_v.set_state(u, v);
+  on_u.set_state(u, v);
+  on_v.advance(false);
+  on_u.advance(false);
+  const auto  &x     = disc.particles().position;
+  const double alpha = displacement_scene.sph.filter_coefficient;
+  double       worst = 0, size = 0;
+  for (unsigned int a = 0; a < n; ++a)
+    {
+      double mean[3] = {}, weight = 0;
+      for (unsigned int b = 0; b < n; ++b)
+        if (b != a)
+          {
+            const double w =
+              disc.kernel().value(x[a].distance(x[b])) * disc.volume()[b];
+            weight += w;
+            for (unsigned int d = 0; d < 3; ++d)
+              mean[d] += w * u[3 * b + d];
+          }
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          const double expected = alpha * (mean[d] / weight - u[3 * a + d]);
+          const double got =
+            on_u.displacement()[3 * a + d] - on_v.displacement()[3 * a + d];
+          worst = std::max(worst, std::abs(got - expected));
+          size  = std::max(size, std::abs(expected));
+        }
+    }
+  std::cout << "[measured] displacement against velocity filter, one step: "
+            << "largest deviation from alpha (M u - u) " << worst << " (size "
+            << size << ")\n";
+  EXPECT_GT(size, 0.01);
+  EXPECT_LT(worst, 1e-12 * size);
+
+  // It damps the growth of the free box too (measured 1.093 without a
+  // filter, 0.840 with either field).
+  const auto rate = [](const std::string &lines) {
+    const Scene     scene = elastosph_test::free_box(3, 4, lines);
+    const Domain<3> domain(scene);
+    SPHSolver<3>    solver(scene, domain);
+    return energy_growth(solver, 10000);
+  };
+  const double unfiltered   = rate(" set Filter coefficient = 0\n");
+  const double displacement = rate(" set Filter field = displacement\n");
+  std::cout << "[measured] free 5^3 box, energy growth rate: no filter "
+            << unfiltered << ", filter 0.1 on u " << displacement
+            << " per unit time\n";
+  EXPECT_LT(displacement, 0.9 * unfiltered);
+}
+
 TEST(SPHDynamics, TransmittingBoxWithFilterDecays)
 {
   // All faces transmitting, paper's filter: the energy of a random initial

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cmath>
+#include <map>
 
 using namespace elastosph;
 
@@ -342,8 +343,8 @@ TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)
   // (L u)_a + sum_p W_ab A_p sigma(u)(x_b) n_p = div sigma(u), i.e. a
   // quadratic field loaded by its own body force and traction stays at rest.
   // On the lattice, with jittered particles (the scheme exists for them),
-  // with lambda != mu, and on a Gmsh mesh (tests/data/small_box.msh, 2 x 1
-  // x 1, every face free).
+  // with lambda != mu, with each kernel, and on a Gmsh mesh
+  // (tests/data/small_box.msh, 2 x 1 x 1, every face free).
   std::vector<std::pair<unsigned int, Scene>> cases;
   for (const unsigned int dim : {2u, 3u})
     for (const double jitter : {0.0, 0.3})
@@ -358,6 +359,16 @@ TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)
           }
         cases.emplace_back(dim, scene);
       }
+  // The other kernels (3D lattice, h = spacing).
+  for (const std::string kernel :
+       {"quintic spline", "wendland c2", "wendland c4"})
+    cases.emplace_back(3,
+                       elastosph_test::free_box(3,
+                                                6,
+                                                " set Scheme = consistent\n"
+                                                " set Kernel = " +
+                                                  kernel + "\n",
+                                                0.5));
   cases.emplace_back(
     3,
     read_scene_from_string(
@@ -427,7 +438,8 @@ TEST(SPHOperator, ConsistentSchemeQuadraticPatchTestEverywhere)
                   << (scene.geometry.shape == Shape::gmsh
                              ? "Gmsh mesh"
                              : "jitter " + std::to_string(scene.geometry.jitter))
-                  << ", lambda " << lambda << ", mu " << mu
+                  << ", " << to_string(scene.sph.kernel) << ", lambda "
+                  << lambda << ", mu " << mu
                   << ": largest quadratic patch-test residual " << worst
                   << " (|div sigma| " << div_sigma.norm() << ")\n";
         EXPECT_LT(worst, 1e-10 * div_sigma.norm());
@@ -562,5 +574,53 @@ TEST(SPHOperator, PaperCorrectionsAgainstLatticeSums)
       EXPECT_NEAR(disc.volume()[a], c.volume, 1e-12 * c.volume);
       if (c.share > 0)
         EXPECT_NEAR(share, c.share, 1e-9);
+    }
+}
+
+TEST(SPHOperator, PaperAreaCorrectionAtEdgesAndCorners)
+{
+  // The paper's Shepard area of a top-face particle is FA / sum_c S W_bc
+  // (eq. 20, 27), FA the fraction of its support disc on the face: 1 inside
+  // the face, 1/2 at an edge (the disc's centre on the edge), 1/4 at a
+  // corner. Area correction = false leaves FA = 1.
+  const auto top_areas = [](const bool corrected) {
+    const Scene s = elastosph_test::paper_scene(
+      std::string("subsection SPH\n set Area correction = ") +
+      (corrected ? "true" : "false") + "\nend\n");
+    const Domain<3>               domain(s);
+    SPHDiscretization<3>          disc(s.sph,
+                              s.boundary,
+                              domain,
+                              generate_particles(s, domain));
+    std::map<std::string, double> area;
+    const auto                   &particles = disc.particles();
+    for (unsigned int b = 0; b < disc.n_particles(); ++b)
+      for (unsigned int p = particles.patch_start[b];
+           p < particles.patch_start[b + 1];
+           ++p)
+        if (particles.patches[p].boundary_id == 5)
+          {
+            const auto &x = particles.position[b];
+            if (x.distance(dealii::Point<3>(0, 0, 0)) < 1e-12)
+              area["inside"] = disc.patch_area()[p];
+            else if (x.distance(dealii::Point<3>(3.5, 0, 0)) < 1e-12)
+              area["edge"] = disc.patch_area()[p];
+            else if (x.distance(dealii::Point<3>(3.5, 3.5, 0)) < 1e-12)
+              area["corner"] = disc.patch_area()[p];
+          }
+    EXPECT_EQ(area.size(), 3u);
+    return area;
+  };
+  const auto with    = top_areas(true);
+  const auto without = top_areas(false);
+  for (const auto &[where, fraction] :
+       std::map<std::string, double>{{"inside", 1.0},
+                                     {"edge", 0.5},
+                                     {"corner", 0.25}})
+    {
+      std::cout << "[measured] paper's area at the top face's " << where << ": "
+                << with.at(where) << " corrected, " << without.at(where)
+                << " not\n";
+      EXPECT_NEAR(with.at(where) / without.at(where), fraction, 1e-6) << where;
     }
 }
