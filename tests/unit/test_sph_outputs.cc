@@ -1,12 +1,17 @@
 // Dirichlet particles follow g(x, t) exactly; snapshots are written as a
 // .pvd series of VTU files with every particle and field; a run that blows
-// up stops with a message naming step, time and particle.
+// up stops with a message naming step, time and particle; the receiver
+// files (CSV, HDF5 with its raw group) hold the raw and deconvolved traces.
 #include <elastosph/base/exceptions.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/io/energy_series.h>
+#include <elastosph/io/receiver_series.h>
 #include <elastosph/scene/scene.h>
 #include <elastosph/sph/sph_solver.h>
 
+#include <deal.II/base/hdf5.h>
+
+#include "sph_test_tools.h"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -301,5 +306,96 @@ TEST(SPHOutputs, BlowUpStopsWithAMessageAndNoOutput)
       EXPECT_NE(msg.find("time step"), std::string::npos) << msg;
     }
   EXPECT_FALSE(std::filesystem::exists(dir + "/sph/receivers.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SPHOutputs, ReceiverFilesHoldTheTraces)
+{
+  // The paper's scheme deconvolves its output (eq. 34-35): receivers.csv
+  // and the HDF5 datasets hold the sharpened traces, receivers_raw.csv and
+  // the HDF5 group "raw" the raw ones. At the last sample (t = End time) a
+  // receiver on particle c reads (u_c - alpha_c sum_{b != c} W_cb V_b u_b)
+  // / (alpha_c W(0) V_c), computed here from the field by brute force.
+  const auto  dir = fresh_directory("elastosph_receiver_files_");
+  const Scene scene =
+    elastosph_test::paper_scene("subsection Time\n set End time = 1.5\nend\n"
+                                "subsection Output\n set Directory = " +
+                                dir + "\n set Plot = false\nend\n");
+  ASSERT_TRUE(scene.sph.deconvolution);
+  const Domain<3>    domain(scene);
+  SPHSolver<3>       solver(scene, domain);
+  std::ostringstream log;
+  solver.run(log);
+  const auto sharp = solver.traces(true), raw = solver.traces(false);
+  const auto sharp_csv =
+    ReceiverSeries<3>::read_csv(dir + "/sph/receivers.csv");
+  const auto raw_csv =
+    ReceiverSeries<3>::read_csv(dir + "/sph/receivers_raw.csv");
+  dealii::HDF5::File h5(dir + "/sph/receivers.h5",
+                        dealii::HDF5::File::FileAccessMode::open);
+  const auto velocity = h5.open_dataset("velocity").read<std::vector<double>>();
+  const auto raw_velocity =
+    h5.open_group("raw").open_dataset("velocity").read<std::vector<double>>();
+  const auto displacement =
+    h5.open_dataset("displacement").read<std::vector<double>>();
+  ASSERT_EQ(sharp.n_receivers(), 2u);
+  ASSERT_EQ(sharp_csv.n_times(), sharp.n_times());
+  ASSERT_EQ(raw_csv.n_times(), sharp.n_times());
+  ASSERT_EQ(velocity.size(), 2 * sharp.n_times() * 3);
+  double differ = 0, size = 0;
+  for (unsigned int r = 0; r < 2; ++r)
+    for (unsigned int k = 0; k < sharp.n_times(); ++k)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          // Written with max_digits10: read back exactly.
+          EXPECT_EQ(sharp_csv.velocity(r, k)[d], sharp.velocity(r, k)[d]);
+          EXPECT_EQ(sharp_csv.displacement(r, k)[d],
+                    sharp.displacement(r, k)[d]);
+          EXPECT_EQ(raw_csv.velocity(r, k)[d], raw.velocity(r, k)[d]);
+          const std::size_t i = (r * sharp.n_times() + k) * 3 + d;
+          EXPECT_EQ(velocity[i], sharp.velocity(r, k)[d]);
+          EXPECT_EQ(displacement[i], sharp.displacement(r, k)[d]);
+          EXPECT_EQ(raw_velocity[i], raw.velocity(r, k)[d]);
+          differ =
+            std::max(differ,
+                     std::abs(sharp.velocity(r, k)[d] - raw.velocity(r, k)[d]));
+          size = std::max(size, std::abs(raw.velocity(r, k)[d]));
+        }
+  EXPECT_GT(differ, 0.01 * size);
+
+  // The run's state has moved one step past End time (its v^n needs the
+  // next half step): the field at End time from a second solver's steps.
+  SPHSolver<3> stepper(scene, domain);
+  while (stepper.current_time() < 1.5 - 1e-9)
+    stepper.advance(false);
+  const auto        &disc = stepper.discretization();
+  const auto        &x    = disc.particles().position;
+  const auto        &u    = stepper.displacement();
+  const double       W0   = disc.kernel().value(0.0);
+  const unsigned int last = sharp.n_times() - 1;
+  EXPECT_NEAR(sharp.times()[last], 1.5, 1e-12);
+  for (unsigned int r = 0; r < 2; ++r)
+    {
+      const dealii::Point<3> p(r == 0 ? 0.0 : 2.0, 0, 0);
+      unsigned int           c = 0;
+      while (x[c].distance(p) > 1e-12)
+        ++c;
+      const double alpha = disc.alpha()[c];
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          double s = u[3 * c + d];
+          for (unsigned int b = 0; b < disc.n_particles(); ++b)
+            if (b != c)
+              s -= alpha * disc.kernel().value(x[c].distance(x[b])) *
+                   disc.volume()[b] * u[3 * b + d];
+          const double expected = s / (alpha * W0 * disc.volume()[c]);
+          EXPECT_NEAR(sharp.displacement(r, last)[d],
+                      expected,
+                      1e-12 * (std::abs(expected) + 1e-3))
+            << "receiver " << r << ", component " << d;
+          EXPECT_NEAR(raw.displacement(r, last)[d], u[3 * c + d], 1e-15)
+            << "receiver " << r << ", component " << d;
+        }
+    }
   std::filesystem::remove_all(dir);
 }
