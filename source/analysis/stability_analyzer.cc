@@ -919,6 +919,24 @@ namespace elastosph
     return run;
   }
 
+  void
+  check_analyzable(const Scene &scene)
+  {
+    if (scene.run_sph)
+      return;
+    const bool mesh = scene.geometry.shape != Shape::box;
+    if (mesh || scene.fem.polynomial_degree > 2)
+      scene.fail(mesh ? "Geometry" : "FEM",
+                 mesh ? "Shape" : "Polynomial degree",
+                 "--analyze of a scene with Methods = fem analyses the "
+                 "lumped FEM of degree 1 or 2 on a box's lattice (this "
+                 "scene: " +
+                   (mesh ? std::string("a Gmsh mesh")
+                         : "degree " +
+                             std::to_string(scene.fem.polynomial_degree)) +
+                   "); the run itself has no such limit.");
+  }
+
   // ---------------------------------------------------------------------
   // The analysis
 
@@ -934,8 +952,14 @@ namespace elastosph
       return std::chrono::duration<double>(clock::now() - start).count();
     };
     StabilityReport report;
-    const double    s = scene.sph.particle_spacing;
-    const unsigned  samples =
+    // A scene without SPH gets its FEM's symbol alone, at its node spacing
+    // (cell size / degree); with SPH the lumped Q1 and Q2 symbols on the
+    // particle lattice stand beside the SPH's for comparison.
+    const double   cell = scene.fem.cell_size > 0 ? scene.fem.cell_size
+                                                  : scene.sph.particle_spacing;
+    const double   s    = scene.run_sph ? scene.sph.particle_spacing
+                                        : cell / scene.fem.polynomial_degree;
+    const unsigned samples =
       options.zone_samples > 0 ? options.zone_samples : (dim == 3 ? 16 : 64);
     log << std::setprecision(6);
 
@@ -974,6 +998,17 @@ namespace elastosph
         report.dispersion.push_back(r);
     };
 
+    if (!scene.run_sph)
+      {
+        check_analyzable(scene);
+        lattice_row(fem_lattice_symbol<dim>(scene.material,
+                                            s,
+                                            scene.fem.polynomial_degree));
+        log << "analysis: Methods = fem: the FEM's lattice symbol only (Q"
+            << scene.fem.polynomial_degree << ", node spacing " << s << ", "
+            << since() << " s)\n";
+        return report;
+      }
     const auto sph = sph_lattice_symbol<dim>(scene);
     if (sph.invariance_defect > 1e-10)
       log << "analysis: warning: the interior SPH row is not translation "
@@ -1098,8 +1133,8 @@ namespace elastosph
               << csv_number(r.amplification) << "," << (r.stable ? 1 : 0)
               << "\n";
       }
-    log << "analysis: wrote " << dir
-        << "/stability.csv, dispersion.csv, box_runs.csv\n";
+    log << "analysis: wrote " << dir << "/stability.csv, dispersion.csv"
+        << (report.runs.empty() ? "" : ", box_runs.csv") << "\n";
   }
 
 #define ELASTOSPH_INSTANTIATE(dim)                                               \

@@ -222,6 +222,7 @@ main(int argc, char **argv)
               const elastosph::Scene validated =
                 elastosph::validate_scene(scene, std::cout, true);
               // Before the analysis (minutes on a large box), not after it.
+              elastosph::check_analyzable(validated);
               elastosph::require_writable_directory(scene,
                                                     scene.output.directory +
                                                       "/analysis",

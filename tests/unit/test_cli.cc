@@ -1,6 +1,8 @@
 // The program on real scene files: bad input gives a message that names
 // the entry, line and value, a non-zero exit, and no output; the parameter
 // reference in doc/ is what --print-parameters prints.
+#include <elastosph/base/text.h>
+
 #include "cli_test_tools.h"
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -523,6 +525,44 @@ TEST(CommandLine, UnknownOptionAndMissingFile)
   EXPECT_TRUE(
     std::filesystem::exists(small_dir / "analysis" / "stability.csv"));
   std::filesystem::remove_all(small_dir);
+  // A FEM-only scene: its FEM's symbol alone, at its node spacing (Q2 on
+  // cells of 0.5), whose dt_max bounds the box's (the lattice has no free
+  // face): measured 0.0896 against the box's 0.0885.
+  const std::string fem_scene =
+    "set Methods = fem\nsubsection FEM\n set Cell size = 0.5\nend\n"
+    "subsection Output\n set Directory = " +
+    small_dir.string() + "\nend\n";
+  const auto fem = run("--analyze -", fem_scene);
+  EXPECT_EQ(fem.status, 0) << fem.output;
+  EXPECT_NE(fem.output.find("the FEM's lattice symbol only (Q2, node spacing "
+                            "0.25"),
+            std::string::npos)
+    << fem.output;
+  {
+    std::ifstream csv(small_dir / "analysis" / "stability.csv");
+    std::string   header, row, rest;
+    std::getline(csv, header);
+    std::getline(csv, row);
+    EXPECT_FALSE(std::getline(csv, rest)) << rest;
+    ASSERT_EQ(row.rfind("fem_q2,", 0), 0u) << row;
+    const double dt_max = std::stod(elastosph::split_list(row, ',').at(2));
+    const auto   bound  = run("--validate -", fem_scene);
+    const auto   at     = bound.output.find("(bound ");
+    ASSERT_NE(at, std::string::npos) << bound.output;
+    const double box = std::stod(bound.output.substr(at + 7));
+    EXPECT_GT(dt_max, box);
+    EXPECT_LT(dt_max, 1.05 * box);
+    EXPECT_FALSE(
+      std::filesystem::exists(small_dir / "analysis" / "box_runs.csv"));
+  }
+  std::filesystem::remove_all(small_dir);
+  const auto q3 = run("--analyze -",
+                      fem_scene + "subsection FEM\n set Polynomial degree = 3\n"
+                                  "end\n");
+  EXPECT_EQ(q3.status, 1) << q3.output;
+  EXPECT_NE(q3.output.find("entry 'Polynomial degree'"), std::string::npos)
+    << q3.output;
+  EXPECT_FALSE(std::filesystem::exists(small_dir / "analysis"));
   const auto both = run("--validate --analyze -");
   EXPECT_EQ(both.status, 2);
   EXPECT_NE(both.output.find("exclude each other"), std::string::npos)

@@ -260,9 +260,18 @@ namespace elastosph
                     std::ostream           &log);
 
   /**
+   * Throws the InputError for a scene the analyser cannot analyse: with
+   * Methods = fem (the FEM's lattice symbol alone) a Gmsh mesh or a degree
+   * above 2. Checked before anything is computed or written.
+   */
+  void
+  check_analyzable(const Scene &scene);
+
+  /**
    * The `--analyze` entry point: analyse @p scene and write
-   * <Directory>/analysis/stability.csv, dispersion.csv and box_runs.csv;
-   * a summary goes to @p log.
+   * <Directory>/analysis/stability.csv, dispersion.csv and (with SPH)
+   * box_runs.csv; a summary goes to @p log. A scene without SPH gets the
+   * lattice symbol of its FEM alone.
    */
   void
   analyze_scene(const Scene            &scene,
