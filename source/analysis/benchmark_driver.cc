@@ -272,12 +272,10 @@ namespace elastosph
 
   void
   BenchmarkParameters::parse_parameters(dealii::ParameterHandler &prm,
-                                        const std::string        &sweep_file)
+                                        const std::string        &sweep_file,
+                                        const std::string        &text)
   {
-    std::ifstream     in(sweep_file);
-    std::stringstream text;
-    text << in.rdbuf();
-    const SceneSource source(sweep_file, text.str());
+    const SceneSource source(scene_display_name(sweep_file), text);
     prm.enter_subsection("Benchmark");
     const auto fail_for = [&](const std::string &entry) {
       return [&, entry](const std::string &what) {
@@ -285,7 +283,9 @@ namespace elastosph
                          entry + "' in subsection 'Benchmark': " + what);
       };
     };
-    const auto base_dir = std::filesystem::path(sweep_file).parent_path();
+    const auto base_dir = sweep_file == "-"
+                            ? std::filesystem::path()
+                            : std::filesystem::path(sweep_file).parent_path();
     scene_file          = prm.get("Scene");
     if (scene_file.empty())
       fail_for("Scene")("no base scene given.");
@@ -981,16 +981,13 @@ namespace elastosph
   }
 
   BenchmarkParameters
-  read_sweep(const std::string &sweep_file)
+  read_sweep(const std::string &sweep_path)
   {
     dealii::ParameterHandler prm;
     BenchmarkParameters::declare_parameters(prm);
+    const std::string text       = read_scene_text(sweep_path, "sweep");
+    const std::string sweep_file = scene_display_name(sweep_path);
     {
-      std::ifstream in(sweep_file);
-      if (!in)
-        throw InputError("cannot open the sweep file '" + sweep_file + "'.");
-      const std::string text((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
       // A scene given for a sweep: say so, not "no entry Dimension".
       if (!std::regex_search(
             text,
@@ -1016,7 +1013,7 @@ namespace elastosph
         }
     }
     BenchmarkParameters sweep;
-    sweep.parse_parameters(prm, sweep_file);
+    sweep.parse_parameters(prm, sweep_path, text);
     const auto configs = sweep.configurations();
     if (configs.empty())
       throw InputError(sweep_file +

@@ -521,7 +521,7 @@ namespace elastosph
   }
 
   std::string
-  read_scene_text(const std::string &file_name)
+  read_scene_text(const std::string &file_name, const std::string &kind)
   {
     std::ostringstream text;
     if (file_name == "-")
@@ -530,11 +530,12 @@ namespace elastosph
       {
         // An ifstream opens a directory and reads nothing from it.
         if (std::filesystem::is_directory(file_name))
-          throw InputError("Cannot read scene file '" + file_name +
+          throw InputError("Cannot read " + kind + " file '" + file_name +
                            "': it is a directory.");
         std::ifstream in(file_name);
         if (!in)
-          throw InputError("Cannot open scene file '" + file_name + "'.");
+          throw InputError("Cannot open " + kind + " file '" + file_name +
+                           "'.");
         text << in.rdbuf();
       }
     return text.str();

@@ -181,7 +181,11 @@ TEST(BenchmarkDriver, QuickSweepWritesTheTable)
       "\n set Work directory = " + (dir / "runs").string() +
       "\n set Quick = true\n set Quick end time = 0.5\n"
       " set SPH runs = paper: 0.5, 0.25\n set FEM runs = 1: 1, 0.5\n");
-  const auto [status, output] = run_program("--benchmark " + sweep.string());
+  // Read from standard input ('-'), as a scene can be.
+  std::ifstream      file(sweep);
+  std::ostringstream text;
+  text << file.rdbuf();
+  const auto [status, output] = run_program("--benchmark -", text.str());
   ASSERT_EQ(status, 0) << output;
   const auto rows = read_csv(dir / "quick.csv");
   ASSERT_EQ(rows.size(), 2u) << output; // quick: the first resolutions
@@ -256,6 +260,18 @@ TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
                     "\n" + body);
     return run_program("--benchmark " + sweep.string());
   };
+  {
+    // From standard input: its lines named as <stdin>'s.
+    const auto [status, output] =
+      run_program("--benchmark -",
+                  "subsection Benchmark\n set Scene = " + lamb_scene +
+                    "\n set Spacings = 0.5\nend\n");
+    EXPECT_EQ(status, 1) << output;
+    EXPECT_NE(output.find("<stdin>:3: no entry 'Spacings' in subsection "
+                          "'Benchmark'"),
+              std::string::npos)
+      << output;
+  }
   {
     const auto [status, output] = sweep_with(" set Ablations = no fliter\n");
     EXPECT_EQ(status, 1);

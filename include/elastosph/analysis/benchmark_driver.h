@@ -77,10 +77,13 @@ namespace elastosph
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);
-    /// Reads and checks the section; @p sweep_file resolves relative paths.
+    /// Reads and checks the section; @p sweep_file ("-": standard input,
+    /// paths relative to the working directory) resolves relative paths,
+    /// @p text is its content (for the messages' line numbers).
     void
     parse_parameters(dealii::ParameterHandler &prm,
-                     const std::string        &sweep_file);
+                     const std::string        &sweep_file,
+                     const std::string        &text);
 
     /// Every configuration of the sweep, in the order they run.
     std::vector<BenchmarkConfiguration>
@@ -98,9 +101,9 @@ namespace elastosph
   print_benchmark_parameters(std::ostream &out);
 
   /**
-   * Read @p sweep_file and check every configuration's scene (the scene
-   * parser and validate_scene). Throws InputError naming the file and, for
-   * a bad configuration, its id.
+   * Read @p sweep_file ("-": standard input) and check every configuration's
+   * scene (the scene parser and validate_scene). Throws InputError naming the
+   * file and, for a bad configuration, its id.
    */
   BenchmarkParameters
   read_sweep(const std::string &sweep_file);

@@ -131,10 +131,12 @@ namespace elastosph
   /**
    * The text of the scene file @p file_name ("-": all of standard input),
    * unparsed. Under MPI only the first rank can read standard input, so it
-   * reads the text and hands it to the others.
+   * reads the text and hands it to the others. @p kind names the file in
+   * the messages ("scene", "sweep").
    */
   std::string
-  read_scene_text(const std::string &file_name);
+  read_scene_text(const std::string &file_name,
+                  const std::string &kind = "scene");
 
   /// The name messages give the scene @p file_name ("-": "<stdin>").
   std::string
