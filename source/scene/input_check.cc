@@ -218,6 +218,33 @@ namespace elastosph
     }
   } // namespace
 
+  std::vector<PrmLine>
+  prm_lines(const std::string &text)
+  {
+    std::vector<PrmLine> lines;
+    std::istringstream   in(text);
+    std::string          line;
+    for (unsigned long number = 1; std::getline(in, line); ++number)
+      {
+        line = line.substr(0, line.find('#'));
+        std::istringstream words(line);
+        std::string        keyword, rest;
+        if (!(words >> keyword))
+          continue;
+        std::getline(words, rest);
+        lines.push_back({number, lower(keyword), rest, line});
+      }
+    return lines;
+  }
+
+  std::string
+  prm_name(const PrmLine &line)
+  {
+    const auto parts =
+      split_list(line.rest.substr(0, line.rest.find('=')), '\n');
+    return parts.empty() ? std::string() : parts.front();
+  }
+
   std::string
   line_place(const std::string  &file_name,
              const std::string  &line_text,
@@ -273,18 +300,12 @@ namespace elastosph
     // up to the line deal.II refused.
     std::vector<const pt::ptree *> nodes = {&tree};
     std::vector<std::string>       path;
-    std::istringstream             in(text);
-    std::string                    line;
-    for (unsigned long number = 1; std::getline(in, line); ++number)
+    for (const auto &l : prm_lines(text))
       {
-        line = line.substr(0, line.find('#'));
-        std::istringstream words(line);
-        std::string        keyword, rest;
-        if (!(words >> keyword))
-          continue;
-        keyword = lower(keyword);
-        std::getline(words, rest);
-        const std::string place =
+        const unsigned long number  = l.number;
+        const std::string  &keyword = l.keyword;
+        const std::string  &line    = l.text;
+        const std::string   place =
           line_place(file_name, line, number, own_lines) + ": ";
         const std::string where = path.empty()
                                     ? "at the top level"
@@ -292,9 +313,8 @@ namespace elastosph
         const pt::ptree  *node  = nodes.back();
         if (keyword == "subsection")
           {
-            const auto        parts = split_list(rest, '\n');
-            const std::string name  = parts.empty() ? "" : parts.front();
-            const pt::ptree  *next  = node ? child(*node, name) : nullptr;
+            const std::string name = prm_name(l);
+            const pt::ptree  *next = node ? child(*node, name) : nullptr;
             if (number == bad_line && no_subsection && node &&
                 (!next || is_entry(*next)))
               {
@@ -316,9 +336,7 @@ namespace elastosph
           }
         else if (keyword == "set" && number == bad_line && node)
           {
-            const auto        eq    = rest.find('=');
-            const auto        parts = split_list(rest.substr(0, eq), '\n');
-            const std::string name  = parts.empty() ? "" : parts.front();
+            const std::string name  = prm_name(l);
             const pt::ptree  *entry = child(*node, name);
             if (no_entry && (!entry || !is_entry(*entry)))
               {

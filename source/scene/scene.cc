@@ -49,41 +49,21 @@ namespace elastosph
   {
     // Follow "subsection"/"end" to know the section of each "set" line.
     std::vector<std::string> stack;
-    std::istringstream       in(content);
-    std::string              line;
-    unsigned int             number = 0, found = 0;
-    const auto               join = [&stack]() {
+    unsigned int             found = 0;
+    const auto               join  = [&stack]() {
       std::string s;
       for (const auto &part : stack)
         s += (s.empty() ? "" : "/") + part;
       return s;
     };
-    while (std::getline(in, line))
-      {
-        ++number;
-        line = line.substr(0, line.find('#'));
-        std::istringstream words(line);
-        std::string        keyword;
-        if (!(words >> keyword))
-          continue;
-        // The ParameterHandler takes the keywords in any case.
-        std::transform(keyword.begin(),
-                       keyword.end(),
-                       keyword.begin(),
-                       [](unsigned char c) { return std::tolower(c); });
-        std::string rest;
-        std::getline(words, rest);
-        const auto pieces = split_list(rest, '=');
-        if (keyword == "subsection")
-          stack.push_back(split_list(rest, '\n').empty()
-                            ? std::string()
-                            : split_list(rest, '\n').front());
-        else if (keyword == "end" && !stack.empty())
-          stack.pop_back();
-        else if (keyword == "set" && !pieces.empty() &&
-                 pieces.front() == entry && join() == subsection)
-          found = number;
-      }
+    for (const auto &l : prm_lines(content))
+      if (l.keyword == "subsection")
+        stack.push_back(prm_name(l));
+      else if (l.keyword == "end" && !stack.empty())
+        stack.pop_back();
+      else if (l.keyword == "set" && prm_name(l) == entry &&
+               join() == subsection)
+        found = l.number;
     return found;
   }
 

@@ -2,6 +2,7 @@
 #define elastosph_scene_input_check_h
 
 #include <string>
+#include <vector>
 
 namespace dealii
 {
@@ -10,6 +11,30 @@ namespace dealii
 
 namespace elastosph
 {
+  /// A line of a parameter file as the ParameterHandler reads it.
+  struct PrmLine
+  {
+    /// From 1.
+    unsigned long number;
+    /// The first word in lower case (deal.II takes keywords in any case):
+    /// "subsection", "set", "end", ...
+    std::string keyword;
+    /// What follows the keyword, without the comment.
+    std::string rest;
+    /// The line without the comment.
+    std::string text;
+  };
+
+  /// The lines of @p text that hold a keyword, in order: the one reading
+  /// of the file's structure behind SceneSource and parse_error_message().
+  std::vector<PrmLine>
+  prm_lines(const std::string &text);
+
+  /// The name of a "subsection" line's or a "set" line's target: the rest
+  /// up to '=' (set), trimmed.
+  std::string
+  prm_name(const PrmLine &line);
+
   /**
    * The message for a parameter file that deal.II's ParameterHandler
    * refused to parse, in the project's form "file:line: ...": an entry or
