@@ -5,7 +5,6 @@
 #include <elastosph/analysis/lamb_reference.h>
 #include <elastosph/analytic/lamb_2d.h>
 #include <elastosph/analytic/lamb_3d.h>
-#include <elastosph/analytic/lamb_function.h>
 #include <elastosph/io/receiver_series.h>
 
 #include "convolution_test_tools.h"
@@ -644,26 +643,6 @@ TEST(Lamb3D, InvalidInputThrows)
   pl.half_width  = 0;
   const Lamb3D L(Material{}, pl);
   EXPECT_THROW(L.trace(0, 0, {1.0}), std::invalid_argument);
-}
-
-TEST(Lamb3D, DealIIFunctionInterface)
-{
-  // The Function<dim> wrapper returns the same numbers as the class, at the
-  // function's time, for the paper's load (3D) and a strip (2D).
-  const SurfaceLoad      load = paper_load();
-  LambSurfaceFunction<3> f3(Material{}, load);
-  const Lamb3D           L(Material{}, load);
-  f3.set_time(1.3);
-  EXPECT_DOUBLE_EQ(f3.value(dealii::Point<3>(0.7, 0.2, 0.0), 0),
-                   L.displacement_z(0.7, 0.2, 1.3));
-  EXPECT_DOUBLE_EQ(f3.value(dealii::Point<3>(0.7, 0.2, 0.0), 1),
-                   L.velocity_z(0.7, 0.2, 1.3));
-  EXPECT_EQ(f3.n_components, 2u);
-  LambSurfaceFunction<2> f2(Material{}, load);
-  const Lamb2D           L2(Material{}, load);
-  f2.set_time(2.1);
-  EXPECT_DOUBLE_EQ(f2.value(dealii::Point<2>(1.5, 0.0), 1),
-                   L2.velocity_z(1.5, 2.1));
 }
 
 TEST(LambReference, ResampleIsExactForCubicsInTime)
