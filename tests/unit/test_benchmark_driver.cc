@@ -419,7 +419,7 @@ TEST(BenchmarkDriver, ReceiversAndObservedOrders)
 }
 
 // A run past Run time limit is stopped, its row says so, and the sweep
-// goes on: 0.2 s is below what any run takes (the program's dynamic
+// goes on: 0.05 s is far below what any run takes (the program's dynamic
 // loading alone takes about 0.4 s), so both runs, SPH and FEM (under
 // mpirun when there is one), are stopped before they write a summary.
 TEST(BenchmarkDriver, RunPastTheTimeLimitIsStopped)
@@ -429,7 +429,7 @@ TEST(BenchmarkDriver, RunPastTheTimeLimitIsStopped)
     dir,
     " set Name = limit\n set Directory = " + dir.string() +
       "\n set Work directory = " + (dir / "runs").string() +
-      "\n set Run time limit = 0.2\n"
+      "\n set Run time limit = 0.05\n"
       " set SPH runs = summation by parts: 0.5\n set FEM runs = 1: 1\n");
   const auto [status, output] = run_program("--benchmark " + sweep.string());
   ASSERT_EQ(status, 0) << output;
@@ -439,7 +439,7 @@ TEST(BenchmarkDriver, RunPastTheTimeLimitIsStopped)
                                         "fem_q1_1"};
   for (unsigned int i = 0; i < 2; ++i)
     {
-      EXPECT_EQ(rows[i].at("status"), "timed out (limit 0.2 s)") << output;
+      EXPECT_EQ(rows[i].at("status"), "timed out (limit 0.05 s)") << output;
       EXPECT_TRUE(std::isnan(std::stod(rows[i].at("err_centre"))));
       const auto run = dir / "runs" / ids[i];
       EXPECT_FALSE(std::filesystem::exists(run / "summary.json"));

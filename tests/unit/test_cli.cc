@@ -2,6 +2,7 @@
 // the entry, line and value, a non-zero exit, and no output; the parameter
 // reference in doc/ is what --print-parameters prints.
 #include <elastosph/base/text.h>
+#include <elastosph/io/receiver_series.h>
 
 #include "cli_test_tools.h"
 #include <fcntl.h>
@@ -10,6 +11,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -479,6 +481,17 @@ TEST(CommandLine, SPHRunNeedsNoMPIRuntime)
   EXPECT_EQ(
     elastosph_test::run_program("--print-parameters", "", no_mpi).status,
     0);
+  // The control: in that environment a FEM run, which needs MPI, cannot
+  // start (so the SPH run above did without it).
+  const auto fem = elastosph_test::run_program(
+    "-",
+    scene_with("set Methods = fem\nsubsection FEM\n set Cell size = 1\nend\n"
+               "subsection Time\n set End time = 0.5\nend\n"
+               "subsection Output\n set Directory = " +
+               (out_dir / "fem").string() + "\nend\n"),
+    no_mpi);
+  EXPECT_NE(fem.status, 0) << fem.output;
+  EXPECT_NE(fem.output.find("MPI"), std::string::npos) << fem.output;
   std::filesystem::remove_all(out_dir);
 }
 
@@ -935,7 +948,20 @@ TEST(CommandLine, TractionDefinedFromTimeZeroOnly)
                                 "subsection Output\n set Directory = " +
                                 dir.string() + "\n set Plot = false\nend\n"));
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_TRUE(std::filesystem::exists(dir / "sph" / "receivers.csv"));
+  // Evaluated at t >= 0 only (sqrt(t) is NaN before): every value is
+  // finite, and the pull -0.1 sqrt(t) on the whole top face has moved its
+  // centre down by the end.
+  const auto series = elastosph::ReceiverSeries<3>::read_csv(
+    (dir / "sph" / "receivers.csv").string());
+  ASSERT_GT(series.n_times(), 2u);
+  for (unsigned int rec = 0; rec < series.n_receivers(); ++rec)
+    for (unsigned int k = 0; k < series.n_times(); ++k)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          ASSERT_TRUE(std::isfinite(series.displacement(rec, k)[d]));
+          ASSERT_TRUE(std::isfinite(series.velocity(rec, k)[d]));
+        }
+  EXPECT_LT(series.displacement(0, series.n_times() - 1)[2], -1e-3);
   std::filesystem::remove_all(dir);
 }
 
