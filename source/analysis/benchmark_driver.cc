@@ -206,10 +206,12 @@ namespace elastosph
     prm.declare_entry("Run time limit",
                       "0",
                       Patterns::Double(0.0),
-                      "Wall-clock limit of each run in seconds (0: none). A "
-                      "run past it is stopped (SIGTERM, then SIGKILL after "
-                      "5 s), its row marked 'timed out', and the sweep goes "
-                      "on with the next configuration.");
+                      "Wall-clock limit of each run in seconds (0: none), "
+                      "counted from the start of its process (with FEM "
+                      "ranks > 1 mpirun's start-up included). A run past it "
+                      "is stopped (SIGTERM, then SIGKILL after 5 s), its "
+                      "row marked 'timed out', and the sweep goes on with "
+                      "the next configuration.");
     prm.declare_entry("Overrides",
                       "",
                       Patterns::Anything(),

@@ -156,9 +156,17 @@ namespace elastosph
               else if (load.half_width > 0)
                 {
                   // Patch rectangle: x_b -+ s/2 along the face, clipped
-                  // to the particles' bounding box (the face's extent).
-                  share = 1.0;
-                  for (const unsigned int d : tangential_axes(normal))
+                  // to the particles' bounding box (the face's extent),
+                  // if the square reaches the face along its normal (a
+                  // Gmsh face off the Center was loaded as if it were on
+                  // it; the FEM's quadrature points take the same test).
+                  const auto axes = tangential_axes(normal);
+                  share           = 1.0;
+                  for (unsigned int d = 0; d < dim; ++d)
+                    if (std::count(axes.begin(), axes.end(), d) == 0 &&
+                        std::fabs(x[b][d] - c[d]) > load.half_width + 1e-9 * s)
+                      share = 0.0;
+                  for (const unsigned int d : axes)
                     {
                       const double lo = std::max(x[b][d] - 0.5 * s, lower[d]);
                       const double hi = std::min(x[b][d] + 0.5 * s, upper[d]);

@@ -1050,6 +1050,25 @@ TEST(CommandLine, GmshMeshSpacingAndLoad)
                             "patch of the loaded Boundary id 4"),
             std::string::npos)
     << off.output;
+  // (0.5, 1.5) lies 0.5 below id 4 (y = 2): the square does not reach it
+  // (its y was ignored: the face under it was loaded), as the FEM says.
+  for (const std::string methods : {"sph", "fem"})
+    {
+      const auto below =
+        run("--validate -",
+            scene + "set Methods = " + methods +
+              "\nsubsection Surface load\n set Center = 0.5, 1.5\nend\n");
+      EXPECT_EQ(below.status, 1) << methods << below.output;
+      EXPECT_NE(below.output.find("(0.5, 1.5) with Half width 0.25 covers no"),
+                std::string::npos)
+        << methods << below.output;
+    }
+  // 0.2 below it the square still reaches the face.
+  EXPECT_EQ(run("--validate -",
+                scene +
+                  "subsection Surface load\n set Center = 0.5, 1.8\nend\n")
+              .status,
+            0);
 }
 
 // Expressions know the constant pi; one that depends on t with the
