@@ -1026,6 +1026,13 @@ namespace elastosph
     }
     lattice_row(fem_lattice_symbol<dim>(scene.material, s, 1));
     lattice_row(fem_lattice_symbol<dim>(scene.material, s, 2));
+    log << "analysis: fem_q1, fem_q2: lumped FEM with its nodes at the "
+           "particle spacing "
+        << s << ", to compare with the SPH"
+        << (scene.run_fem ? " (not the scene's FEM: a scene with Methods = "
+                            "fem alone analyses that)"
+                          : "")
+        << "\n";
     log << "analysis: lattice symbols done (" << since() << " s)\n";
 
     if (options.scene_operator)

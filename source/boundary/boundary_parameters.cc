@@ -165,7 +165,7 @@ namespace elastosph
                       "frequency 2/T.");
     prm.declare_entry("Pulse duration",
                       "2",
-                      Patterns::Double(0.0),
+                      positive_number(),
                       "Duration T of the time function (time), > 0.");
     prm.leave_subsection();
   }

@@ -210,11 +210,9 @@ namespace elastosph
                 std::regex_replace(std::string(m[1]), std::regex("\\|"), ", ");
       else if (is(R"(\[Bool\])"))
         words = "true or false";
-      // deal.II's form of a "> 0" bound (2.22507e-308) would confuse.
-      if (words.find("> 0") != std::string::npos ||
-          words.find("(0, ") != std::string::npos)
-        return words;
-      return words.empty() ? pattern : words + " " + pattern;
+      // The words alone (deal.II's form of a "> 0" bound, 2.22507e-308,
+      // would confuse); deal.II's description where there are none.
+      return words.empty() ? pattern : words;
     }
   } // namespace
 

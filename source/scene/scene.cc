@@ -232,12 +232,17 @@ namespace elastosph
         }
       catch (const InputError &e)
         {
-          // e.what() starts with "Entry 'X': ..."; find X for the line.
+          // e.what() is "Entry 'X': ...": in the form of fail(), with the
+          // line of X.
           const std::string msg   = e.what();
           const auto        start = msg.find('\'') + 1;
-          const auto entry = msg.substr(start, msg.find('\'', start) - start);
-          throw InputError(source.where(section, entry) + ": " + msg +
-                           " (subsection '" + section + "')");
+          const auto        close = msg.find('\'', start);
+          const auto        entry = msg.substr(start, close - start);
+          const auto        rest  = msg.find(": ", close);
+          if (msg.rfind("Entry '", 0) != 0 || rest == std::string::npos)
+            throw InputError(source.where(section, entry) + ": " + msg +
+                             " (subsection '" + section + "')");
+          fail(section, entry, msg.substr(rest + 2));
         }
     };
     guarded("Material", [&] { material.parse_parameters(prm); });
@@ -375,8 +380,6 @@ namespace elastosph
                "boundary id " + std::to_string(surface_load.boundary_id) +
                  " is fixed or transmitting; a surface load acts on a free "
                  "boundary id.");
-        if (!(surface_load.pulse_duration > 0))
-          fail("Surface load", "Pulse duration", "must be > 0, got 0.");
       }
     if (!traction.boundary_ids.empty())
       {

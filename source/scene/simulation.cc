@@ -391,15 +391,17 @@ namespace elastosph
         << scene.material.poisson_ratio() << ")\n"
         << spacing_note.str();
     // How many points per wavelength the pulse gets: the shortest wave it
-    // sends, the Rayleigh wave of length c_R T, sets the error (doc/
-    // benchmarks/lamb_3d_layer.md: v_z errors of 0.5-0.8 at 3.7 points, 0.08
-    // to 0.2 at 7.4, for each method).
+    // sends, the Rayleigh wave of length c_R T (the Ricker's peak period is
+    // T / 2), sets the error (doc/benchmarks/lamb_3d_layer.md, c6 bump: v_z
+    // errors of 0.5-1.0 at 3.7 points, 0.08-0.2 at 7.4, either method).
     if (scene.surface_load.active() && (scene.run_sph || domain->is_box()))
       {
+        const bool   ricker = scene.surface_load.time_function == "ricker";
         const double wavelength =
           analytic::rayleigh_speed(lamb_material(scene)) *
-          scene.surface_load.pulse_duration;
-        out << "  pulse: Rayleigh wavelength c_R T = " << std::setprecision(3)
+          scene.surface_load.pulse_duration / (ricker ? 2 : 1);
+        out << "  pulse: Rayleigh wavelength "
+            << (ricker ? "c_R T / 2" : "c_R T") << " = " << std::setprecision(3)
             << wavelength << std::setprecision(6) << ",";
         double fewest = std::numeric_limits<double>::max();
         if (scene.run_sph)
@@ -423,8 +425,9 @@ namespace elastosph
         out << "\n";
         if (fewest < 6)
           out << "  Note: under 6 points per wavelength expect errors of tens "
-                 "of percent (the Lamb benchmark: 0.5-0.8 at 3.7, 0.08-0.2 "
-                 "at 7.4; doc/benchmarks/lamb_3d_layer.md).\n";
+                 "of percent or more (the Lamb benchmark with the smooth "
+                 "pulse: 0.5-1.0 at 3.7, 0.08-0.2 at 7.4, either method; "
+                 "doc/benchmarks/lamb_3d_layer.md).\n";
       }
     if (scene.run_sph && scene.sph.scheme == Scheme::summation_by_parts)
       {
@@ -599,7 +602,8 @@ namespace elastosph
         const SPHSolver<dim> sph(scene, *domain);
         out << "  SPH: dt " << sph.time_step() << " (bound "
             << sph.time_step_bound() << "), "
-            << std::lround(scene.time.end_time / sph.time_step()) << " steps\n";
+            << std::lround(scene.time.end_time / sph.time_step()) << " steps"
+            << sph.time_step_note() << "\n";
       }
     require_writable_directory(scene, output_directory(scene), false);
   }

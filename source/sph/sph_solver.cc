@@ -467,6 +467,16 @@ namespace elastosph
   SPHSolver<dim>::~SPHSolver() = default;
 
   template <int dim>
+  std::string
+  SPHSolver<dim>::time_step_note() const
+  {
+    if (!step_follows_pulse)
+      return "";
+    return " (the step follows the load's pulse: at most Pulse duration / " +
+           std::to_string(fourth_order ? 16 : 4) + ")";
+  }
+
+  template <int dim>
   double
   SPHSolver<dim>::time_step_bound() const
   {
@@ -1243,11 +1253,7 @@ namespace elastosph
         << (step_eigenvalue.lanczos ? "Lanczos" : "power iteration") << ", "
         << step_eigenvalue.applications << " operator applications), "
         << n_steps << " steps to t = " << scene.time.end_time;
-    // Say why an automatic step sits well below the safety factor's.
-    if (step_follows_pulse)
-      log << " (the step follows the load's pulse: at most Pulse duration / "
-          << (fourth_order ? 16 : 4) << ")";
-    log << std::endl;
+    log << time_step_note() << std::endl;
 
     const std::string dir = scene.output.directory +
                             (scene.output.directory.empty() ? "" : "/") + "sph";

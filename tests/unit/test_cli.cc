@@ -109,6 +109,21 @@ TEST(CommandLine, EveryShippedSceneValidates)
     << fine.output;
   EXPECT_EQ(fine.output.find("Note: under 6"), std::string::npos)
     << fine.output;
+  // The Ricker's peak period is T / 2: half the wavelength.
+  const auto ricker =
+    run("--validate -",
+        text.str() + "subsection Surface load\n set Time function = ricker\n"
+                     "end\n");
+  EXPECT_NE(ricker.output.find(
+              "pulse: Rayleigh wavelength c_R T / 2 = 0.919, "
+              "3.7 particle spacings (SPH), 3.7 node spacings"),
+            std::string::npos)
+    << ricker.output;
+  // Why the SPH's step is well below its bound (as the run says).
+  EXPECT_NE(coarse.output.find("steps (the step follows the load's pulse: at "
+                               "most Pulse duration / 16)"),
+            std::string::npos)
+    << coarse.output;
 }
 
 TEST(CommandLine, MisspelledEntryNamesEntryAndLine)
@@ -183,7 +198,14 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Time\n set Safety factor = 0\nend\n",
                {"Safety factor", "allowed: a number in (0, 1]."});
   expect_error("subsection Material\n set Lame lambda = -1\nend\n",
-               {"Lame lambda", "allowed: a number >= 0 [Double 0..."});
+               {"Lame lambda", "'-1' is not allowed; allowed: a number >= 0."});
+  expect_error("subsection Surface load\n set Pulse duration = 0\nend\n",
+               {"Pulse duration",
+                "'0' is not allowed; allowed: a number > 0."});
+  // A list of the wrong length, in the form of every other message.
+  expect_error("subsection Geometry\n set Lower corner = -3.5, -7\nend\n",
+               {"entry 'Lower corner' in subsection 'Geometry': '-3.5, -7' "
+                "has 2 components"});
   // A mesh refined past the cell cap: refused before it is refined, with
   // the smallest spacing it allows (l_shape.msh: 3 unit cells, 11 levels).
   expect_error("set Dimension = 2\nsubsection Geometry\n set Shape = gmsh\n"
@@ -199,7 +221,9 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
   expect_error("subsection Output\n set Snapshot interval = 20\nend\n",
                {"Snapshot interval", "20", "End time"});
   expect_error("subsection SPH\n set Kernel = gauss\nend\n",
-               {"Kernel", "gauss", "cubic spline|quintic spline"});
+               {"Kernel",
+                "gauss",
+                "allowed: one of cubic spline, quintic spline, wendland c2"});
   expect_error("subsection SPH\n set Particle spacing = 0.3\n"
                " set Smoothing length = 0.3\nend\n",
                {"Particle spacing", "0.3", "7 / n"});
@@ -279,7 +303,7 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Time step", "0.25", "FEM stability bound"});
   expect_error("set Methods = sph, fem\nsubsection FEM\n set Polynomial "
                "degree = 7\nend\n",
-               {"Polynomial degree", "7", "1...6"});
+               {"Polynomial degree", "7", "allowed: an integer from 1 to 6."});
   expect_error("subsection Surface load\n set Half width = 0\nend\n",
                {"Points", "(0, 0, 0)", "point force", "singular"});
   expect_error("subsection Surface load\n set Center = 0, 0, -3\nend\n",

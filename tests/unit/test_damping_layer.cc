@@ -563,13 +563,15 @@ TEST(DampingLayer, BadEntriesNameTheEntry)
                {"Damping layer width", "0.5", "Transmitting"});
   expect_error(bc + " set Transmitting = 2\n set Damping layer width = -1\n"
                     "end\n",
-               {"Damping layer width", "-1", "Double 0"});
+               {"Damping layer width", "-1", "allowed: a number >= 0."});
   expect_error(bc + " set Transmitting = 2\n set Damping layer width = 0.5\n"
                     " set Damping layer strength = 0\nend\n",
                {"Damping layer strength", "> 0", "0.5"});
   expect_error(bc + " set Transmitting = 2\n set Damping layer power = 11\n"
                     "end\n",
-               {"Damping layer power", "11", "Double 0...10"});
+               {"Damping layer power",
+                "11",
+                "allowed: a number from 0 to 10."});
   expect_error(bc + " set Transmitting = 2\n set Damping layer width = 0.5\n"
                     "end\nsubsection Geometry\n set Shape = gmsh\n"
                     " set Mesh file = " ELASTOSPH_TEST_DATA "/small_box.msh\n"

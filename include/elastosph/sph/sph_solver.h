@@ -138,6 +138,10 @@ namespace elastosph
     {
       return dt;
     }
+    /// Why an automatic step sits below the safety factor's share of the
+    /// bound: " (the step follows the load's pulse: ...)", else empty.
+    std::string
+    time_step_note() const;
 
     /// Set u^0 and v^{-1/2} (interleaved, dim per real particle); the fixed
     /// rows keep their prescribed start (g(0) and its backward difference).
