@@ -151,10 +151,10 @@ namespace elastosph
         return kind == BoundaryKind::free;
       });
     if (all_free)
-      out << "  Warning: a box free on every face has growing boundary modes "
-             "with Scheme = paper and consistent (doc/stability.md: rate "
-             "about 0.5 c_s / spacing on small free boxes); long runs may be "
-             "stopped by the blow-up check. Scheme = summation by parts and "
-             "weak form have none.\n";
+      out << "  Warning: a body free on every face has growing boundary "
+             "modes with Scheme = paper and consistent (doc/stability.md: "
+             "rate about 0.5 c_s / spacing on small free boxes); long runs "
+             "may be stopped by the blow-up check. Scheme = weak form (and "
+             "on a box summation by parts) has none.\n";
   }
 } // namespace elastosph

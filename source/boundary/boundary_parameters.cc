@@ -191,7 +191,10 @@ namespace elastosph
           throw;
         throw InputError(
           std::string(e.what()) +
-          " Set Surface load/Boundary id = -1 for no surface load.");
+          " That is the 3D default (the Lamb load's centre): a 2D scene on a "
+          "mesh sets its own Center, two coordinates of a point on the "
+          "loaded face (e.g. set Center = 0, 1), or Surface load/Boundary id "
+          "= -1 for no surface load.");
       }
     time_function  = prm.get("Time function");
     pulse_duration = prm.get_double("Pulse duration");

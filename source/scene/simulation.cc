@@ -491,22 +491,22 @@ namespace elastosph
       {
         const unsigned int normal = scene.surface_load.boundary_id / 2;
         const double       l      = scene.surface_load.half_width;
+        std::string        past;
         for (unsigned int d = 0; d < dim; ++d)
           if (d != normal)
             {
               const double c = scene.surface_load.center[d];
               if (c - l < domain->lower()[d] - domain->tolerance() ||
                   c + l > domain->upper()[d] + domain->tolerance())
-                {
-                  out << "  Warning: Surface load/Half width "
-                      << format_number(l) << " about Center "
-                      << format_number(c) << " reaches past the face in "
-                      << "xyz"[d] << " (" << format_number(domain->lower()[d])
-                      << " to " << format_number(domain->upper()[d])
-                      << "): only the part on the face is loaded.\n";
-                  break;
-                }
+                past += std::string(past.empty() ? "" : ", ") + "xyz"[d] +
+                        " (Center " + format_number(c) + ", the face " +
+                        format_number(domain->lower()[d]) + " to " +
+                        format_number(domain->upper()[d]) + ")";
             }
+        if (!past.empty())
+          out << "  Warning: Surface load/Half width " << format_number(l)
+              << " reaches past the face in " << past
+              << ": only the part on the face is loaded.\n";
       }
     // An expression set for no boundary id acts nowhere: said, not ignored.
     if (scene.boundary.fixed_ids.empty() &&
@@ -997,14 +997,23 @@ namespace elastosph
       }
     else
       {
-        // The first existing folder on its path must take a new entry.
+        // The first existing folder on its path must take a new entry:
+        // one is made and removed at once (access() passes for root where
+        // the file system refuses, /proc).
         fs::path dir = fs::absolute(directory, ec);
         while (!dir.empty() && !fs::exists(dir, ec) && dir != dir.parent_path())
           dir = dir.parent_path();
+        const fs::path probe =
+          dir / (".elastosph_probe_" + std::to_string(::getpid()));
         if (!fs::is_directory(dir, ec))
           why = "'" + dir.string() + "' is not a folder";
         else if (::access(dir.c_str(), W_OK | X_OK) != 0)
           why = "'" + dir.string() + "' is not writable";
+        else if (!fs::create_directory(probe, ec) || ec)
+          why = "'" + dir.string() + "' takes no new folder" +
+                (ec ? ": " + ec.message() : std::string());
+        else
+          fs::remove(probe, ec);
       }
     if (!why.empty())
       scene.fail("Output",

@@ -374,6 +374,26 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                  "/README.md/out\nend\nsubsection Time\n set End time = "
                  "1\nend\n",
                {"Directory", "README.md/out", "cannot be created"});
+  // --validate refuses what the run would: a folder where none can be
+  // made, though access() says writable to root (/proc), and leaves no
+  // trace in a good one.
+  const auto proc = run("--validate -",
+                        "subsection Output\n set Directory = "
+                        "/proc/elastosph_out\nend\n");
+  EXPECT_EQ(proc.status, 1) << proc.output;
+  EXPECT_NE(proc.output.find("'/proc' takes no new folder"), std::string::npos)
+    << proc.output;
+  const auto parent = std::filesystem::temp_directory_path() /
+                      ("elastosph_cli_probe_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(parent);
+  std::filesystem::create_directories(parent);
+  const auto fresh =
+    run("--validate -",
+        "subsection Output\n set Directory = " + (parent / "a" / "b").string() +
+          "\nend\n");
+  EXPECT_EQ(fresh.status, 0) << fresh.output;
+  EXPECT_TRUE(std::filesystem::is_empty(parent));
+  std::filesystem::remove_all(parent);
 }
 
 TEST(CommandLine, SnapshotsAndWhatAnEarlierRunLeft)
@@ -674,6 +694,19 @@ TEST(CommandLine, TwoDimensionalScenesTakeTwoDimensionalDefaults)
   // receivers, the expressions) take their 2D ones.
   const auto minimal = run("--validate -", "set Dimension = 2\n");
   EXPECT_EQ(minimal.status, 0) << minimal.output;
+  // On a mesh the load centre stays the 3D default: the message says so
+  // and what to set.
+  const auto mesh_centre =
+    run("--validate -",
+        "set Dimension = 2\nsubsection Geometry\n set Shape = gmsh\n"
+        " set Mesh file = " +
+          std::string(ELASTOSPH_SOURCE_DIR) + "/tests/data/l_shape.msh\nend\n");
+  EXPECT_EQ(mesh_centre.status, 1) << mesh_centre.output;
+  EXPECT_NE(mesh_centre.output.find("That is the 3D default (the Lamb load's "
+                                    "centre): a 2D scene on a mesh sets its "
+                                    "own Center"),
+            std::string::npos)
+    << mesh_centre.output;
   for (const std::string w :
        {"Scene is valid", "(-3.5, -7) to (3.5, 0)", "boundary id 3"})
     EXPECT_NE(minimal.output.find(w), std::string::npos) << minimal.output;
@@ -1134,9 +1167,9 @@ TEST(CommandLine, ExpressionsKnowPiAndTheStepWarns)
         "end\nsubsection Receivers\n set Points = 1, 0, 0\nend\n"
         "subsection Surface load\n set Half width = 1\nend\n");
   EXPECT_EQ(wide.status, 0) << wide.output;
-  EXPECT_NE(wide.output.find("Warning: Surface load/Half width 1 about Center "
-                             "3 reaches past the face in x (-3.5 to 3.5): only "
-                             "the part on the face is loaded."),
+  EXPECT_NE(wide.output.find("Warning: Surface load/Half width 1 reaches past "
+                             "the face in x (Center 3, the face -3.5 to 3.5): "
+                             "only the part on the face is loaded."),
             std::string::npos)
     << wide.output;
   // Expressions set for no boundary id act nowhere: said.

@@ -70,7 +70,8 @@ namespace elastosph
 
   /// Throw the InputError of Output/Directory unless @p directory can take
   /// files: with @p create made (and a file written and removed there),
-  /// without it only checked (its first existing parent takes new entries).
+  /// without it only checked (its first existing parent takes a new folder,
+  /// made and removed at once).
   void
   require_writable_directory(const Scene       &scene,
                              const std::string &directory,
