@@ -919,7 +919,20 @@ namespace elastosph
         std::ofstream(base + ".md.tmp") << md.str();
         std::filesystem::rename(base + ".md.tmp", base + ".md");
       };
-      if (n_receivers == 0)
+      // Consecutive rows of one series, both ok: the steps with an order.
+      const auto is_step = [&rows](const std::size_t k) {
+        const auto &a = rows[k - 1], &b = rows[k];
+        return a.config.method == b.config.method &&
+               a.config.variant == b.config.variant &&
+               b.config.resolution < a.config.resolution && a.status == "ok" &&
+               b.status == "ok";
+      };
+      bool any_step = false;
+      for (std::size_t k = 1; k < rows.size(); ++k)
+        any_step = any_step || is_step(k);
+      // No table of orders without a step (a quick sweep runs one
+      // resolution per series).
+      if (n_receivers == 0 || !any_step)
         return write_md();
       // Per receiver: the error and the observed order log(e_coarse /
       // e_fine) / log(r_coarse / r_fine) between consecutive resolutions of
@@ -950,12 +963,9 @@ namespace elastosph
       md << "\n" << std::setprecision(3);
       for (std::size_t k = 1; k < rows.size(); ++k)
         {
-          const auto &a = rows[k - 1], &b = rows[k];
-          if (a.config.method != b.config.method ||
-              a.config.variant != b.config.variant ||
-              !(b.config.resolution < a.config.resolution) ||
-              a.status != "ok" || b.status != "ok")
+          if (!is_step(k))
             continue;
+          const auto &a = rows[k - 1], &b = rows[k];
           md << "| " << b.config.method << " | " << b.config.variant << " | "
              << a.config.resolution << " -> " << b.config.resolution << " |";
           double worst = INFINITY;

@@ -247,6 +247,8 @@ TEST(BenchmarkDriver, QuickSweepWritesTheTable)
   EXPECT_NE(md.find("the FEM runs " + std::to_string(ranks) + " MPI rank(s)"),
             std::string::npos)
     << md;
+  // One resolution per series: no (empty) table of observed orders.
+  EXPECT_EQ(md.find("Observed orders"), std::string::npos) << md;
 }
 
 TEST(BenchmarkDriver, BadSweepStopsBeforeAnyRun)
