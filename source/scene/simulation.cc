@@ -817,8 +817,13 @@ namespace elastosph
                          "has arrived; max |error| "
                       << row.err_inf << ")";
                 // Each method leaves out its own 4 resolutions around the
-                // load: the rows of two methods cover different points.
-                out << " (" << row.n_points
+                // load: the rows of two methods cover different points (a
+                // common radius was tried: beyond the coarser method's the
+                // finer one's measure holds only the arriving front, FEM's
+                // 0.059 became 0.775), so the exact field's size there is
+                // printed with it.
+                out << " (max |exact| " << row.sol_inf << " over "
+                    << row.n_points
                     << " points beyond r = " << row.exclusion_radius
                     << " of the load centre)\n";
               }
