@@ -191,9 +191,10 @@ namespace elastosph
           throw;
         throw InputError(
           std::string(e.what()) +
-          " That is the 3D default (the Lamb load's centre): a 2D scene on a "
+          " That is the 3D default (the Lamb load's centre), which only the "
+          "default box replaces in 2D: a 2D scene with its own corners or a "
           "mesh sets its own Center, two coordinates of a point on the "
-          "loaded face (e.g. set Center = 0, 1), or Surface load/Boundary id "
+          "loaded face (e.g. set Center = 0, 0), or Surface load/Boundary id "
           "= -1 for no surface load.");
       }
     time_function  = prm.get("Time function");

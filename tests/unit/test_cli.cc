@@ -703,8 +703,8 @@ TEST(CommandLine, TwoDimensionalScenesTakeTwoDimensionalDefaults)
           std::string(ELASTOSPH_SOURCE_DIR) + "/tests/data/l_shape.msh\nend\n");
   EXPECT_EQ(mesh_centre.status, 1) << mesh_centre.output;
   EXPECT_NE(mesh_centre.output.find("That is the 3D default (the Lamb load's "
-                                    "centre): a 2D scene on a mesh sets its "
-                                    "own Center"),
+                                    "centre), which only the default box "
+                                    "replaces in 2D"),
             std::string::npos)
     << mesh_centre.output;
   for (const std::string w :
