@@ -174,8 +174,10 @@ namespace elastosph
     prm.declare_entry("Scene",
                       "",
                       Patterns::Anything(),
-                      "The base scene file (relative to the sweep file). Every "
-                      "configuration is this scene plus its own overrides.");
+                      "The base scene file (relative to the sweep file; a "
+                      "sweep read from standard input: to the working "
+                      "directory). Every configuration is this scene plus "
+                      "its own overrides.");
     prm.declare_entry("Name",
                       "",
                       Patterns::Anything(),
@@ -993,12 +995,13 @@ namespace elastosph
   }
 
   BenchmarkParameters
-  read_sweep(const std::string &sweep_path)
+  read_sweep(const std::string &sweep_file)
   {
     dealii::ParameterHandler prm;
     BenchmarkParameters::declare_parameters(prm);
-    const std::string text       = read_scene_text(sweep_path, "sweep");
-    const std::string sweep_file = scene_display_name(sweep_path);
+    const std::string text = read_scene_text(sweep_file, "sweep");
+    // The name in the messages ("-": "<stdin>").
+    const std::string name = scene_display_name(sweep_file);
     {
       // A scene given for a sweep: say so, not "no entry Dimension".
       if (!std::regex_search(
@@ -1006,7 +1009,7 @@ namespace elastosph
             std::regex(
               "(^|\\n)[ \\t]*subsection[ \\t]+Benchmark[ \\t\\r]*(#|\\n|$)",
               std::regex::icase)))
-        throw InputError(sweep_file +
+        throw InputError(name +
                          " is not a sweep file: it has no 'subsection "
                          "Benchmark' (elastosph --print-benchmark-parameters "
                          "lists its entries; a scene runs without "
@@ -1014,21 +1017,20 @@ namespace elastosph
       std::istringstream text_in(text);
       try
         {
-          prm.parse_input(text_in, sweep_file, "", false);
+          prm.parse_input(text_in, name, "", false);
         }
       catch (const dealii::ExceptionBase &e)
         {
           std::ostringstream msg;
           e.print_info(msg);
-          throw InputError(
-            parse_error_message(prm, text, sweep_file, msg.str()));
+          throw InputError(parse_error_message(prm, text, name, msg.str()));
         }
     }
     BenchmarkParameters sweep;
-    sweep.parse_parameters(prm, sweep_path, text);
+    sweep.parse_parameters(prm, sweep_file, text);
     const auto configs = sweep.configurations();
     if (configs.empty())
-      throw InputError(sweep_file +
+      throw InputError(name +
                        ": subsection 'Benchmark': SPH runs, FEM runs and "
                        "Ablations are all empty: there is nothing to run.");
 
@@ -1042,7 +1044,7 @@ namespace elastosph
         }
       catch (const InputError &e)
         {
-          throw InputError(sweep_file + ": configuration " + c.id() +
+          throw InputError(name + ": configuration " + c.id() +
                            " (base scene " + sweep.scene_file +
                            " plus its overrides) is invalid: " + e.what());
         }

@@ -1128,7 +1128,10 @@ namespace elastosph
             << csv_number(r.exact_velocity) << "," << csv_number(r.rel_error)
             << "\n";
     }
-    if (!report.runs.empty())
+    // An earlier analysis's box runs are not this one's.
+    if (report.runs.empty())
+      std::filesystem::remove(dir + "/box_runs.csv");
+    else
       {
         std::ofstream out(dir + "/box_runs.csv");
         out << "case,dt_fraction,dt,dt_bound,filter,steps,growth_rate,"

@@ -16,18 +16,26 @@ namespace elastosph
 {
   namespace
   {
-    // Tangential axes of a face: all axes but the normal's dominant one.
+    // The axis of a face normal's dominant component.
+    template <int dim>
+    unsigned int
+    normal_axis(const dealii::Tensor<1, dim> &n)
+    {
+      unsigned int axis = 0;
+      for (unsigned int d = 1; d < dim; ++d)
+        if (std::fabs(n[d]) > std::fabs(n[axis]))
+          axis = d;
+      return axis;
+    }
+
+    // Tangential axes of a face: all axes but normal_axis().
     template <int dim>
     std::vector<unsigned int>
     tangential_axes(const dealii::Tensor<1, dim> &n)
     {
-      unsigned int normal_axis = 0;
-      for (unsigned int d = 1; d < dim; ++d)
-        if (std::fabs(n[d]) > std::fabs(n[normal_axis]))
-          normal_axis = d;
       std::vector<unsigned int> axes;
       for (unsigned int d = 0; d < dim; ++d)
-        if (d != normal_axis)
+        if (d != normal_axis(n))
           axes.push_back(d);
       return axes;
     }
@@ -160,13 +168,11 @@ namespace elastosph
                   // if the square reaches the face along its normal (a
                   // Gmsh face off the Center was loaded as if it were on
                   // it; the FEM's quadrature points take the same test).
-                  const auto axes = tangential_axes(normal);
-                  share           = 1.0;
-                  for (unsigned int d = 0; d < dim; ++d)
-                    if (std::count(axes.begin(), axes.end(), d) == 0 &&
-                        std::fabs(x[b][d] - c[d]) > load.half_width + 1e-9 * s)
-                      share = 0.0;
-                  for (const unsigned int d : axes)
+                  const unsigned int n = normal_axis(normal);
+                  share = std::fabs(x[b][n] - c[n]) > load.half_width + 1e-9 * s
+                            ? 0.0
+                            : 1.0;
+                  for (const unsigned int d : tangential_axes(normal))
                     {
                       const double lo = std::max(x[b][d] - 0.5 * s, lower[d]);
                       const double hi = std::min(x[b][d] + 0.5 * s, upper[d]);

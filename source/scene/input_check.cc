@@ -174,7 +174,7 @@ namespace elastosph
       return msg;
     }
 
-    // deal.II's pattern descriptions in words, with the original after.
+    // deal.II's pattern descriptions in words.
     std::string
     in_words(const std::string &pattern)
     {
@@ -185,23 +185,33 @@ namespace elastosph
       std::string words;
       // positive_number()'s lower bound, the smallest normal double, as
       // deal.II writes it: the number must be > 0.
-      const auto inclusive = [&m]() {
+      const auto positive = [&m]() {
         std::ostringstream smallest;
         smallest << std::numeric_limits<double>::min();
-        return m[1] != smallest.str();
+        return m[1] == smallest.str();
       };
       if (is(R"(\[Double (\S+)\.\.\.(\S+) \(inclusive\)\])"))
-        words =
-          m[2] == "MAX_DOUBLE"
-            ? (inclusive() ? "a number >= " + std::string(m[1])
-                           : std::string("a number > 0"))
-            : (inclusive() ? "a number from " + std::string(m[1]) + " to " +
-                               std::string(m[2])
-                           : "a number in (0, " + std::string(m[2]) + "]");
+        {
+          const bool unbounded_above = m[2] == "MAX_DOUBLE";
+          if (m[1] == "-MAX_DOUBLE")
+            words =
+              unbounded_above ? "a number" : "a number <= " + std::string(m[2]);
+          else if (positive())
+            words = unbounded_above
+                      ? std::string("a number > 0")
+                      : "a number in (0, " + std::string(m[2]) + "]";
+          else
+            words = unbounded_above ? "a number >= " + std::string(m[1])
+                                    : "a number from " + std::string(m[1]) +
+                                        " to " + std::string(m[2]);
+        }
       else if (is(R"(\[Integer range (\S+)\.\.\.(\S+) \(inclusive\)\])"))
-        words = m[2] == "MAX_INT" ? "an integer >= " + std::string(m[1])
-                                  : "an integer from " + std::string(m[1]) +
-                                      " to " + std::string(m[2]);
+        words = m[1] == "-MAX_INT"
+                  ? (m[2] == "MAX_INT" ? std::string("an integer")
+                                       : "an integer <= " + std::string(m[2]))
+                : m[2] == "MAX_INT" ? "an integer >= " + std::string(m[1])
+                                    : "an integer from " + std::string(m[1]) +
+                                        " to " + std::string(m[2]);
       else if (is(R"(\[Selection (.*) \])"))
         words = "one of " +
                 std::regex_replace(std::string(m[1]), std::regex("\\|"), ", ");

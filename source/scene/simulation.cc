@@ -393,7 +393,8 @@ namespace elastosph
     // How many points per wavelength the pulse gets: the shortest wave it
     // sends, the Rayleigh wave of length c_R T (the Ricker's peak period is
     // T / 2), sets the error (doc/benchmarks/lamb_3d_layer.md, c6 bump: v_z
-    // errors of 0.5-1.0 at 3.7 points, 0.08-0.2 at 7.4, either method).
+    // errors of 0.5-1.0 at 3.7 points, 0.08-0.2 at 7.4, for summation by
+    // parts and the FEM; the paper's scheme 0.37-0.97 at 7.4).
     if (scene.surface_load.active() && (scene.run_sph || domain->is_box()))
       {
         const bool   ricker = scene.surface_load.time_function == "ricker";
@@ -426,7 +427,8 @@ namespace elastosph
         if (fewest < 6)
           out << "  Note: under 6 points per wavelength expect errors of tens "
                  "of percent or more (the Lamb benchmark with the smooth "
-                 "pulse: 0.5-1.0 at 3.7, 0.08-0.2 at 7.4, either method; "
+                 "pulse, summation by parts and FEM Q2 / Q4: 0.5-1.0 at 3.7, "
+                 "0.08-0.2 at 7.4; Scheme = paper errs more; "
                  "doc/benchmarks/lamb_3d_layer.md).\n";
       }
     if (scene.run_sph && scene.sph.scheme == Scheme::summation_by_parts)

@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <chrono>
@@ -199,6 +200,8 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Safety factor", "allowed: a number in (0, 1]."});
   expect_error("subsection Material\n set Lame lambda = -1\nend\n",
                {"Lame lambda", "'-1' is not allowed; allowed: a number >= 0."});
+  expect_error("subsection Surface load\n set Amplitude = abc\nend\n",
+               {"Amplitude", "'abc' is not allowed; allowed: a number."});
   expect_error("subsection Surface load\n set Pulse duration = 0\nend\n",
                {"Pulse duration",
                 "'0' is not allowed; allowed: a number > 0."});
@@ -381,7 +384,10 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                         "subsection Output\n set Directory = "
                         "/proc/elastosph_out\nend\n");
   EXPECT_EQ(proc.status, 1) << proc.output;
-  EXPECT_NE(proc.output.find("'/proc' takes no new folder"), std::string::npos)
+  // Root passes access() and meets the failed mkdir; others access().
+  EXPECT_NE(proc.output.find(::geteuid() == 0 ? "'/proc' takes no new folder"
+                                              : "'/proc' is not writable"),
+            std::string::npos)
     << proc.output;
   const auto parent = std::filesystem::temp_directory_path() /
                       ("elastosph_cli_probe_" + std::to_string(::getpid()));
@@ -526,7 +532,9 @@ TEST(CommandLine, SPHRunNeedsNoMPIRuntime)
     elastosph_test::run_program("--print-parameters", "", no_mpi).status,
     0);
   // The control: in that environment a FEM run, which needs MPI, cannot
-  // start (so the SPH run above did without it).
+  // start with Open MPI 4 (its singleton start-up needs a daemon), so the
+  // SPH run above did without MPI. An MPI that starts without one (Open
+  // MPI 5, MPICH) leaves nothing to show: said, not failed.
   const auto fem = elastosph_test::run_program(
     "-",
     scene_with("set Methods = fem\nsubsection FEM\n set Cell size = 1\nend\n"
@@ -534,8 +542,11 @@ TEST(CommandLine, SPHRunNeedsNoMPIRuntime)
                "subsection Output\n set Directory = " +
                (out_dir / "fem").string() + "\nend\n"),
     no_mpi);
-  EXPECT_NE(fem.status, 0) << fem.output;
-  EXPECT_NE(fem.output.find("MPI"), std::string::npos) << fem.output;
+  if (fem.status == 0)
+    std::cout << "[note] this MPI starts without a daemon: the environment "
+                 "does not block it, the control shows nothing\n";
+  else
+    EXPECT_NE(fem.output.find("MPI"), std::string::npos) << fem.output;
   std::filesystem::remove_all(out_dir);
 }
 
@@ -589,6 +600,9 @@ TEST(CommandLine, UnknownOptionAndMissingFile)
     "set Methods = fem\nsubsection FEM\n set Cell size = 0.5\nend\n"
     "subsection Output\n set Directory = " +
     small_dir.string() + "\nend\n";
+  // An earlier SPH analysis's box runs there are not this one's.
+  std::filesystem::create_directories(small_dir / "analysis");
+  std::ofstream(small_dir / "analysis" / "box_runs.csv") << "stale\n";
   const auto fem = run("--analyze -", fem_scene);
   EXPECT_EQ(fem.status, 0) << fem.output;
   EXPECT_NE(fem.output.find("the FEM's lattice symbol only (Q2, node spacing "
@@ -1001,6 +1015,8 @@ TEST(CommandLine, TractionDefinedFromTimeZeroOnly)
   const auto r = run("-",
                      scene_with("subsection Traction\n set Boundary ids = 5\n"
                                 " set Expression = 0; 0; -0.1*sqrt(t)\nend\n"
+                                "subsection Surface load\n set Boundary id = "
+                                "-1\nend\n"
                                 "subsection Time\n set End time = 1\nend\n"
                                 "subsection Output\n set Directory = " +
                                 dir.string() + "\n set Plot = false\nend\n"));

@@ -378,8 +378,9 @@ TEST(SPHOutputs, ReceiverFilesHoldTheTraces)
     {
       const dealii::Point<3> p(r == 0 ? 0.0 : 2.0, 0, 0);
       unsigned int           c = 0;
-      while (x[c].distance(p) > 1e-12)
+      while (c < disc.n_particles() && x[c].distance(p) > 1e-12)
         ++c;
+      ASSERT_LT(c, disc.n_particles()) << "no particle at receiver " << r;
       const double alpha = disc.alpha()[c];
       for (unsigned int d = 0; d < 3; ++d)
         {

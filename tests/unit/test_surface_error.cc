@@ -193,6 +193,18 @@ TEST(SurfaceError, SamplesAgreeWithReceiversAndTheMeasure)
       reported[{method, std::stod(t)}] = std::stod(rel);
     }
   ASSERT_EQ(reported.size(), 4u);
+  // The run's log prints each row with the exact field's size over the
+  // method's points and the radius left out (4 resolutions + 0.5).
+  {
+    std::ifstream      log_file(dir + "/log.txt");
+    std::ostringstream log;
+    log << log_file.rdbuf();
+    for (const std::string w :
+         {" points beyond r = 2.5 of the load centre", // SPH, spacing 0.5
+          " points beyond r = 1.5 of the load centre", // FEM Q2, cells 0.5
+          "(max |exact| "})
+      EXPECT_NE(log.str().find(w), std::string::npos) << w << "\n" << log.str();
+  }
   for (const std::string method : {"fem", "sph"})
     {
       const double resolution = method == "fem" ? 0.25 : 0.5;

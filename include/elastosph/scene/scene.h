@@ -130,9 +130,9 @@ namespace elastosph
 
   /**
    * The text of the scene file @p file_name ("-": all of standard input),
-   * unparsed. Under MPI only the first rank can read standard input, so it
-   * reads the text and hands it to the others. @p kind names the file in
-   * the messages ("scene", "sweep").
+   * unparsed (under MPI only the first rank can read standard input: the
+   * program broadcasts what it read). @p kind names the file in the
+   * messages ("scene", "sweep").
    */
   std::string
   read_scene_text(const std::string &file_name,
