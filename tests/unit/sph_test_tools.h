@@ -104,6 +104,35 @@ namespace elastosph_test
   }
 
   /**
+   * Run the SPH solver on @p scene and return the relative L2 error of the
+   * vertical velocity (raw or sharpened output) at each receiver against
+   * the exact Lamb solution, sampled at @p n_samples + 1 even times over
+   * [0, End time].
+   */
+  template <int dim>
+  std::vector<double>
+  lamb_vertical_velocity_errors(const elastosph::Scene &scene,
+                                const bool              sharpened,
+                                const unsigned int      n_samples)
+  {
+    using namespace elastosph;
+    const Domain<dim>  domain(scene);
+    SPHSolver<dim>     solver(scene, domain);
+    std::ostringstream log;
+    solver.run(log);
+    std::vector<double> times;
+    for (unsigned int k = 0; k <= n_samples; ++k)
+      times.push_back(k * scene.time.end_time / n_samples);
+    const auto          ref = lamb_reference<dim>(scene, times);
+    std::vector<double> errors;
+    for (const auto &row :
+         compare_traces(scene, ref, solver.traces(sharpened), "sph"))
+      if (row.component == (dim == 3 ? "vz" : "vy"))
+        errors.push_back(row.rel_l2);
+    return errors;
+  }
+
+  /**
    * Run the SPH solver on paper_scene(@p overrides) and return the relative
    * L2 error of v_z (raw or sharpened output) at each receiver against the
    * exact solution.
@@ -111,25 +140,13 @@ namespace elastosph_test
   inline std::vector<double>
   lamb_vz_errors(const std::string &overrides, const bool sharpened)
   {
-    using namespace elastosph;
     const auto dir = std::filesystem::temp_directory_path() /
                      ("elastosph_lamb_" + std::to_string(::getpid()));
-    Scene scene = paper_scene(
-      overrides + "\nsubsection Output\n set Directory = " + dir.string() +
-      "\n set Plot = false\nend\n");
-    const Domain<3>    domain(scene);
-    SPHSolver<3>       solver(scene, domain);
-    std::ostringstream log;
-    solver.run(log);
-    std::vector<double> times;
-    for (unsigned int k = 0; k <= 400; ++k)
-      times.push_back(k * scene.time.end_time / 400);
-    const auto          ref = lamb_reference<3>(scene, times);
-    std::vector<double> vz;
-    for (const auto &row :
-         compare_traces(scene, ref, solver.traces(sharpened), "sph"))
-      if (row.component == "vz")
-        vz.push_back(row.rel_l2);
+    const auto vz = lamb_vertical_velocity_errors<3>(
+      paper_scene(overrides + "\nsubsection Output\n set Directory = " +
+                  dir.string() + "\n set Plot = false\nend\n"),
+      sharpened,
+      400);
     std::filesystem::remove_all(dir);
     return vz;
   }
@@ -169,6 +186,24 @@ namespace elastosph_test
          << sph_lines << "\nend\n";
     return elastosph::read_scene_from_string(text.str(), "free_box.prm");
   }
+
+  /// The domain and the SPH discretisation (particles, volumes, areas) of
+  /// a scene, as a run builds them.
+  template <int dim>
+  struct DiscretizationSetup
+  {
+    elastosph::Domain<dim>            domain;
+    elastosph::SPHDiscretization<dim> disc;
+
+    explicit DiscretizationSetup(const elastosph::Scene &scene)
+      : domain(scene)
+      , disc(scene.sph,
+             scene.boundary,
+             domain,
+             elastosph::generate_particles(scene, domain))
+    {}
+  };
+
   /**
    * A scene's discretisation and the operator of its scheme, built as the
    * solver builds them; interior() and apply() for patch tests.

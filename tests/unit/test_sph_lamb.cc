@@ -224,21 +224,8 @@ namespace
         "subsection Receivers\n set Points = " +
         points + "\nend\n",
       "lamb_2d.prm");
-    const Domain<2>    domain(scene);
-    SPHSolver<2>       solver(scene, domain);
-    std::ostringstream log;
-    solver.run(log);
-    std::vector<double> times;
-    for (unsigned int k = 0; k <= 200; ++k)
-      times.push_back(k * 0.02);
-    std::vector<double> vy;
-    for (const auto &row : compare_traces(scene,
-                                          lamb_reference<2>(scene, times),
-                                          solver.traces(false),
-                                          "sph"))
-      if (row.component == "vy")
-        vy.push_back(row.rel_l2);
-    return vy;
+    // Every 0.02.
+    return elastosph_test::lamb_vertical_velocity_errors<2>(scene, false, 200);
   }
 } // namespace
 

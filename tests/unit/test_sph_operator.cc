@@ -222,15 +222,12 @@ TEST(SPHOperator, TractionExpressionTotalForce)
         "end\nsubsection Surface load\n set Boundary id = -1\nend\n"
         "subsection Traction\n set Boundary ids = 5\n"
         " set Expression = 0.5; -0.25 * t; -2 * t * t\nend\n");
-      const Domain<3>             domain(s);
-      SPHDiscretization<3>        disc(s.sph,
-                                s.boundary,
-                                domain,
-                                generate_particles(s, domain));
-      const SurfaceLoad<3>        load(s, disc);
-      const double                t     = 1.5;
-      const std::array<double, 3> exact = {
-        {49 * 0.5, -49 * 0.25 * t, -49 * 2 * t * t}};
+      const elastosph_test::DiscretizationSetup<3> set_up(s);
+      const auto                                  &disc = set_up.disc;
+      const SurfaceLoad<3>                         load(s, disc);
+      const double                                 t     = 1.5;
+      const std::array<double, 3>                  exact = {
+                         {49 * 0.5, -49 * 0.25 * t, -49 * 2 * t * t}};
       const auto patch    = load.total_patch_force(t);
       const auto momentum = load.total_particle_force(t);
       std::cout << "[measured] " << scheme << ": sum A_p T_p = " << patch
@@ -269,13 +266,10 @@ TEST(SPHOperator, TractionOnAFoldedMeshFace)
           " set Expression = 0; -1\nend\n"
           "subsection Receivers\n set Points =\nend\n",
         "fold.prm");
-      const Domain<2>      domain(s);
-      SPHDiscretization<2> disc(s.sph,
-                                s.boundary,
-                                domain,
-                                generate_particles(s, domain));
-      const SurfaceLoad<2> load(s, disc);
-      const auto           total = load.total_patch_force(0.0);
+      const elastosph_test::DiscretizationSetup<2> set_up(s);
+      const auto                                  &disc = set_up.disc;
+      const SurfaceLoad<2>                         load(s, disc);
+      const auto total = load.total_patch_force(0.0);
       std::cout << "[measured] spacing " << spacing
                 << ": traction total on id 3 = " << total << "\n";
       EXPECT_NEAR(total[0], 0.0, 1e-12);
@@ -309,12 +303,9 @@ TEST(SPHOperator, SurfaceLoadTotalForce)
             std::string("subsection SPH\n set Particle spacing = ") + spacing +
             "\n set Smoothing length = " + spacing + "\n set Area rule = " +
             rule + "\n set Traction quadrature = " + quadrature + "\nend\n");
-          const Domain<3>      domain(s);
-          SPHDiscretization<3> disc(s.sph,
-                                    s.boundary,
-                                    domain,
-                                    generate_particles(s, domain));
-          const SurfaceLoad<3> load(s, disc);
+          const elastosph_test::DiscretizationSetup<3> set_up(s);
+          const auto                                  &disc = set_up.disc;
+          const SurfaceLoad<3>                         load(s, disc);
           // At t = 1 the triangle pulse is 1: force (0, 0, -1 * 1.0^2).
           const auto patch    = load.total_patch_force(1.0);
           const auto momentum = load.total_particle_force(1.0);
@@ -466,13 +457,10 @@ TEST(SPHOperator, PointForceTotal)
           "\nend\nsubsection Surface load\n set Half width = 0\n"
           " set Amplitude = 2.5\n set Center = " +
           center + "\nend\nsubsection Receivers\n set Points = 1, 1, 0\nend\n");
-        const Domain<3>      domain(s);
-        SPHDiscretization<3> disc(s.sph,
-                                  s.boundary,
-                                  domain,
-                                  generate_particles(s, domain));
-        const SurfaceLoad<3> load(s, disc);
-        const auto           patch = load.total_patch_force(0.7);
+        const elastosph_test::DiscretizationSetup<3> set_up(s);
+        const auto                                  &disc = set_up.disc;
+        const SurfaceLoad<3>                         load(s, disc);
+        const auto patch = load.total_patch_force(0.7);
         std::cout << "[measured] point force, " << scheme << ", centre ("
                   << center << "): sum A_p T_p = (" << patch[0] << ", "
                   << patch[1] << ", " << patch[2] << ")\n";
@@ -503,13 +491,10 @@ TEST(SPHOperator, SquareLoadTotalOnAGmshMesh)
            << " set Boundary id = 2\n set Center = 1, 0.5, 1\n"
            << " set Half width = 0.35\nend\n"
            << "subsection Receivers\n set Points = 1, 0.5, 1\nend\n";
-      const Scene          scene = read_scene_from_string(text.str(), "m.prm");
-      const Domain<3>      domain(scene);
-      SPHDiscretization<3> disc(scene.sph,
-                                scene.boundary,
-                                domain,
-                                generate_particles(scene, domain));
-      const SurfaceLoad<3> load(scene, disc);
+      const Scene scene = read_scene_from_string(text.str(), "m.prm");
+      const elastosph_test::DiscretizationSetup<3> set_up(scene);
+      const auto                                  &disc = set_up.disc;
+      const SurfaceLoad<3>                         load(scene, disc);
       // The triangle pulse (T = 2) is 1 at t = 1.
       const auto total = load.total_patch_force(1.0);
       std::cout << "[measured] Gmsh box, spacing " << s << " (vertices "
@@ -556,13 +541,10 @@ TEST(SPHOperator, PaperCorrectionsAgainstLatticeSums)
     {
       const Scene s = elastosph_test::paper_scene(
         "subsection SPH\n set Area rule = geometric\n" + c.lines + "end\n");
-      const Domain<3>      domain(s);
-      SPHDiscretization<3> disc(s.sph,
-                                s.boundary,
-                                domain,
-                                generate_particles(s, domain));
-      const auto          &x = disc.particles().position;
-      unsigned int         a = 0;
+      const elastosph_test::DiscretizationSetup<3> set_up(s);
+      const auto                                  &disc = set_up.disc;
+      const auto  &x = disc.particles().position;
+      unsigned int a = 0;
       while (x[a].norm() > 1e-12)
         ++a;
       const SurfaceLoad<3> load(s, disc);
@@ -587,13 +569,10 @@ TEST(SPHOperator, PaperAreaCorrectionAtEdgesAndCorners)
     const Scene s = elastosph_test::paper_scene(
       std::string("subsection SPH\n set Area correction = ") +
       (corrected ? "true" : "false") + "\nend\n");
-    const Domain<3>               domain(s);
-    SPHDiscretization<3>          disc(s.sph,
-                              s.boundary,
-                              domain,
-                              generate_particles(s, domain));
-    std::map<std::string, double> area;
-    const auto                   &particles = disc.particles();
+    const elastosph_test::DiscretizationSetup<3> set_up(s);
+    const auto                                  &disc = set_up.disc;
+    std::map<std::string, double>                area;
+    const auto                                  &particles = disc.particles();
     for (unsigned int b = 0; b < disc.n_particles(); ++b)
       for (unsigned int p = particles.patch_start[b];
            p < particles.patch_start[b + 1];
