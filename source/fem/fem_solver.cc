@@ -13,6 +13,7 @@
 #include <elastosph/boundary/damping_layer.h>
 #include <elastosph/fem/fem_solver.h>
 #include <elastosph/geometry/domain.h>
+#include <elastosph/geometry/mesh_refinement.h>
 #include <elastosph/io/energy_series.h>
 #include <elastosph/io/receiver_series.h>
 #include <elastosph/io/surface_samples.h>
@@ -508,32 +509,24 @@ namespace elastosph
                 longest = std::max(longest, cell->line(l)->diameter());
           return dealii::Utilities::MPI::max(longest, comm);
         };
-        // Global refinement halves every (straight) edge and multiplies the
-        // cells by 2^dim: predict the count before allocating it, with the
-        // SPH mesh generator's cap (geometry/particle_generator.cc).
-        const double longest = longest_edge();
-        unsigned int levels  = 0;
-        while (longest / std::ldexp(1., levels) > h * (1 + 1e-10))
-          ++levels;
-        const double n_coarse  = tria.n_global_active_cells();
-        const double max_cells = 2e7;
-        const double predicted = n_coarse * std::ldexp(1., dim * levels);
-        if (predicted > max_cells)
+        // The cell count predicted before it is allocated, with the SPH
+        // mesh generator's cap (geometry/mesh_refinement.h).
+        const double           n_coarse = tria.n_global_active_cells();
+        const GlobalRefinement plan =
+          plan_global_refinement(longest_edge(), n_coarse, h, dim, 1e-10);
+        const unsigned int levels = plan.levels;
+        if (plan.too_many_cells())
           {
-            const unsigned int allowed = static_cast<unsigned int>(
-              std::max(0., std::floor(std::log2(max_cells / n_coarse) / dim)));
             const bool own = scene.fem.cell_size > 0;
             scene.fail(own ? "FEM" : "SPH",
                        own ? "Cell size" : "Particle spacing",
                        format_number(h) + " needs " + std::to_string(levels) +
                          " global refinements of the Gmsh mesh's " +
                          format_number(n_coarse) + " cells, " +
-                         format_number(predicted) +
+                         format_number(plan.cells) +
                          " cells, more than the 2e7 allowed; " +
                          (own ? "use a Cell size of" : "set FEM/Cell size to") +
-                         " at least " +
-                         format_number(longest / std::ldexp(1., allowed)) +
-                         ".");
+                         " at least " + format_number(plan.finest) + ".");
           }
         // Refine until no cell edge is longer than h (the levels predicted,
         // up to the rounding of the midpoints).

@@ -1,6 +1,7 @@
 #include <elastosph/base/exceptions.h>
 #include <elastosph/base/text.h>
 #include <elastosph/geometry/domain.h>
+#include <elastosph/geometry/mesh_refinement.h>
 #include <elastosph/geometry/particle_generator.h>
 #include <elastosph/scene/scene.h>
 
@@ -152,29 +153,24 @@ namespace elastosph
     {
       const double s = scene.sph.particle_spacing;
       mesh.copy_triangulation(domain.coarse_mesh());
-      // Each refinement halves the edges (of straight cells) and multiplies
-      // the cells by 2^dim: a spacing past the cap is refused before any
-      // memory is spent on it (the loop's check guards curved cells).
-      const double max_cells = 2e7;
-      const double coarse    = longest_edge(mesh);
-      const double max_levels =
-        std::floor(std::log2(max_cells / mesh.n_active_cells()) / dim);
-      const auto refuse = [&](const double smallest) {
+      const double coarse = longest_edge(mesh);
+      const auto   refuse = [&](const double smallest) {
         scene.fail("SPH",
                    "Particle spacing",
                    format_number(s) +
                      " needs more than 2e7 cells on this mesh; the smallest "
-                     "spacing it allows is " +
+                       "spacing it allows is " +
                      format_number(smallest) + ".");
       };
-      if (coarse > s * (1 + 1e-9) &&
-          std::ceil(std::log2(coarse / (s * (1 + 1e-9)))) > max_levels)
-        refuse(coarse / std::pow(2.0, std::max(0.0, max_levels)));
-      for (double edge = coarse; edge > s * (1 + 1e-9);
-           edge        = longest_edge(mesh))
+      const GlobalRefinement plan =
+        plan_global_refinement(coarse, mesh.n_active_cells(), s, dim, 1e-9);
+      if (plan.too_many_cells())
+        refuse(plan.finest);
+      // The prediction assumes straight cells: the loop checks the others.
+      while (longest_edge(mesh) > s * (1 + 1e-9))
         {
-                 if (mesh.n_active_cells() * std::pow(2.0, dim) > max_cells)
-            refuse(edge);
+          if (mesh.n_active_cells() * std::pow(2.0, dim) > max_refined_cells)
+            refuse(longest_edge(mesh));
           mesh.refine_global(1);
         }
     }
