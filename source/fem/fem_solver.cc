@@ -487,8 +487,16 @@ namespace elastosph
   void
   FEMSolver<dim>::Impl::make_mesh()
   {
-    const double h = scene.fem.cell_size > 0 ? scene.fem.cell_size
-                                             : scene.sph.particle_spacing;
+    const double h            = scene.fem.cell_size > 0 ? scene.fem.cell_size
+                                                        : scene.sph.particle_spacing;
+    const auto   longest_edge = [this]() {
+      double longest = 0;
+      for (const auto &cell : tria.active_cell_iterators())
+        if (cell->is_locally_owned())
+          for (unsigned int l = 0; l < cell->n_lines(); ++l)
+            longest = std::max(longest, cell->line(l)->diameter());
+      return dealii::Utilities::MPI::max(longest, comm);
+    };
     if (domain.is_box())
       {
         const auto repetitions = fem_box_subdivisions(scene, domain);
@@ -501,14 +509,6 @@ namespace elastosph
     else
       {
         tria.copy_triangulation(domain.coarse_mesh());
-        const auto longest_edge = [this]() {
-          double longest = 0;
-          for (const auto &cell : tria.active_cell_iterators())
-            if (cell->is_locally_owned())
-              for (unsigned int l = 0; l < cell->n_lines(); ++l)
-                longest = std::max(longest, cell->line(l)->diameter());
-          return dealii::Utilities::MPI::max(longest, comm);
-        };
         // The cell count predicted before it is allocated, with the SPH
         // mesh generator's cap (geometry/mesh_refinement.h).
         const double           n_coarse = tria.n_global_active_cells();
@@ -538,12 +538,7 @@ namespace elastosph
             tria.refine_global(1);
           }
       }
-    double longest = 0;
-    for (const auto &cell : tria.active_cell_iterators())
-      if (cell->is_locally_owned())
-        for (unsigned int l = 0; l < cell->n_lines(); ++l)
-          longest = std::max(longest, cell->line(l)->diameter());
-    summary.cell_size = dealii::Utilities::MPI::max(longest, comm);
+    summary.cell_size = longest_edge();
     summary.n_cells   = tria.n_global_active_cells();
   }
 
