@@ -1204,6 +1204,34 @@ TEST(CommandLine, ExpressionsKnowPiAndTheStepWarns)
     EXPECT_NE(nowhere.output.find(entry), std::string::npos) << nowhere.output;
 }
 
+// A damping layer is part of the domain: a receiver in it records damped
+// motion, which is said; one outside it gets no warning.
+TEST(CommandLine, ReceiverInTheDampingLayerWarns)
+{
+  const auto scene = [](const std::string &receiver) {
+    return "set Dimension = 2\n"
+           "subsection Geometry\n set Lower corner = -8, -8\n"
+           " set Upper corner = 8, 0\nend\n"
+           "subsection SPH\n set Particle spacing = 0.5\nend\n"
+           "subsection Surface load\n set Center = 0, 0\n"
+           " set Time function = c6 bump\nend\n"
+           "subsection Boundary conditions\n set Transmitting = 0, 1, 2\n"
+           " set Damping layer width = 1\nend\n"
+           "subsection Receivers\n set Points = " +
+           receiver + "\nend\n";
+  };
+  const auto inside = run("--validate -", scene("7.5, 0"));
+  EXPECT_EQ(inside.status, 0) << inside.output;
+  EXPECT_NE(inside.output.find("Warning: receiver 0 at (7.5, 0) lies in the "
+                               "damping layer (d = "),
+            std::string::npos)
+    << inside.output;
+  const auto outside = run("--validate -", scene("2, 0"));
+  EXPECT_EQ(outside.status, 0) << outside.output;
+  EXPECT_EQ(outside.output.find("Warning"), std::string::npos)
+    << outside.output;
+}
+
 // The receiver series start at the initial state (the body at rest: v = 0
 // exactly, where the mean of the half steps read -0.006 with the triangle
 // pulse's kink at t = 0) and end exactly at End time (the running sum of dt
