@@ -7,7 +7,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
 packages=(build-essential cmake libdeal.ii-dev libeigen3-dev libhdf5-dev
           libgtest-dev googletest libbenchmark-dev ccache
-          clang-format python3-matplotlib python3-scipy openmpi-bin)
+          clang-format python3-matplotlib python3-scipy openmpi-bin zlib1g-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" \

@@ -5,7 +5,10 @@ include(GoogleTest)
 file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cc)
 add_executable(elastosph_unit_tests ${UNIT_SOURCES})
 target_compile_options(elastosph_unit_tests PRIVATE ${ELASTOSPH_FLAGS})
-target_link_libraries(elastosph_unit_tests elastosph_lib GTest::gtest_main)
+# zlib decodes the VTU snapshots in the output tests (vtu_test_tools.h).
+find_package(ZLIB REQUIRED)
+target_link_libraries(elastosph_unit_tests elastosph_lib GTest::gtest_main
+  ZLIB::ZLIB)
 target_compile_definitions(elastosph_unit_tests PRIVATE
   ELASTOSPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   ELASTOSPH_BINARY="$<TARGET_FILE:elastosph>")

@@ -733,6 +733,15 @@ namespace elastosph
   SPHSolver<dim>::advance(const bool                   with_energy,
                           const std::function<void()> &at_level_n)
   {
+    step(with_energy, at_level_n, true);
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::step(const bool                   with_energy,
+                       const std::function<void()> &at_level_n,
+                       const bool                   move_on)
+  {
     const unsigned int n   = disc->n_particles();
     const double       rho = scene.material.density;
     compute_forces(time);
@@ -1017,6 +1026,8 @@ namespace elastosph
 
     if (at_level_n)
       at_level_n();
+    if (!move_on)
+      return;
 
     std::swap(v_half, v_new);
     if (scene.sph.filter_coefficient > 0 &&
@@ -1314,25 +1325,31 @@ namespace elastosph
         const bool want_snap =
           snap_interval > 0 && time >= next_snap - 1e-9 * dt;
         const bool check = want_energy || s % 50 == 0 || s == n_steps;
-        advance(check, [&]() {
-          record_surface();
-          if (!want_sample && !want_snap)
-            return;
-          const auto t0 = clock::now();
-          if (want_sample)
-            {
-              record_receivers();
-              next_sample = sample_interval *
-                            (std::floor(time / sample_interval + 1e-6) + 1);
-            }
-          if (want_snap)
-            {
-              snapshot();
-              next_snap =
-                snap_interval * (std::floor(time / snap_interval + 1e-6) + 1);
-            }
-          output_s += std::chrono::duration<double>(clock::now() - t0).count();
-        });
+        // The last pass stops at level n_steps: the solver stays at End
+        // time (u^n and v^n), as the FEM's run does.
+        step(
+          check,
+          [&]() {
+            record_surface();
+            if (!want_sample && !want_snap)
+              return;
+            const auto t0 = clock::now();
+            if (want_sample)
+              {
+                record_receivers();
+                next_sample = sample_interval *
+                              (std::floor(time / sample_interval + 1e-6) + 1);
+              }
+            if (want_snap)
+              {
+                snapshot();
+                next_snap =
+                  snap_interval * (std::floor(time / snap_interval + 1e-6) + 1);
+              }
+            output_s +=
+              std::chrono::duration<double>(clock::now() - t0).count();
+          },
+          s < n_steps);
         if (check)
           {
             check_stability(last_energy);

@@ -1,5 +1,6 @@
 // Dirichlet particles follow g(x, t) exactly; snapshots are written as a
-// .pvd series of VTU files with every particle and field; a run that blows
+// .pvd series of VTU files with every particle and field (the values read
+// back); a run that blows
 // up stops with a message naming step, time and particle; the receiver
 // files (CSV, HDF5 with its raw group) hold the raw and deconvolved traces.
 #include <elastosph/base/exceptions.h>
@@ -12,6 +13,7 @@
 #include <deal.II/base/hdf5.h>
 
 #include "sph_test_tools.h"
+#include "vtu_test_tools.h"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -70,9 +72,11 @@ TEST(SPHOutputs, DirichletAndSnapshots)
   std::ostringstream log;
   solver.run(log);
   // The bottom particles (id 2, y = 0) hold u = (0, 0.01 t x) at the end
-  // of the run (t = current_time(), End time)
-  const auto  &x       = solver.discretization().particles().position;
-  const double t       = solver.current_time();
+  // of the run, which leaves the solver at End time (until session 24 its
+  // displacement was one step past it, its velocity not).
+  const auto &x = solver.discretization().particles().position;
+  EXPECT_EQ(solver.current_time(), 1.0);
+  const double t       = 1.0;
   unsigned int n_fixed = 0;
   for (unsigned int a = 0; a < solver.discretization().n_particles(); ++a)
     if (std::abs(x[a][1]) < 1e-12)
@@ -105,6 +109,49 @@ TEST(SPHOutputs, DirichletAndSnapshots)
   v << vtu.rdbuf();
   EXPECT_NE(v.str().find("NumberOfPoints=\"153\""), std::string::npos);
   EXPECT_NE(v.str().find("displacement"), std::string::npos);
+  // The last one (t = End time) holds the solver's final state particle by
+  // particle, in single precision (deal.II writes Float32): positions,
+  // displacement, velocity and volume, read back by an independent decoder.
+  const auto last      = elastosph_test::read_vtu(dir + "/sph/particles_2.vtu");
+  const unsigned int n = solver.discretization().n_particles();
+  ASSERT_EQ(last.n_points, n);
+  ASSERT_EQ(last.points.values.size(), 3 * n);
+  const std::vector<double> volume = solver.discretization().volume();
+  double                    max_u = 0, max_v = 0;
+  for (unsigned int i = 0; i < 2 * n; ++i)
+    {
+      max_u = std::max(max_u, std::abs(solver.displacement()[i]));
+      max_v = std::max(max_v, std::abs(solver.velocity()[i]));
+    }
+  ASSERT_GT(max_u, 0.);
+  for (const std::string field : {"displacement", "velocity", "volume"})
+    ASSERT_EQ(last.point_data.count(field), 1u) << field;
+  const auto &u = last.point_data.at("displacement");
+  const auto &w = last.point_data.at("velocity");
+  const auto &h = last.point_data.at("volume");
+  ASSERT_EQ(u.n_components, 3u);
+  ASSERT_EQ(w.values.size(), 3 * n);
+  ASSERT_EQ(h.values.size(), n);
+  double volume_sum = 0;
+  for (unsigned int a = 0; a < n; ++a)
+    {
+      for (unsigned int d = 0; d < 2; ++d)
+        {
+          EXPECT_NEAR(last.points.values[3 * a + d], x[a][d], 1e-6);
+          EXPECT_NEAR(u.values[3 * a + d],
+                      solver.displacement()[2 * a + d],
+                      1e-6 * max_u);
+          EXPECT_NEAR(w.values[3 * a + d],
+                      solver.velocity()[2 * a + d],
+                      1e-6 * max_v);
+        }
+      EXPECT_EQ(last.points.values[3 * a + 2], 0.);
+      EXPECT_EQ(u.values[3 * a + 2], 0.);
+      EXPECT_NEAR(h.values[a], volume[a], 1e-7 * volume[a]);
+      volume_sum += h.values[a];
+    }
+  // The volumes (the SBP norm) integrate the 2 x 1 box.
+  EXPECT_NEAR(volume_sum, 2.0, 1e-6);
   EXPECT_TRUE(std::filesystem::exists(dir + "/sph/receivers.h5"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/sph/energy.csv"));
   std::filesystem::remove_all(dir);

@@ -86,7 +86,9 @@ namespace elastosph
     ~SPHSolver();
 
     /// Run the scene to its end time, writing outputs under
-    /// <Directory>/sph/. Throws InstabilityError on blow-up.
+    /// <Directory>/sph/. Throws InstabilityError on blow-up. The solver
+    /// then stands at End time: displacement(), velocity() and
+    /// current_time() are u^N, v^N and t_N.
     void
     run(std::ostream &log);
 
@@ -195,6 +197,12 @@ namespace elastosph
     deconvolve(const std::vector<double> &field) const;
 
   private:
+    // advance() with @p move_on; without it the step stops after
+    // @p at_level_n, leaving u^n, v^n and t_n (run()'s last level).
+    void
+    step(bool                         with_energy,
+         const std::function<void()> &at_level_n,
+         bool                         move_on);
     // u^0 = g(0) and v^{-1/2} = (g(0) - g(-dt)) / dt on the fixed rows.
     void
     impose_fixed_start();
