@@ -468,9 +468,11 @@ namespace elastosph
                           {"SPH/Particle spacing", format_number(spacing)},
                           // A base scene's default h (the particles'
                           // spacing: on a Gmsh mesh up to half the
-                          // requested one) stays the default.
+                          // requested one) stays the default, unless the
+                          // configuration has its own ratio (h 1.2).
                           {"SPH/Smoothing length",
-                      base.sph.smoothing_length > 0
+                      base.sph.smoothing_length > 0 ||
+                          std::abs(h_ratio - ratio) > 1e-12
                              ? format_number(h_ratio * spacing)
                              : std::string("0")}};
       c.overrides.insert(c.overrides.end(), extra.begin(), extra.end());
@@ -888,6 +890,7 @@ namespace elastosph
               csv << "," << receiver_error(r, i);
             csv << "," << r.wall_s << "," << r.status << "\n";
           }
+        close_checked(csv, base + ".csv.tmp");
       }
       std::filesystem::rename(base + ".csv.tmp", base + ".csv");
       std::ostringstream md;
@@ -918,7 +921,9 @@ namespace elastosph
          << " OpenMP thread(s), the FEM runs " << sweep.fem_ranks()
          << " MPI rank(s) of one thread (Benchmark / FEM ranks).\n";
       const auto write_md = [&]() {
-        std::ofstream(base + ".md.tmp") << md.str();
+        std::ofstream out(base + ".md.tmp");
+        out << md.str();
+        close_checked(out, base + ".md.tmp");
         std::filesystem::rename(base + ".md.tmp", base + ".md");
       };
       // Consecutive rows of one series, both ok: the steps with an order.
@@ -1092,6 +1097,7 @@ namespace elastosph
           std::ifstream base(sweep.scene_file);
           scene << base.rdbuf() << "\n# Overrides of the benchmark\n"
                 << configs[i].prm_lines();
+          close_checked(scene, dir + "/scene.prm");
         }
         out << "  [" << i + 1 << "/" << configs.size() << "] "
             << configs[i].id() << " ... " << std::flush;

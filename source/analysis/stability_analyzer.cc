@@ -3,6 +3,7 @@
 // boxes, and short runs of the real time stepping.
 #include <elastosph/analysis/stability_analyzer.h>
 #include <elastosph/base/exceptions.h>
+#include <elastosph/base/text.h>
 #include <elastosph/boundary/dashpots.h>
 #include <elastosph/geometry/domain.h>
 #include <elastosph/geometry/particle_generator.h>
@@ -1116,6 +1117,7 @@ namespace elastosph
         out << r.method << "," << csv_number(r.max_eigenvalue) << ","
             << csv_number(r.dt_max) << "," << r.growing_modes << ","
             << csv_number(r.max_growth_rate) << "\n";
+      close_checked(out, dir + "/stability.csv");
     }
     {
       std::ofstream out(dir + "/dispersion.csv");
@@ -1127,6 +1129,7 @@ namespace elastosph
             << "," << csv_number(r.phase_velocity) << ","
             << csv_number(r.exact_velocity) << "," << csv_number(r.rel_error)
             << "\n";
+      close_checked(out, dir + "/dispersion.csv");
     }
     // An earlier analysis's box runs are not this one's.
     if (report.runs.empty())
@@ -1142,6 +1145,7 @@ namespace elastosph
               << r.steps << "," << csv_number(r.growth_rate) << ","
               << csv_number(r.amplification) << "," << (r.stable ? 1 : 0)
               << "\n";
+        close_checked(out, dir + "/box_runs.csv");
       }
     log << "analysis: wrote " << dir << "/stability.csv, dispersion.csv"
         << (report.runs.empty() ? "" : ", box_runs.csv") << "\n";

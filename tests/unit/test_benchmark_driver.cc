@@ -172,6 +172,38 @@ TEST(BenchmarkDriver, VariantsSetWhatTheirNamesSay)
   std::filesystem::remove_all(dir);
 }
 
+// The 'h 1.2' ablation runs at h = 1.2 spacings also on a base scene that
+// leaves Smoothing length at its default (h = spacing); before, it ran at h
+// = spacing under its label.
+TEST(BenchmarkDriver, AblationSetsItsOwnSmoothingLength)
+{
+  const auto dir  = scratch("ablation_h");
+  const auto base = dir / "base.prm";
+  {
+    std::ifstream in(lamb_scene);
+    std::ofstream out(base);
+    std::string   line;
+    while (std::getline(in, line))
+      if (line.find("Smoothing length") == std::string::npos)
+        out << line << "\n";
+  }
+  const auto configs = parse_sweep(" set Scene = " + base.string() +
+                                     "\n set SPH runs = paper: 0.5\n"
+                                     " set FEM runs =\n"
+                                     " set Ablation spacing = 0.5\n"
+                                     " set Ablations = h 1.2\n",
+                                   dir)
+                         .configurations();
+  ASSERT_EQ(configs.size(), 2u);
+  const Scene plain = read_scene(base.string(), configs[0].prm_lines());
+  EXPECT_DOUBLE_EQ(plain.sph.h(), 0.5);
+  const Scene wide = read_scene(base.string(), configs[1].prm_lines());
+  EXPECT_EQ(configs[1].variant, "paper h 1.2");
+  EXPECT_DOUBLE_EQ(configs[1].h_over_spacing, 1.2);
+  EXPECT_DOUBLE_EQ(wide.sph.h(), 0.6);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(BenchmarkDriver, QuickSweepWritesTheTable)
 {
   const auto dir   = scratch("quick");
