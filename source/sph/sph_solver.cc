@@ -297,8 +297,17 @@ namespace elastosph
         // The fourth-order step is sqrt(3) times leapfrog's: at coarse
         // spacings it would sample the load's pulse with a handful of steps
         // (Lamb, spacing 0.5: 7 per pulse duration), and the pulse, not the
-        // operator, would set the error. Keep 16 steps per Pulse duration.
-        const double cap   = fourth_order ? pulse_step / 4 : pulse_step;
+        // operator, would set the error. Keep 16 steps per Pulse duration,
+        // 32 for the triangle: its kinks excite the lattice's fastest modes,
+        // where the larger step's time error is large (Lamb, spacing 0.5,
+        // v_z over [0, 8] against dt = T / 128: 0.117 / 0.151 at the centre
+        // / (2, 0, 0) at T / 16, 0.018 / 0.016 at T / 32; the c6 bump's
+        // 2D time error at T / 16 is 0.008 / 0.024, doc/theory.md section 6).
+        steps_per_pulse =
+          fourth_order
+            ? (scene.surface_load.time_function == "triangle" ? 32 : 16)
+            : 4;
+        const double cap   = 4 * pulse_step / steps_per_pulse;
         step_follows_pulse = cap < scene.time.safety_factor * bound;
         dt                 = std::min(scene.time.safety_factor * bound, cap);
       }
@@ -473,7 +482,7 @@ namespace elastosph
     if (!step_follows_pulse)
       return "";
     return " (the step follows the load's pulse: at most Pulse duration / " +
-           std::to_string(fourth_order ? 16 : 4) + ")";
+           std::to_string(steps_per_pulse) + ")";
   }
 
   template <int dim>

@@ -122,7 +122,7 @@ TEST(CommandLine, EveryShippedSceneValidates)
     << ricker.output;
   // Why the SPH's step is well below its bound (as the run says).
   EXPECT_NE(coarse.output.find("steps (the step follows the load's pulse: at "
-                               "most Pulse duration / 16)"),
+                               "most Pulse duration / 32)"),
             std::string::npos)
     << coarse.output;
 }

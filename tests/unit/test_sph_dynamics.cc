@@ -289,30 +289,45 @@ TEST(SPHDynamics, ConsistentSchemeSpectrum)
 TEST(SPHDynamics, AutomaticStepSamplesTheLoadPulse)
 {
   // With a surface load the automatic step is at most a quarter of the
-  // Pulse duration (fourth-order integrator: a sixteenth), however large the
+  // Pulse duration (fourth-order integrator: a sixteenth, and a 32nd for
+  // the triangle, whose kinks excite the fastest modes), however large the
   // stability bound: a short pulse is never stepped over. The paper's box
   // at spacing 0.5 has a bound of about 0.3.
-  for (const std::string integrator : {"leapfrog", "fourth order"})
+  struct Case
+  {
+    std::string integrator, time_function;
+    double      cap;
+  };
+  for (const Case &c : {Case{"leapfrog", "triangle", 0.05},
+                        Case{"fourth order", "triangle", 0.00625},
+                        Case{"fourth order", "c6 bump", 0.0125}})
     {
       const Scene scene = read_scene_from_string(
         "subsection Geometry\n set Lower corner = -4, -4, -4\n"
         " set Upper corner = 4, 4, 0\nend\n"
-        "subsection Surface load\n set Pulse duration = 0.2\nend\n"
-        "subsection Receivers\n set Points = 1, 0, 0\nend\n"
-        "subsection SPH\n set Particle spacing = 0.5\n"
-        " set Summation by parts order = 4\nend\n"
-        "subsection Time\n set End time = 1\n set Integrator = " +
-          integrator + "\nend\n",
+        "subsection Surface load\n set Pulse duration = 0.2\n"
+        " set Time function = " +
+          c.time_function +
+          "\nend\n"
+          "subsection Receivers\n set Points = 1, 0, 0\nend\n"
+          "subsection SPH\n set Particle spacing = 0.5\n"
+          " set Summation by parts order = 4\nend\n"
+          "subsection Time\n set End time = 1\n set Integrator = " +
+          c.integrator + "\nend\n",
         "pulse.prm");
       const Domain<3>    domain(scene);
       const SPHSolver<3> solver(scene, domain);
-      const double       cap = integrator == "leapfrog" ? 0.05 : 0.0125;
-      std::cout << "[measured] " << integrator << ": bound "
-                << solver.time_step_bound() << ", dt " << solver.time_step()
-                << " (cap " << cap << ")\n";
-      EXPECT_GT(0.9 * solver.time_step_bound(), cap);
-      EXPECT_LE(solver.time_step(), cap * (1 + 1e-12));
-      EXPECT_GT(solver.time_step(), 0.9 * cap);
+      std::cout << "[measured] " << c.integrator << ", " << c.time_function
+                << ": bound " << solver.time_step_bound() << ", dt "
+                << solver.time_step() << " (cap " << c.cap << ")\n";
+      EXPECT_GT(0.9 * solver.time_step_bound(), c.cap);
+      EXPECT_LE(solver.time_step(), c.cap * (1 + 1e-12));
+      EXPECT_GT(solver.time_step(), 0.9 * c.cap);
+      EXPECT_NE(solver.time_step_note().find(
+                  "at most Pulse duration / " +
+                  std::to_string(std::lround(0.2 / c.cap))),
+                std::string::npos)
+        << solver.time_step_note();
     }
 }
 

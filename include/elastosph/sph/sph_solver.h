@@ -258,6 +258,8 @@ namespace elastosph
     double spring_eigenvalue = 0;
     // The automatic step is the load pulse's cap, not the stability bound's.
     bool step_follows_pulse = false;
+    // The automatic step's cap: at most Pulse duration / steps_per_pulse.
+    unsigned int steps_per_pulse = 4;
     // Upper bound of the Stabilization's damping rate (1/time), 0 without.
     double         damping_rate = 0;
     StepEigenvalue step_eigenvalue;
