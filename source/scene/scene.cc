@@ -283,6 +283,17 @@ namespace elastosph
                       "and face weights and the nodal load"
                     : "consistent scheme has its own quadrature") +
                  ". Remove the line or set Scheme = paper.");
+    // Eq. 35 sharpens kernel averages; the other schemes' values are point
+    // values, and without the paper's virtual particles and kernel
+    // correction it multiplied them near the faces (8x at the 2D default's
+    // load centre).
+    if (sph.scheme != Scheme::paper && prm.get("Deconvolution") == "true")
+      fail("SPH",
+           "Deconvolution",
+           "true applies to Scheme = paper only: eq. 35 sharpens kernel "
+           "averages, while this scheme's particle values are point values "
+           "(and without virtual particles and the kernel correction it "
+           "would inflate the values near the faces); use auto or false.");
     prm.leave_subsection();
 
     if (sph.stabilization > 0 && sph.scheme != Scheme::consistent)

@@ -154,7 +154,7 @@ namespace elastosph
                       "state; raw values are written too. auto: the scheme's "
                       "default (paper true; the other schemes false: "
                       "their particle values are point values, not kernel "
-                      "averages).");
+                      "averages, and true is refused for them).");
     prm.declare_entry("Volume correction",
                       "true",
                       Patterns::Bool(),

@@ -672,75 +672,116 @@ TEST(SummationByParts, ResultsDoNotDependOnTheThreadCount)
 }
 #endif
 
-TEST(SummationByParts, DeconvolutionSumsOverTheWholeKernelSupport)
+TEST(SummationByParts, FilterSumsOverTheWholeKernelSupport)
 {
-  // With Deconvolution = true the sharpened receivers are eq. 35 over the
-  // whole kernel support. For a rigid translation c, which the scheme
-  // keeps exactly, and particles with the interior volume s^3 that gives
-  // c (1 + (1 - S) / (W(0) s^3)), S = sum_b W(x_a - x_b) s^3 the lattice
-  // sum of the cubic spline, computed here. The lattice stencil of the
-  // operator lacks the (+-1, +-1, +-1) neighbours: the sums on it gave
-  // 1.0386 c instead of 1.0000865 c (before session 17).
-  const auto dir = (std::filesystem::temp_directory_path() /
-                    ("elastosph_sbp_deconv_" + std::to_string(::getpid())))
-                     .string();
-  // 20 spacings per side: the receivers' stencils and their neighbours
-  // lie in the interior rows, where the norm is s^3.
+  // The conservative filter (eq. 33) is the Shepard mean over the whole
+  // kernel support, also on the lattice operator, whose own stencil lacks
+  // the (+-1, +-1, +-1) neighbours (the sums on it were wrong before
+  // session 17). One step from u = (y^2, 0, 0), v = 0 with Filter field =
+  // displacement: in the interior L u = (2 mu, 0, 0) (exact for
+  // quadratics) and L of that is 0 at the particles whose stencils do not
+  // reach the faces' closure columns (the centre and its six neighbours,
+  // 13 spacings from every face, beyond the reach of L f and the filter), so
+  // the step gives y^2 + dt^2 2 mu / rho, and the filter adds alpha times the
+  // kernel-weighted mean of (y_b - y_a)^2, summed here over the lattice.
+  const double      s = 0.25, alpha = 0.1;
   const std::string text =
     "set Dimension = 3\n"
     "subsection Geometry\n set Lower corner = 0, 0, 0\n"
-    " set Upper corner = 5, 5, 5\nend\n"
-    "subsection SPH\n set Particle spacing = 0.25\n set Deconvolution = "
-    "true\nend\n"
+    " set Upper corner = 7, 7, 7\nend\n"
+    "subsection SPH\n set Particle spacing = 0.25\n"
+    " set Filter coefficient = 0.1\n set Filter field = displacement\nend\n"
     "subsection Boundary conditions\n set Free = 0, 1, 2, 3, 4, 5\n"
     " set Transmitting =\nend\n"
     "subsection Surface load\n set Boundary id = -1\nend\n"
-    "subsection Time\n set End time = 0.3\nend\n"
-    "subsection Receivers\n set Points = 2.5, 2.5, 2.5; 2.6, 2.4, 2.45\n"
-    " set Interval = 0.1\nend\n"
-    "subsection Output\n set Directory = " +
-    dir + "\n set Plot = false\nend\n";
-  const Scene        scene = read_scene_from_string(text, "deconv.prm");
-  const Domain<3>    domain(scene);
-  SPHSolver<3>       solver(scene, domain);
-  const unsigned int n          = solver.discretization().n_particles();
-  const std::array<double, 3> c = {{0.01, -0.02, 0.03}};
-  std::vector<double>         u0(3 * n), v0(3 * n, 0.0);
+    "subsection Receivers\n set Points =\nend\n";
+  const Scene         scene = read_scene_from_string(text, "filter.prm");
+  const Domain<3>     domain(scene);
+  SPHSolver<3>        solver(scene, domain);
+  const unsigned int  n = solver.discretization().n_particles();
+  const auto         &x = solver.discretization().particles().position;
+  std::vector<double> u0(3 * n, 0.0), v0(3 * n, 0.0);
   for (unsigned int a = 0; a < n; ++a)
-    for (unsigned int d = 0; d < 3; ++d)
-      u0[3 * a + d] = c[d];
+    u0[3 * a] = x[a][1] * x[a][1];
   solver.set_state(u0, v0);
-  std::ostringstream log;
-  solver.run(log);
+  solver.advance();
 
-  // The cubic spline (eq. 38) at h = s, normalised in 3D: its lattice sum.
-  const double s = 0.25, sigma = 1 / (M_PI * s * s * s);
-  const auto   W = [&](const double q) {
-    return q < 1   ? sigma * (1 - 1.5 * q * q + 0.75 * q * q * q)
-             : q < 2 ? sigma * 0.25 * std::pow(2 - q, 3)
-                     : 0.0;
+  // The cubic spline (eq. 38) at h = s: the weighted mean of dy^2.
+  const auto W = [](const double q) {
+    return q < 1   ? 1 - 1.5 * q * q + 0.75 * q * q * q
+           : q < 2 ? 0.25 * std::pow(2 - q, 3)
+                   : 0.0;
   };
-  double S = 0;
+  double sum = 0, moment = 0, moment_lattice_stencil = 0, sum_stencil = 0;
   for (int i = -2; i <= 2; ++i)
     for (int j = -2; j <= 2; ++j)
       for (int k = -2; k <= 2; ++k)
-        S += W(std::sqrt(double(i * i + j * j + k * k))) * s * s * s;
-  const double factor = 1 + (1 - S) / (W(0) * s * s * s);
-
-  const auto sharp = solver.traces(true);
-  ASSERT_EQ(sharp.n_receivers(), 2u);
-  ASSERT_GT(sharp.n_times(), 2u);
-  double worst = 0;
-  for (unsigned int r = 0; r < 2; ++r)
-    for (unsigned int d = 0; d < 3; ++d)
-      for (const double x : sharp.displacement_trace(r, d))
-        worst = std::max(worst, std::abs(x - factor * c[d]));
-  std::cout << "[measured] deconvolved rigid translation: factor " << factor
-            << ", largest deviation " << worst << "\n";
-  EXPECT_GT(factor, 1.00008); // not trivially 1
-  EXPECT_LT(factor, 1.0001);
+        if (i != 0 || j != 0 || k != 0)
+          {
+            const double w = W(std::sqrt(double(i * i + j * j + k * k)));
+            sum += w;
+            moment += w * j * j * s * s;
+            if (std::abs(i) + std::abs(j) + std::abs(k) < 3)
+              {
+                sum_stencil += w;
+                moment_lattice_stencil += w * j * j * s * s;
+              }
+          }
+  const double dt = solver.time_step(), mu = 1, rho = 1;
+  double       worst = 0, checked = 0;
+  for (unsigned int a = 0; a < n; ++a)
+    if (x[a].distance(dealii::Point<3>(3.5, 3.5, 3.5)) < 0.3)
+      {
+        const double expected =
+          x[a][1] * x[a][1] + dt * dt * 2 * mu / rho + alpha * moment / sum;
+        worst =
+          std::max(worst, std::abs(solver.displacement()[3 * a] - expected));
+        EXPECT_NEAR(solver.displacement()[3 * a + 1], 0.0, 1e-13);
+        ++checked;
+      }
+  std::cout << "[measured] filtered quadratic: alpha x mean dy^2 "
+            << alpha * moment / sum << " (on the lattice stencil alone "
+            << alpha * moment_lattice_stencil / sum_stencil
+            << "), largest deviation at " << checked << " interior particles "
+            << worst << "\n";
+  EXPECT_EQ(checked, 7);
+  // The two sums differ by far more than the tolerance.
+  EXPECT_GT(std::abs(moment / sum - moment_lattice_stencil / sum_stencil),
+            1e-4);
   EXPECT_LT(worst, 1e-12);
-  std::filesystem::remove_all(dir);
+}
+
+// Deconvolution (eq. 35) sharpens kernel averages: the other schemes'
+// particle values are point values, and without the paper's virtual
+// particles and kernel correction it multiplied values at the free
+// surface (by 8 at the 2D default's load centre): refused.
+TEST(SummationByParts, DeconvolutionIsRefused)
+{
+  for (const std::string scheme :
+       {"summation by parts", "consistent", "weak form"})
+    {
+      try
+        {
+          read_scene_from_string("subsection SPH\n set Scheme = " + scheme +
+                                   "\n set Deconvolution = true\nend\n",
+                                 "deconv.prm");
+          ADD_FAILURE() << scheme << ": Deconvolution = true was accepted";
+        }
+      catch (const std::exception &e)
+        {
+          const std::string what = e.what();
+          EXPECT_NE(what.find("entry 'Deconvolution' in subsection 'SPH'"),
+                    std::string::npos)
+            << what;
+          EXPECT_NE(what.find("Scheme = paper only"), std::string::npos)
+            << what;
+        }
+      // false and auto are accepted.
+      EXPECT_NO_THROW(
+        read_scene_from_string("subsection SPH\n set Scheme = " + scheme +
+                                 "\n set Deconvolution = false\nend\n",
+                               "deconv.prm"));
+    }
 }
 
 TEST(SummationByParts, SurfaceLoadIsVerticalOnEveryFace)
