@@ -21,6 +21,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -257,6 +258,41 @@ namespace elastosph
       return result;
     }
 
+    // A method folder is replaced whole: refuse one that holds anything a
+    // run does not write there (a user's own 'sph' folder in Directory =
+    // . was deleted without a word).
+    void
+    require_only_results(const Scene &scene, const std::filesystem::path &dir)
+    {
+      namespace fs = std::filesystem;
+      static const std::regex ours(
+        "receivers(_raw)?\\.(csv|h5)|receiver_stencils\\.csv|energy\\.csv|"
+        "summary\\.json|surface\\.csv|particles(_[0-9]+\\.vtu|\\.pvd)|"
+        "solution(_[0-9]+(\\.[0-9]+)?\\.(vtu|pvtu)|\\.pvd)");
+      std::error_code ec;
+      if (!fs::is_directory(dir, ec))
+        {
+          if (fs::exists(dir, ec))
+            scene.fail("Output",
+                       "Directory",
+                       "'" + dir.string() +
+                         "' is a file, where a run writes its folder of "
+                         "results; move it or choose another Directory.");
+          return;
+        }
+      for (const auto &entry : fs::directory_iterator(dir, ec))
+        {
+          const std::string name = entry.path().filename().string();
+          if (!entry.is_regular_file(ec) || !std::regex_match(name, ours))
+            scene.fail("Output",
+                       "Directory",
+                       "'" + dir.string() + "' holds '" + name +
+                         "', which a run does not write; a run replaces that "
+                         "folder whole, so move what you keep there, or "
+                         "choose another Directory.");
+        }
+    }
+
     // Before any method runs, the output directory must exist and take
     // files (a run must not end with its results lost), and what an
     // earlier run left there that this one would rewrite moves aside (its
@@ -282,8 +318,11 @@ namespace elastosph
       if (restored.any)
         out << "Restored the results in " << dir
             << " that an interrupted run had moved aside.\n";
+      const auto paths = result_paths(scene);
+      for (const std::string method : {"sph", "fem"})
+        if (std::find(paths.begin(), paths.end(), method) != paths.end())
+          require_only_results(scene, fs::path(dir) / method);
       fs::create_directories(put, ec);
-      const auto        paths = result_paths(scene);
       std::vector<bool> moved;
       {
         std::ofstream list(put / "replaced.tmp");

@@ -925,6 +925,36 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
 // SIGTERM or Ctrl-C during the time loop stops the run at its next step as
 // a failure does (what it wrote removed, the earlier results back) and it
 // exits with 128 + the signal's number.
+// A run replaces its method folders whole: one that holds a file a run
+// does not write (Directory = . next to a user's own 'sph' folder) is
+// refused before anything moves, and the file stays; an earlier run's
+// folder is replaced as before.
+TEST(CommandLine, ForeignFilesInAMethodFolderAreKept)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_foreign_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string scene =
+    scene_with("subsection Output\n set Directory = " + dir.string() +
+               "\n set Plot = false\nend\n"
+               "subsection Time\n set End time = 0.2\nend\n");
+  ASSERT_EQ(run("-", scene).status, 0);
+  ASSERT_EQ(run("-", scene).status, 0) << "a rerun replaces its own results";
+  std::ofstream(dir / "sph" / "mydata.txt") << "keep me\n";
+  const auto refused = run("-", scene);
+  EXPECT_NE(refused.status, 0);
+  EXPECT_NE(refused.output.find("entry 'Directory' in subsection 'Output'"),
+            std::string::npos)
+    << refused.output;
+  EXPECT_NE(refused.output.find("holds 'mydata.txt', which a run does not "
+                                "write"),
+            std::string::npos)
+    << refused.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "sph" / "mydata.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "sph" / "receivers.csv"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CommandLine, StopSignalRestoresEarlierResults)
 {
   const auto dir = std::filesystem::temp_directory_path() /
