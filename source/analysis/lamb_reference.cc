@@ -1,12 +1,15 @@
 #include <elastosph/analysis/lamb_reference.h>
 #include <elastosph/analytic/lamb_2d.h>
 #include <elastosph/analytic/lamb_3d.h>
+#include <elastosph/boundary/damping_layer.h>
+#include <elastosph/geometry/domain.h>
 #include <elastosph/scene/scene.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 namespace elastosph
@@ -69,6 +72,45 @@ namespace elastosph
            1e-9 * (1 + std::abs(z_top));
   }
 
+  template <int dim>
+  std::vector<std::string>
+  exact_reference_gaps(const Scene &scene)
+  {
+    std::vector<std::string>           gaps(scene.receivers.points.size());
+    std::unique_ptr<Domain<dim>>       domain;
+    std::unique_ptr<DampingLayer<dim>> layer;
+    if (scene.boundary.damping_layer_width > 0)
+      {
+        domain = std::make_unique<Domain<dim>>(scene);
+        layer  = std::make_unique<DampingLayer<dim>>(scene, *domain);
+      }
+    const auto  &lower = scene.geometry.lower_corner;
+    const auto  &upper = scene.geometry.upper_corner;
+    const double size  = std::abs(upper[0] - lower[0]);
+    for (unsigned int r = 0; r < gaps.size(); ++r)
+      {
+        const auto        &p = scene.receivers.points[r];
+        dealii::Point<dim> x;
+        bool               on_rim = false;
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            x[d] = p[d];
+            if (d + 1 < dim && scene.geometry.shape == Shape::box)
+              on_rim = on_rim || std::abs(p[d] - lower[d]) < 1e-9 * size ||
+                       std::abs(p[d] - upper[d]) < 1e-9 * size;
+          }
+        if (!on_lamb_surface(scene, r))
+          gaps[r] = "not on the free surface";
+        else if (on_rim)
+          // The window would end at its direct P arrival (its mirror image
+          // in that face is itself): errors of 10-40 at (4, 0) in 2D.
+          gaps[r] = "on the edge of the top face, where another face meets it";
+        else if (layer && layer->coefficient(x) > 0)
+          gaps[r] = "in the damping layer, which damps its motion";
+      }
+    return gaps;
+  }
+
   analytic::Material
   lamb_material(const Scene &scene)
   {
@@ -102,7 +144,8 @@ namespace elastosph
 
     std::vector<dealii::Point<dim>> points;
     std::vector<analytic::Trace>    traces;
-    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double nan  = std::numeric_limits<double>::quiet_NaN();
+    const auto   gaps = exact_reference_gaps<dim>(scene);
     for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
       {
         const auto        &p = scene.receivers.points[r];
@@ -110,8 +153,9 @@ namespace elastosph
         for (unsigned int d = 0; d < dim; ++d)
           x[d] = p[d];
         points.push_back(x);
-        // Below the surface the exact solution is not known: NaN there.
-        if (!on_lamb_surface(scene, r))
+        // Below the surface, at its edges and in a damping layer the
+        // half-space solution is not the reference: NaN there.
+        if (!gaps[r].empty())
           {
             analytic::Trace none;
             none.time = times;
@@ -298,17 +342,18 @@ namespace elastosph
     return rows;
   }
 
-#define ELASTOSPH_INSTANTIATE(dim)                                         \
-  template ReceiverSeries<dim> lamb_reference<dim>(                        \
-    const Scene &,                                                         \
-    const std::vector<double> &);                                          \
-  template ReceiverSeries<dim> resample<dim>(const ReceiverSeries<dim> &,  \
-                                             const std::vector<double> &); \
-  template std::vector<analysis::ErrorRow> compare_traces<dim>(            \
-    const Scene &,                                                         \
-    const ReceiverSeries<dim> &,                                           \
-    const ReceiverSeries<dim> &,                                           \
-    const std::string &,                                                   \
+#define ELASTOSPH_INSTANTIATE(dim)                                            \
+  template std::vector<std::string> exact_reference_gaps<dim>(const Scene &); \
+  template ReceiverSeries<dim>      lamb_reference<dim>(                      \
+    const Scene &,                                                       \
+    const std::vector<double> &);                                        \
+  template ReceiverSeries<dim> resample<dim>(const ReceiverSeries<dim> &,     \
+                                             const std::vector<double> &);    \
+  template std::vector<analysis::ErrorRow> compare_traces<dim>(               \
+    const Scene &,                                                            \
+    const ReceiverSeries<dim> &,                                              \
+    const ReceiverSeries<dim> &,                                              \
+    const std::string &,                                                      \
     bool);
   ELASTOSPH_INSTANTIATE(2)
   ELASTOSPH_INSTANTIATE(3)

@@ -1093,6 +1093,24 @@ namespace elastosph
                   << ": growth rate " << run.growth_rate << ", amplification "
                   << run.amplification << " in " << run.steps
                   << " steps: " << (run.stable ? "bounded" : "GROWS") << "\n";
+              // The spectrum is of the continuous-time system: a run below
+              // the bound that grows where it has no growing mode is the
+              // time stepping's (the Stabilization's damping is explicit).
+              const std::string method =
+                with_scene ? "sph_box_scene" : "sph_box_free";
+              for (const auto &row : report.stability)
+                if (row.method == method && row.growing_modes == 0 &&
+                    !run.stable && f < 1)
+                  log << "analysis: note: " << method
+                      << " has no growing mode, but its steps grow at " << f
+                      << " of the bound"
+                      << (scene.sph.stabilization > 0
+                            ? ": the Stabilization's damping is explicit, "
+                              "lagged by half a step, which the spectrum "
+                              "does not see"
+                            : "")
+                      << "; the box runs are the verdict (doc/stability.md, "
+                         "section 6).\n";
             }
         }
     return report;

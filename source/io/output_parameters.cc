@@ -30,7 +30,9 @@ namespace elastosph
                       "step at or after a multiple of it, at that step's own "
                       "time, so that it is uniform only when it is a multiple "
                       "of the step; the error measures resample every trace "
-                      "to its uniform grid.");
+                      "to its uniform grid, so an Interval above Surface "
+                      "load/Pulse duration / 16 undersamples the pulse (a "
+                      "warning says so).");
     prm.declare_entry("Error window end",
                       "0",
                       Patterns::Double(0.0),

@@ -549,6 +549,19 @@ namespace elastosph
               << " reaches past the face in " << past
               << ": only the part on the face is loaded.\n";
       }
+    // The error measures work on the receivers' samples: a coarse Interval
+    // undersamples the pulse (2D default, spacing 0.5, v_y at the centre:
+    // 0.387 at Interval 0.02 to 0.1, 0.374 at 0.2, 0.256 at 0.3).
+    if (scene.surface_load.active() && !scene.receivers.points.empty() &&
+        scene.receivers.interval > scene.surface_load.pulse_duration / 16)
+      out << "  Warning: Receivers/Interval "
+          << format_number(scene.receivers.interval)
+          << " samples the load's pulse (Pulse duration "
+          << format_number(scene.surface_load.pulse_duration)
+          << ") fewer than 16 times: the traces and their error measures "
+             "undersample it; use at most "
+          << format_number(scene.surface_load.pulse_duration / 16)
+          << " (0: every step).\n";
     // An expression set for no boundary id acts nowhere: said, not ignored.
     if (scene.boundary.fixed_ids.empty() &&
         scene.source.line("Boundary conditions", "Fixed displacement") > 0)
@@ -789,10 +802,11 @@ namespace elastosph
         // solution, or SPH against FEM) but the window is too short.
         const bool exact =
           !results.empty() && lamb_reference_applies(scene, &why);
+        const auto gaps = exact_reference_gaps<dim>(scene);
         for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
           {
             const bool exact_short =
-              exact && on_lamb_surface(scene, r) &&
+              exact && gaps[r].empty() &&
               !error_window_holds_samples(scene, r, times);
             const bool methods_short =
               scene.run_sph && scene.run_fem &&
@@ -810,12 +824,13 @@ namespace elastosph
           }
         if (exact)
           {
-            for (unsigned int r = 0; r < scene.receivers.points.size(); ++r)
-              if (!on_lamb_surface(scene, r))
+            for (unsigned int r = 0; r < gaps.size(); ++r)
+              if (!gaps[r].empty())
                 out << "Note: receiver " << r << " at "
                     << format_point(&scene.receivers.points[r][0], dim)
-                    << " is not on the free surface: no exact solution "
-                       "there, no error.\n";
+                    << " is " << gaps[r]
+                    << ": the half-space solution is not its reference, no "
+                       "error.\n";
             const auto reference = lamb_reference<dim>(scene, times);
             std::filesystem::create_directories(scene.output.directory +
                                                 "/analytic");

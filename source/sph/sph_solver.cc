@@ -1224,11 +1224,19 @@ namespace elastosph
       msg << "the time step " << dt << " exceeds the stability bound "
           << time_step_bound() << ".";
     else if (scene.sph.stabilization > 0)
-      // Its damping is explicit (lagged by half a step); the bound takes
-      // its rate from a row-sum estimate of R and the worst frequency.
-      msg << "the Stabilization " << scene.sph.stabilization
-          << " (an explicit damping, in the time step's bound only through "
-             "an estimate: lower it, or lower Safety factor).";
+      // Its damping is explicit (lagged by half a step): the steps can grow
+      // where the damped spectrum does not (a free 7^2 box at 0.3: no
+      // growing mode, runs at any fraction of the bound grow at 0.001 to
+      // 0.003 per unit time; the 2D default box fails at t = 60-130 with
+      // 0.3 to 3, at any Safety factor).
+      msg << "a growing mode of the consistent scheme (its boundary terms "
+             "are not symmetric) that the Stabilization "
+          << scene.sph.stabilization
+          << " does not remove on this box: its damping is explicit, and "
+             "lagged by half a step it leaves slow growth on larger boxes, "
+             "whatever the time step (doc/stability.md). Add Filter "
+             "coefficient, or use Scheme = summation by parts (symmetric, "
+             "no growing mode).";
     else if (scene.sph.scheme == Scheme::weak_form ||
              scene.sph.scheme == Scheme::summation_by_parts)
       msg << "the operator of this scheme is symmetric and negative "

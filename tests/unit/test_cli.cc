@@ -438,14 +438,14 @@ TEST(CommandLine, SnapshotsAndWhatAnEarlierRunLeft)
   EXPECT_FALSE(std::filesystem::exists(dir / "analytic"));
   EXPECT_FALSE(std::filesystem::exists(dir / "sph" / "particles_1.vtu"));
   EXPECT_TRUE(std::filesystem::exists(dir / "sph" / "receivers.csv"));
-  // A receiver on a transmitting face whose window holds no exact signal
-  // (for a point force it closes at the P arrival) has an infinite
-  // relative error: JSON says null, not inf.
+  // A receiver whose window holds no exact signal (a point force's P wave
+  // reaches (3, 0, 0) at 1.73, after End time) has an infinite relative
+  // error: JSON says null, not inf.
   r = run("-",
-          scene_with(output + "end\nsubsection Receivers\n set Points = 3.5, "
+          scene_with(output + "end\nsubsection Receivers\n set Points = 3, "
                               "0, 0\nend\nsubsection Surface load\n set Half "
                               "width = 0\nend\nsubsection Time\n set End "
-                              "time = 3\nend\n"));
+                              "time = 1\nend\n"));
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream      json(dir / "summary.json");
   std::ostringstream summary;
@@ -1218,6 +1218,21 @@ TEST(CommandLine, ExpressionsKnowPiAndTheStepWarns)
                              "only the part on the face is loaded."),
             std::string::npos)
     << wide.output;
+  // A receiver Interval above Pulse duration / 16 undersamples the pulse
+  // that the errors are measured on: said; T / 16 itself is not.
+  for (const double interval : {0.3, 0.125})
+    {
+      const auto coarse = run("--validate -",
+                              "subsection Receivers\n set Interval = " +
+                                elastosph::format_number(interval) + "\nend\n");
+      EXPECT_EQ(coarse.status, 0) << coarse.output;
+      EXPECT_EQ(coarse.output.find(
+                  "Warning: Receivers/Interval 0.3 samples the load's pulse "
+                  "(Pulse duration 2) fewer than 16 times") !=
+                  std::string::npos,
+                interval == 0.3)
+        << coarse.output;
+    }
   // Expressions set for no boundary id act nowhere: said.
   const auto nowhere =
     run("--validate -",
@@ -1339,22 +1354,32 @@ TEST(CommandLine, ErrorMeasureEdgeCases)
   const auto short_window =
     run("-",
         base + "subsection Surface load\n set Center = 3, 0\nend\n"
-               "subsection Receivers\n set Points = 3, 0; 3.5, 0\n"
+               "subsection Receivers\n set Points = 3, 0; 3.4, 0; 3.5, 0\n"
                " set Interval = 0.5\nend\n"
                "subsection Time\n set End time = 3\nend\n");
   ASSERT_EQ(short_window.status, 0) << short_window.output;
-  EXPECT_NE(short_window.output.find("receiver 1 at (3.5, 0): its error "
-                                     "window [0, 0.288"),
+  // (3.4, 0): the reflection from x = 3.5 arrives at 0.6 / c_p = 0.346.
+  EXPECT_NE(short_window.output.find("receiver 1 at (3.4, 0): its error "
+                                     "window [0, 0.346"),
             std::string::npos)
     << short_window.output;
-  unsigned int rows_0 = 0, rows_1 = 0;
+  // (3.5, 0), on the edge of the top face: no reference at all.
+  EXPECT_NE(short_window.output.find(
+              "Note: receiver 2 at (3.5, 0) is on the edge of the top face, "
+              "where another face meets it: the half-space solution is not "
+              "its reference, no error."),
+            std::string::npos)
+    << short_window.output;
+  unsigned int rows_0 = 0, rows_1 = 0, rows_2 = 0;
   for (const auto &line : lines_of("errors.csv"))
     {
       rows_0 += line.rfind("sph,0,", 0) == 0;
       rows_1 += line.rfind("sph,1,", 0) == 0;
+      rows_2 += line.rfind("sph,2,", 0) == 0;
     }
   EXPECT_EQ(rows_0, 2u);
   EXPECT_EQ(rows_1, 0u);
+  EXPECT_EQ(rows_2, 0u);
 
   std::vector<std::vector<std::string>> surface;
   for (const std::string bottom :

@@ -267,3 +267,34 @@ TEST(LambReference, AppliesToAWholeSquareOnTheTopOnly)
     &why))
     << why;
 }
+
+// The half-space solution is no receiver's reference below the surface, at
+// the edge of the top face (where the window would close at the direct P
+// arrival: errors of 10-40 were reported at (4, 0)) or in a damping layer:
+// those receivers get NaN traces, so no error; the others the exact one.
+TEST(LambReference, NoReferenceAtEdgesInTheLayerOrBelow)
+{
+  const Scene scene = read_scene_from_string(
+    "set Dimension = 2\n"
+    "subsection Geometry\n set Lower corner = -4, -8\n"
+    " set Upper corner = 4, 0\nend\n"
+    "subsection Surface load\n set Center = 0, 0\nend\n"
+    "subsection Boundary conditions\n set Transmitting = 0, 1, 2\n"
+    " set Damping layer width = 1\nend\n"
+    "subsection Receivers\n set Points = 1, 0; 4, 0; 3.5, 0; 1, -1\nend\n",
+    "gaps.prm");
+  const auto gaps = exact_reference_gaps<2>(scene);
+  ASSERT_EQ(gaps.size(), 4u);
+  EXPECT_EQ(gaps[0], "");
+  EXPECT_EQ(gaps[1],
+            "on the edge of the top face, where another face meets it");
+  EXPECT_EQ(gaps[2], "in the damping layer, which damps its motion");
+  EXPECT_EQ(gaps[3], "not on the free surface");
+  const std::vector<double> times = {0.5, 1.0, 1.5};
+  const auto                ref   = lamb_reference<2>(scene, times);
+  for (unsigned int r = 0; r < 4; ++r)
+    for (unsigned int k = 0; k < times.size(); ++k)
+      EXPECT_EQ(std::isnan(ref.velocity(r, k)[1]), r > 0) << r << " " << k;
+  // The exact trace at (1, 0) moves by t = 1.5 (c_p t > 1).
+  EXPECT_NE(ref.velocity(0, 2)[1], 0.0);
+}

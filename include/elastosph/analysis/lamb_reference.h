@@ -35,6 +35,17 @@ namespace elastosph
   bool
   on_lamb_surface(const Scene &scene, unsigned int r);
 
+  /**
+   * Per receiver, why the half-space solution is not its reference: empty
+   * where it is (on the top face, off its edges, outside a damping layer),
+   * else "not on the free surface", "on the edge of the top face, where
+   * another face meets it" or "in the damping layer, which damps its
+   * motion". Those receivers get no exact trace and no error.
+   */
+  template <int dim>
+  std::vector<std::string>
+  exact_reference_gaps(const Scene &scene);
+
   /// The scene's material and surface load in analytic:: terms.
   analytic::Material
   lamb_material(const Scene &scene);
