@@ -150,6 +150,9 @@ namespace elastosph
         "times");
     dealii::HDF5::File file(path, dealii::HDF5::File::FileAccessMode::create);
     file.set_attribute("dimension", dim);
+    // HDF5's wrappers write no empty dataset: without receivers the file
+    // holds time only, and this count says why.
+    file.set_attribute("receivers", n_receivers());
     file.set_attribute("layout",
                        std::string("displacement, velocity: [receiver][time]"
                                    "[component]; positions: [receiver][axis]"));
@@ -216,9 +219,12 @@ namespace elastosph
             times.resize(r + 1);
             us.resize(r + 1);
             vs.resize(r + 1);
-            for (unsigned int d = 0; d < dim; ++d)
-              positions[r][d] = values[1 + d];
           }
+        // Each receiver's position from its own first row (rows of a later
+        // receiver may come first).
+        if (times[r].empty())
+          for (unsigned int d = 0; d < dim; ++d)
+            positions[r][d] = values[1 + d];
         times[r].push_back(values[1 + dim]);
         dealii::Tensor<1, dim> uu, vv;
         for (unsigned int d = 0; d < dim; ++d)
@@ -242,6 +248,14 @@ namespace elastosph
               throw std::runtime_error("'" + path +
                                        "': receivers have different numbers "
                                        "of samples");
+            if (times[r][k] != times[0][k])
+              throw std::runtime_error(
+                "'" + path + "': receiver " + std::to_string(r) +
+                " has sample " + std::to_string(k) +
+                " at t = " + format_number(times[r][k]) +
+                ", receiver 0 at t = " + format_number(times[0][k]) +
+                " (the series share one time "
+                "grid)");
             uu[r] = us[r][k];
             vv[r] = vs[r][k];
           }

@@ -447,3 +447,54 @@ TEST(SPHOutputs, ReceiverFilesHoldTheTraces)
     }
   std::filesystem::remove_all(dir);
 }
+
+// read_csv takes each receiver's position from its own rows and refuses
+// series whose receivers have different sample times; an HDF5 file without
+// receivers says so in its `receivers` attribute.
+TEST(SPHOutputs, ReceiverFilesReadBackRobustly)
+{
+  const auto dir = fresh_directory("elastosph_series_");
+  std::filesystem::create_directories(dir);
+  const std::string header = "receiver,x,y,t,ux,uy,vx,vy\n";
+  {
+    std::ofstream(dir + "/reordered.csv")
+      << header << "1,2,0,0,0,0,0,0\n1,2,0,0.5,1,2,3,4\n"
+      << "0,1,-1,0,0,0,0,0\n0,1,-1,0.5,5,6,7,8\n";
+    const auto series = ReceiverSeries<2>::read_csv(dir + "/reordered.csv");
+    ASSERT_EQ(series.n_receivers(), 2u);
+    EXPECT_EQ(series.positions()[0], dealii::Point<2>(1, -1));
+    EXPECT_EQ(series.positions()[1], dealii::Point<2>(2, 0));
+    EXPECT_EQ(series.velocity(0, 1)[1], 8.0);
+    EXPECT_EQ(series.velocity(1, 1)[1], 4.0);
+  }
+  {
+    std::ofstream(dir + "/misaligned.csv")
+      << header << "0,1,-1,0,0,0,0,0\n0,1,-1,0.5,5,6,7,8\n"
+      << "1,2,0,0,0,0,0,0\n1,2,0,0.6,1,2,3,4\n";
+    try
+      {
+        ReceiverSeries<2>::read_csv(dir + "/misaligned.csv");
+        ADD_FAILURE() << "misaligned times were read";
+      }
+    catch (const std::runtime_error &e)
+      {
+        EXPECT_NE(std::string(e.what()).find(
+                    "receiver 1 has sample 1 at t = 0.6, receiver 0 at t = "
+                    "0.5"),
+                  std::string::npos)
+          << e.what();
+      }
+  }
+  {
+    ReceiverSeries<3> none;
+    none.add_sample(0.0, {}, {});
+    none.add_sample(0.1, {}, {});
+    none.write_hdf5(dir + "/none.h5");
+    dealii::HDF5::File h5(dir + "/none.h5",
+                          dealii::HDF5::File::FileAccessMode::open);
+    EXPECT_EQ(h5.get_attribute<unsigned int>("receivers"), 0u);
+    EXPECT_EQ(h5.get_attribute<int>("dimension"), 3);
+    EXPECT_EQ(h5.open_dataset("time").read<std::vector<double>>().size(), 2u);
+  }
+  std::filesystem::remove_all(dir);
+}

@@ -23,7 +23,9 @@ namespace elastosph
    * - HDF5: datasets `positions` [receivers x dim], `time` [times],
    *   `displacement` and `velocity` [receivers x times x dim]; with a second
    *   series (SPH's raw values next to the sharpened ones) also a group
-   *   `raw` holding its `displacement` and `velocity`.
+   *   `raw` holding its `displacement` and `velocity`; attributes
+   *   `dimension`, `receivers` (their number: without receivers only `time`
+   *   is written, HDF5's wrappers write no empty dataset) and `layout`.
    */
   template <int dim>
   class ReceiverSeries
