@@ -65,8 +65,11 @@ namespace elastosph::analysis
     const double den = trapezoid(t, w.first, w.second, [&](std::size_t i) {
       return r[i] * r[i];
     });
+    // A zero reference has no relative error: infinite against a signal,
+    // undefined (NaN) against another zero, not the perfect score 0.
     if (!(den > 0.0))
-      return num > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+      return num > 0.0 ? std::numeric_limits<double>::infinity()
+                       : std::numeric_limits<double>::quiet_NaN();
     return std::sqrt(num / den);
   }
 
@@ -85,7 +88,8 @@ namespace elastosph::analysis
         den = std::max(den, std::abs(r[i]));
       }
     if (!(den > 0.0))
-      return num > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+      return num > 0.0 ? std::numeric_limits<double>::infinity()
+                       : std::numeric_limits<double>::quiet_NaN();
     return num / den;
   }
 

@@ -869,8 +869,8 @@ namespace elastosph
                 if (std::isfinite(row.relative))
                   out << row.relative;
                 else
-                  out << "undefined (the exact u_z is zero there: no wave "
-                         "has arrived; max |error| "
+                  out << "undefined (the exact " << u
+                      << " is zero there: no wave has arrived; max |error| "
                       << row.err_inf << ")";
                 // Each method leaves out its own 4 resolutions around the
                 // load: the rows of two methods cover different points (a
@@ -911,8 +911,9 @@ namespace elastosph
                 else
                   out << "undefined (the reference is zero over the window "
                          "[0, "
-                      << row.window_end
-                      << "]: no wave arrives before it ends)\n";
+                      << row.window_end << "]: no wave arrives before it ends"
+                      << (std::isnan(row.rel_l2) ? ", and so is the trace" : "")
+                      << ")\n";
               }
           }
         if (scene.output.plot && !results.empty())

@@ -103,6 +103,19 @@ TEST(ErrorMeasures, WindowAndTrapezoid)
   EXPECT_THROW(time_shift(t, r, c, 0, 3), std::invalid_argument); // non-uniform
 }
 
+// A zero reference has no relative error: infinite against a signal and
+// undefined (NaN) against another zero trace, which read 0 (a perfect
+// score) before session 24.
+TEST(ErrorMeasures, ZeroReference)
+{
+  const std::vector<double> t = {0, 1, 2}, zero = {0, 0, 0}, c = {0, 1e-9, 0};
+  EXPECT_TRUE(std::isinf(relative_l2_error(t, zero, c, 0, 2)));
+  EXPECT_TRUE(std::isinf(relative_max_error(t, zero, c, 0, 2)));
+  EXPECT_TRUE(std::isnan(relative_l2_error(t, zero, zero, 0, 2)));
+  EXPECT_TRUE(std::isnan(relative_max_error(t, zero, zero, 0, 2)));
+  EXPECT_DOUBLE_EQ(relative_l2_error(t, c, c, 0, 2), 0.0);
+}
+
 TEST(ErrorMeasures, FirstReflectionTime)
 {
   // The paper's 7 x 7 x 7 box with the free surface on top, source at the
