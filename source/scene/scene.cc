@@ -321,6 +321,15 @@ namespace elastosph
                "time, or 0 for " +
                zero_means + ".");
     };
+    // The step counters are 32-bit, and a billion steps take days: a step
+    // that small is a slip (1e-9 for 1e-3), refused before it wraps.
+    if (time.time_step > 0 && time.end_time / time.time_step > 1e9)
+      fail("Time",
+           "Time step",
+           format_number(time.time_step) + " takes " +
+             format_number(std::ceil(time.end_time / time.time_step)) +
+             " steps to End time " + format_number(time.end_time) +
+             "; at most 1e9 are allowed (0 chooses the stable step).");
     at_most_end_time("Receivers", "Interval", receivers.interval, "every step");
     at_most_end_time("Output",
                      "Snapshot interval",

@@ -198,6 +198,10 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Lame mu", "'0' is not allowed; allowed: a number > 0."});
   expect_error("subsection Time\n set Safety factor = 0\nend\n",
                {"Safety factor", "allowed: a number in (0, 1]."});
+  // 8e9 steps would wrap the step counters (and take days).
+  expect_error("subsection Time\n set Time step = 1e-9\nend\n",
+               {"Time step",
+                "1e-09 takes 8000000000 steps to End time 8; at most 1e9"});
   expect_error("subsection Material\n set Lame lambda = -1\nend\n",
                {"Lame lambda", "'-1' is not allowed; allowed: a number >= 0."});
   expect_error("subsection Surface load\n set Amplitude = abc\nend\n",
