@@ -292,8 +292,7 @@ namespace elastosph
         // fewer than the support needs at large h / spacing).
         box.sph.virtual_layers = std::max(box.sph.virtual_layers, reach);
         const Domain<dim>            domain(box);
-        const SPHDiscretization<dim> disc(box.sph,
-                                          box.boundary,
+        const SPHDiscretization<dim> disc(box,
                                           domain,
                                           generate_particles(box, domain));
         // Matrix-free schemes: the rows from operator applications.
@@ -651,8 +650,7 @@ namespace elastosph
     Scene jittered = box;
     if (options.jitter > 0)
       jittered.geometry.jitter = options.jitter;
-    const SPHDiscretization<dim> disc(box.sph,
-                                      box.boundary,
+    const SPHDiscretization<dim> disc(box,
                                       domain,
                                       generate_particles(jittered, domain));
     const auto                   op = create_sph_operator(disc, box.material);
@@ -1039,8 +1037,7 @@ namespace elastosph
     if (options.scene_operator)
       {
         const Domain<dim>            domain(scene);
-        const SPHDiscretization<dim> disc(scene.sph,
-                                          scene.boundary,
+        const SPHDiscretization<dim> disc(scene,
                                           domain,
                                           generate_particles(scene, domain));
         const auto   op  = create_sph_operator(disc, scene.material);

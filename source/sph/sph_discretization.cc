@@ -1,4 +1,5 @@
 #include <elastosph/geometry/domain.h>
+#include <elastosph/scene/scene.h>
 #include <elastosph/sph/sbp_derivative.h>
 #include <elastosph/sph/sph_discretization.h>
 #include <elastosph/sph/summation_by_parts_operator.h>
@@ -6,17 +7,17 @@
 namespace elastosph
 {
   template <int dim>
-  SPHDiscretization<dim>::SPHDiscretization(const SPHParameters &parameters,
-                                            const BoundaryParameters &boundary,
-                                            const Domain<dim>        &domain,
-                                            ParticleSet<dim>          particles)
-    : prm(parameters)
+  SPHDiscretization<dim>::SPHDiscretization(const Scene       &scene,
+                                            const Domain<dim> &domain,
+                                            ParticleSet<dim>   particles)
+    : prm(scene.sph)
     , particle_set(std::move(particles))
-    , kernel_function(parameters.kernel, parameters.h())
+    , kernel_function(scene.sph.kernel, scene.sph.h())
   {
-    const auto        &x = particle_set.position;
-    const unsigned int n = particle_set.n_real();
-    const double       R = kernel_function.support_radius();
+    const BoundaryParameters &boundary = scene.boundary;
+    const auto               &x        = particle_set.position;
+    const unsigned int        n        = particle_set.n_real();
+    const double              R        = kernel_function.support_radius();
     // The summation-by-parts scheme needs no kernel sums unless the filter
     // or the deconvolution asks for them: no neighbour lists then (empty
     // rows), and its volumes and face weights come from the SBP norm.
@@ -102,11 +103,24 @@ namespace elastosph
           {
             // The box's faces are colorized: id 2 d at the lower end of
             // axis d, 2 d + 1 at the upper end.
+            // The optimised closure is tuned for the surface wave along
+            // the loaded face; on the other free faces it is one order less
+            // accurate across them, and at coarse spacings its rows reach
+            // far in (2D box with free sides, spacing 0.5, v_y over [0, 2]
+            // at (2, 0) / (3, 0): 0.64 / 5.5 with it on every free face,
+            // 0.27 / 2.3 on the loaded one only; at 0.25 (3, 0) 0.40 ->
+            // 0.23).
+            const int loaded =
+              scene.surface_load.active() ? scene.surface_load.boundary_id : -1;
             std::array<SBPClosure, 2> ends;
             for (const unsigned int e : {0u, 1u})
-              ends[e] = boundary.kind(2 * d + e) == BoundaryKind::free
-                          ? prm.sbp_closure
-                          : SBPClosure::highest_order;
+              {
+                const int id = 2 * d + e;
+                ends[e]      = boundary.kind(id) == BoundaryKind::free &&
+                              (loaded < 0 || loaded == id)
+                                 ? prm.sbp_closure
+                                 : SBPClosure::highest_order;
+              }
             sbp.emplace_back(cells[d],
                              particle_set.spacing,
                              prm.sbp_order,

@@ -98,10 +98,12 @@ namespace elastosph
       "Summation by parts closure",
       "optimised",
       Patterns::Selection("optimised|highest order"),
-      "Boundary closure of Summation by parts order = 6 at free (traction "
-      "or load) faces; fixed and transmitting faces always take the "
-      "highest-order closure (it reflects less at the dashpots), and order "
-      "4 has one closure. optimised: closure rows exact for quadratics "
+      "Boundary closure of Summation by parts order = 6 at the free face "
+      "that carries the Surface load (at every free face when there is "
+      "none); the other faces take the highest-order closure (it reflects "
+      "less at the dashpots, and at coarse spacings it is more accurate "
+      "across an unloaded free face), and order 4 has one closure. "
+      "optimised: closure rows exact for quadratics "
       "whose five free parameters minimise the phase error of the discrete "
       "Rayleigh wave (+1.3 % at 4, +0.20 % at 6 particles per wavelength; "
       "1D spectral radius 5 % larger); highest order: closure rows exact "

@@ -136,8 +136,7 @@ namespace elastosph
     : scene(scene)
   {
     const auto setup_start = std::chrono::steady_clock::now();
-    disc                   = std::make_unique<SPHDiscretization<dim>>(scene.sph,
-                                                    scene.boundary,
+    disc                   = std::make_unique<SPHDiscretization<dim>>(scene,
                                                     domain,
                                                     generate_particles(scene,
                                                                        domain));

@@ -162,8 +162,7 @@ namespace
     const unsigned int         cells = state.range(0);
     const Scene                scene = cube(cells, scheme);
     const Domain<3>            domain(scene);
-    const SPHDiscretization<3> disc(scene.sph,
-                                    scene.boundary,
+    const SPHDiscretization<3> disc(scene,
                                     domain,
                                     generate_particles(scene, domain));
     const VeryWeakOperator<3>  op(disc, scene.material);
@@ -289,8 +288,7 @@ namespace
     const unsigned int                cells = state.range(0);
     const Scene                       scene = cube(cells, "paper");
     const Domain<3>                   domain(scene);
-    const SPHDiscretization<3>        disc(scene.sph,
-                                    scene.boundary,
+    const SPHDiscretization<3>        disc(scene,
                                     domain,
                                     generate_particles(scene, domain));
     const VeryWeakOperator<3>         assembled(disc, scene.material);
@@ -411,10 +409,7 @@ namespace
     const auto      start     = bench::Clock::now();
     for (auto _ : state)
       {
-        const SPHDiscretization<3> disc(scene.sph,
-                                        scene.boundary,
-                                        domain,
-                                        particles);
+        const SPHDiscretization<3> disc(scene, domain, particles);
         benchmark::DoNotOptimize(disc.volume().data());
       }
     per_particle(state, bench::seconds_since(start), particles.n_real());
@@ -425,8 +420,7 @@ namespace
   {
     const Scene                scene = cube(state.range(0), scheme);
     const Domain<3>            domain(scene);
-    const SPHDiscretization<3> disc(scene.sph,
-                                    scene.boundary,
+    const SPHDiscretization<3> disc(scene,
                                     domain,
                                     generate_particles(scene, domain));
     const auto                 start = bench::Clock::now();
@@ -446,8 +440,7 @@ namespace
   {
     const Scene                scene = cube(state.range(0), scheme);
     const Domain<3>            domain(scene);
-    const SPHDiscretization<3> disc(scene.sph,
-                                    scene.boundary,
+    const SPHDiscretization<3> disc(scene,
                                     domain,
                                     generate_particles(scene, domain));
     const auto                 op = create_sph_operator(disc, scene.material);
@@ -468,8 +461,7 @@ namespace
   {
     const Scene                scene = cube(state.range(0), scheme);
     const Domain<3>            domain(scene);
-    const SPHDiscretization<3> disc(scene.sph,
-                                    scene.boundary,
+    const SPHDiscretization<3> disc(scene,
                                     domain,
                                     generate_particles(scene, domain));
     const VeryWeakOperator<3>  op(disc, scene.material);

@@ -197,10 +197,7 @@ namespace elastosph_test
 
     explicit DiscretizationSetup(const elastosph::Scene &scene)
       : domain(scene)
-      , disc(scene.sph,
-             scene.boundary,
-             domain,
-             elastosph::generate_particles(scene, domain))
+      , disc(scene, domain, elastosph::generate_particles(scene, domain))
     {}
   };
 
@@ -220,8 +217,7 @@ namespace elastosph_test
       : scene(s)
       , domain(std::make_unique<elastosph::Domain<dim>>(scene))
       , disc(std::make_unique<elastosph::SPHDiscretization<dim>>(
-          scene.sph,
-          scene.boundary,
+          scene,
           *domain,
           elastosph::generate_particles(scene, *domain)))
       , op(elastosph::create_sph_operator(*disc, scene.material))

@@ -531,8 +531,7 @@ namespace
   {
     const Scene                scene = read_scene_from_string(text, "load.prm");
     const Domain<3>            domain(scene);
-    const SPHDiscretization<3> disc(scene.sph,
-                                    scene.boundary,
+    const SPHDiscretization<3> disc(scene,
                                     domain,
                                     generate_particles(scene, domain));
     const SurfaceLoad<3>       load(scene, disc);

@@ -48,8 +48,7 @@ namespace
       scene.material.lame_mu     = 1.0;
       domain                     = std::make_unique<Domain<dim>>(scene);
       disc =
-        std::make_unique<SPHDiscretization<dim>>(scene.sph,
-                                                 scene.boundary,
+        std::make_unique<SPHDiscretization<dim>>(scene,
                                                  *domain,
                                                  generate_particles(scene,
                                                                     *domain));
@@ -416,8 +415,7 @@ TEST(SPHWeakForm, NodalLoadHasTheExactTotalForce)
   const Scene scene = elastosph_test::paper_scene(
     "subsection SPH\n set Scheme = weak form\nend\n");
   const Domain<3>            domain(scene);
-  const SPHDiscretization<3> disc(scene.sph,
-                                  scene.boundary,
+  const SPHDiscretization<3> disc(scene,
                                   domain,
                                   generate_particles(scene, domain));
   EXPECT_EQ(disc.particles().n_virtual(), 0u);
@@ -434,8 +432,7 @@ TEST(SPHWeakForm, NodalLoadHasTheExactTotalForce)
   // deliver only part of the force to the momentum.
   const Scene consistent = elastosph_test::paper_scene(
     "subsection SPH\n set Scheme = consistent\nend\n");
-  const SPHDiscretization<3> cdisc(consistent.sph,
-                                   consistent.boundary,
+  const SPHDiscretization<3> cdisc(consistent,
                                    domain,
                                    generate_particles(consistent, domain));
   const SurfaceLoad<3>       spread(consistent, cdisc);

@@ -14,6 +14,7 @@ namespace elastosph
 {
   template <int dim>
   class Domain;
+  struct Scene;
 
   /**
    * The quadrature data of the very-weak form on a particle set: the
@@ -36,13 +37,14 @@ namespace elastosph
   class SPHDiscretization
   {
   public:
-    /// @p boundary says which faces are free: Scheme = summation by parts
-    /// puts its Summation by parts closure there and the highest-order
-    /// closure on fixed and transmitting faces.
-    SPHDiscretization(const SPHParameters      &parameters,
-                      const BoundaryParameters &boundary,
-                      const Domain<dim>        &domain,
-                      ParticleSet<dim>          particles);
+    /// The scene's SPH section sets the quadrature; for Scheme = summation
+    /// by parts its boundary conditions and surface load say where its
+    /// Summation by parts closure goes: on the free face that carries the
+    /// surface load (on every free face when there is none); every other
+    /// face gets the highest-order closure.
+    SPHDiscretization(const Scene       &scene,
+                      const Domain<dim> &domain,
+                      ParticleSet<dim>   particles);
 
     const ParticleSet<dim> &
     particles() const
