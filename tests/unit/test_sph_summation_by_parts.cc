@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <sstream>
 #include <tuple>
@@ -861,5 +862,44 @@ TEST(SummationByParts, InteriorSymbolIsTheNarrowSecondDifference)
                 << ratio << " (2^order = " << std::pow(2.0, order) << ")\n";
       EXPECT_LT(axis_error, 1e-10);
       EXPECT_NEAR(std::log2(ratio), order, 0.3);
+    }
+}
+
+// The optimised closure goes to the free face that carries the surface
+// load (every free face without one): the particle volumes (the norm
+// weights) at the loaded top, at the unloaded free side and in the middle
+// show which closure each end of a lattice line has (first weights:
+// optimised 0.260597 s, highest order 13649/43200 s).
+TEST(SummationByParts, OptimisedClosureOnTheLoadedFaceOnly)
+{
+  const double s = 0.5, optimised = 0.260597, highest = 13649.0 / 43200;
+  for (const bool loaded : {true, false})
+    {
+      const Scene scene = read_scene_from_string(
+        "set Dimension = 2\n"
+        "subsection Geometry\n set Lower corner = -4, -8\n"
+        " set Upper corner = 4, 0\nend\n"
+        "subsection SPH\n set Particle spacing = 0.5\nend\n"
+        "subsection Surface load\n set Center = 0, 0\n set Boundary id = " +
+          std::string(loaded ? "3" : "-1") +
+          "\nend\n"
+          "subsection Receivers\n set Points =\nend\n",
+        "closures.prm");
+      const elastosph_test::DiscretizationSetup<2> setup(scene);
+      const auto &x = setup.disc.particles().position;
+      // V = h_x(i) h_y(j): the top middle particle (0, 0) has the interior
+      // weight s along x, the side middle one (-4, -4) s along y.
+      std::map<std::pair<double, double>, double> volume;
+      for (unsigned int a = 0; a < setup.disc.n_particles(); ++a)
+        volume[{x[a][0], x[a][1]}] = setup.disc.volume()[a];
+      EXPECT_NEAR(volume.at({0, 0}) / (s * s), optimised, 1e-6) << loaded;
+      EXPECT_NEAR(volume.at({-4, -4}) / (s * s),
+                  loaded ? highest : optimised,
+                  1e-6)
+        << loaded;
+      EXPECT_NEAR(volume.at({4, -4}) / (s * s),
+                  loaded ? highest : optimised,
+                  1e-6)
+        << loaded;
     }
 }
