@@ -5,6 +5,7 @@
 #include <elastosph/io/receiver_series.h>
 
 #include "cli_test_tools.h"
+#include "vtu_test_tools.h"
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -929,6 +930,78 @@ TEST(CommandLine, FailedRunLeavesNoHalfResult)
 // SIGTERM or Ctrl-C during the time loop stops the run at its next step as
 // a failure does (what it wrote removed, the earlier results back) and it
 // exits with 128 + the signal's number.
+// The FEM snapshots hold the solution: at a mesh vertex the last VTU
+// (t = End time; each cell's copy of the vertex) has the displacement and
+// velocity of the FEM receiver there, in single precision (Float32), read
+// back with an independent decoder (vtu_test_tools.h).
+TEST(CommandLine, FEMSnapshotsHoldTheReceiverValues)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_fem_vtu_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto r = run("-",
+                     "set Dimension = 2\nset Methods = fem\n"
+                     "subsection Geometry\n set Lower corner = -2, -3\n"
+                     " set Upper corner = 2, 0\nend\n"
+                     "subsection FEM\n set Polynomial degree = 2\n"
+                     " set Cell size = 0.5\nend\n"
+                     "subsection Surface load\n set Center = 0, 0\nend\n"
+                     "subsection Time\n set End time = 1\nend\n"
+                     "subsection Receivers\n set Points = 1, 0; 0.5, -1\n"
+                     " set Interval = 0.25\nend\n"
+                     "subsection Output\n set Directory = " +
+                       dir.string() +
+                       "\n set Plot = false\n set Snapshot interval = 0.25\n"
+                       "end\n");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto series =
+    elastosph::ReceiverSeries<2>::read_csv((dir / "fem" / "receivers.csv"));
+  ASSERT_GE(series.n_times(), 2u);
+  const unsigned int last = series.n_times() - 1;
+  ASSERT_NEAR(series.times()[last], 1.0, 1e-12);
+  const auto vtu =
+    elastosph_test::read_vtu((dir / "fem" / "solution_0004.0.vtu").string());
+  ASSERT_EQ(vtu.point_data.count("displacement"), 1u);
+  ASSERT_EQ(vtu.point_data.count("velocity"), 1u);
+  const auto &u       = vtu.point_data.at("displacement").values;
+  const auto &v       = vtu.point_data.at("velocity").values;
+  double      largest = 0;
+  for (unsigned int k = 0; k < 2; ++k)
+    for (unsigned int d = 0; d < 2; ++d)
+      largest = std::max(largest, std::abs(series.velocity(k, last)[d]));
+  std::cout << "[measured] FEM receiver velocities at t = 1: "
+            << series.velocity(0, last) << "; " << series.velocity(1, last)
+            << ", displacements " << series.displacement(0, last) << "; "
+            << series.displacement(1, last) << "\n";
+  ASSERT_GT(largest, 0.01);
+  for (unsigned int k = 0; k < 2; ++k)
+    {
+      unsigned int copies = 0;
+      for (unsigned int p = 0; p < vtu.n_points; ++p)
+        if (std::abs(vtu.points.values[3 * p] - series.positions()[k][0]) <
+              1e-6 &&
+            std::abs(vtu.points.values[3 * p + 1] - series.positions()[k][1]) <
+              1e-6)
+          {
+            ++copies;
+            for (unsigned int d = 0; d < 2; ++d)
+              {
+                EXPECT_NEAR(u[3 * p + d],
+                            series.displacement(k, last)[d],
+                            1e-6 * series.displacement(k, last).norm())
+                  << "receiver " << k;
+                EXPECT_NEAR(v[3 * p + d],
+                            series.velocity(k, last)[d],
+                            1e-6 * largest)
+                  << "receiver " << k;
+              }
+          }
+      // (1, 0) on the top face: two cells; (0.5, -1) inside: four.
+      EXPECT_EQ(copies, k == 0 ? 2u : 4u) << "receiver " << k;
+    }
+  std::filesystem::remove_all(dir);
+}
+
 // A run replaces its method folders whole: one that holds a file a run
 // does not write (Directory = . next to a user's own 'sph' folder) is
 // refused before anything moves, and the file stays; an earlier run's
