@@ -944,7 +944,10 @@ namespace elastosph
       // Per receiver: the error and the observed order log(e_coarse /
       // e_fine) / log(r_coarse / r_fine) between consecutive resolutions of
       // a series (the convergence target reads these).
-      md << "\nObserved orders of the v_z error per receiver (receiver 0 is "
+      const std::string vertical =
+        read_scene(sweep.scene_file).dimension == 2 ? "v_y" : "v_z";
+      md << "\nObserved orders of the " << vertical
+         << " error per receiver (receiver 0 is "
             "'err centre'; 'worst outside' is the lowest order of the "
             "others). Receivers:";
       const auto points =
@@ -1063,6 +1066,8 @@ namespace elastosph
   {
     const BenchmarkParameters sweep   = read_sweep(sweep_file);
     const auto                configs = sweep.configurations();
+    const std::string         vertical =
+      read_scene(sweep.scene_file).dimension == 2 ? "v_y" : "v_z";
 
     out << "Benchmark " << sweep.name << ": " << configs.size()
         << (configs.size() == 1 ? " configuration of " : " configurations of ")
@@ -1136,7 +1141,8 @@ namespace elastosph
                                     ": " + strsignal(-rc) + ")"
                                 : "failed (exit " + std::to_string(rc) + ")";
         out << std::setprecision(3) << row.wall_s << " s, " << row.status
-            << ", v_z error " << row.err_centre << " / " << row.err_outside
+            << ", " << vertical << " error " << row.err_centre << " / "
+            << row.err_outside
             << (row.status == "ok" ? "" : " (see " + dir + "/log.txt)")
             << std::endl;
         rows.push_back(row);

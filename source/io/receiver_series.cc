@@ -27,9 +27,12 @@ namespace elastosph
         velocities.size() != points.size())
       throw std::invalid_argument(
         "ReceiverSeries::add_sample: one value per receiver expected");
-    if (!sample_times.empty() && t < sample_times.back())
+    // Strictly: resample()'s interpolation divides by time differences.
+    if (!sample_times.empty() && !(t > sample_times.back()))
       throw std::invalid_argument(
-        "ReceiverSeries::add_sample: times must not decrease");
+        "ReceiverSeries::add_sample: times must increase (t = " +
+        format_number(t) + " after " + format_number(sample_times.back()) +
+        ")");
     sample_times.push_back(t);
     u.insert(u.end(), displacements.begin(), displacements.end());
     v.insert(v.end(), velocities.begin(), velocities.end());

@@ -67,7 +67,7 @@ namespace elastosph
 
     /**
      * Append the sample at time @p t: @p displacements and @p velocities
-     * hold one vector per receiver. Times must not decrease.
+     * hold one vector per receiver. Times must increase.
      */
     void
     add_sample(double                                     t,
