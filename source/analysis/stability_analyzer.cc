@@ -628,10 +628,12 @@ namespace elastosph
             b.transmitting_ids.push_back(id);
             break;
         }
-    b.fixed_displacement         = dim == 2 ? "0; 0" : "0; 0; 0";
-    box.boundary                 = b;
-    box.surface_load.boundary_id = -1;
-    box.traction                 = TractionParameters();
+    b.fixed_displacement = dim == 2 ? "0; 0" : "0; 0; 0";
+    box.boundary         = b;
+    // No load, but its face keeps the closure the scene's operator has
+    // there (SPHDiscretization: the optimised one on the loaded free face).
+    box.surface_load.amplitude = 0;
+    box.traction               = TractionParameters();
     box.receivers.points.clear();
     box.output.energy_interval   = 0;
     box.output.snapshot_interval = 0;

@@ -572,8 +572,8 @@ namespace elastosph
       out << "  Warning: Traction/Expression is set, but Traction/Boundary "
              "ids is empty: it acts nowhere.\n";
     // The automatic step knows the load pulse (Pulse duration / 4, / 16
-    // with the fourth-order step) but not the time scale of an expression:
-    // a pulse there may be sampled by a few steps only.
+    // with the fourth-order step, / 32 for its triangle) but not the time scale
+    // of an expression: a pulse there may be sampled by a few steps only.
     if (scene.time.time_step == 0)
       {
         const std::regex uses_t("(^|[^A-Za-z0-9_])t([^A-Za-z0-9_]|$)");

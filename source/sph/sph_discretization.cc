@@ -110,8 +110,9 @@ namespace elastosph
             // at (2, 0) / (3, 0): 0.64 / 5.5 with it on every free face,
             // 0.27 / 2.3 on the loaded one only; at 0.25 (3, 0) 0.40 ->
             // 0.23).
-            const int loaded =
-              scene.surface_load.active() ? scene.surface_load.boundary_id : -1;
+            // The face named by Surface load/Boundary id (-1: none), also
+            // with Amplitude 0, as the analyser's load-free boxes keep it.
+            const int                 loaded = scene.surface_load.boundary_id;
             std::array<SBPClosure, 2> ends;
             for (const unsigned int e : {0u, 1u})
               {

@@ -27,7 +27,7 @@ namespace elastosph
       "triangle, whose kinks excite the fastest modes). A given "
       "value above the stability bound or above Pulse "
       "duration / 4 is refused unless Force time step is "
-      "true, and so is one that takes more than 1e9 steps. Both methods shorten the step, if needed, to End time / n "
+      "true; one that takes more than 1e9 steps is always refused. Both methods shorten the step, if needed, to End time / n "
       "for the smallest whole n that keeps it at most this "
       "value, so that the last step ends exactly at End "
       "time.");
