@@ -276,6 +276,18 @@ namespace elastosph
     const auto  computed = resample(computed_series, reference.times());
     const char *axes     = "xyz";
     std::vector<analysis::ErrorRow> rows;
+    // The largest reference value of the run (displacement, velocity): a
+    // reference below 1e-6 of it over a window is round-off or a precursor
+    // (FEM's 1e-22 ahead of the first arrival gave relative errors of 4e15),
+    // and its relative error is undefined (NaN), not a number to read.
+    std::array<double, 2> run_peak{{0, 0}};
+    for (unsigned int r = 0; r < reference.n_receivers(); ++r)
+      for (unsigned int d = 0; d < dim; ++d)
+        for (const bool velocity : {false, true})
+          for (const double x : velocity ? reference.velocity_trace(r, d)
+                                         : reference.displacement_trace(r, d))
+            if (std::isfinite(x))
+              run_peak[velocity] = std::max(run_peak[velocity], std::abs(x));
     for (unsigned int r = 0; r < computed.n_receivers(); ++r)
       {
         // No reference at this receiver (below the free surface): no error.
@@ -327,15 +339,22 @@ namespace elastosph
                                                       0.0,
                                                       t_end);
               analysis::ErrorRow row;
-              row.method       = method_name;
-              row.receiver     = std::to_string(r);
-              row.component    = std::string(velocity ? "v" : "u") + axes[d];
-              row.rel_l2       = m.rel_l2;
-              row.rel_max      = m.rel_max;
-              row.time_shift   = m.time_shift;
-              row.correlation  = m.correlation;
-              row.window_start = 0.0;
-              row.window_end   = t_end;
+              row.method         = method_name;
+              row.receiver       = std::to_string(r);
+              row.component      = std::string(velocity ? "v" : "u") + axes[d];
+              row.rel_l2         = m.rel_l2;
+              row.rel_max        = m.rel_max;
+              row.time_shift     = m.time_shift;
+              row.correlation    = m.correlation;
+              row.window_start   = 0.0;
+              row.window_end     = t_end;
+              double window_peak = 0;
+              for (std::size_t k = 0; k < ref.size(); ++k)
+                if (reference.times()[k] <= t_end)
+                  window_peak = std::max(window_peak, std::abs(ref[k]));
+              if (window_peak > 0 && window_peak <= 1e-6 * run_peak[velocity])
+                row.rel_l2 = row.rel_max = row.time_shift = row.correlation =
+                  std::numeric_limits<double>::quiet_NaN();
               rows.push_back(row);
             }
       }

@@ -241,6 +241,14 @@ namespace elastosph
     ReceiverSeries series(positions);
     if (positions.empty())
       return series;
+    for (unsigned int r = 0; r < positions.size(); ++r)
+      if (times[r].size() != times[0].size())
+        throw std::runtime_error(
+          "'" + path +
+          "': receivers have different numbers of "
+          "samples (receiver " +
+          std::to_string(r) + ": " + std::to_string(times[r].size()) +
+          ", receiver 0: " + std::to_string(times[0].size()) + ")");
     for (unsigned int k = 0; k < times[0].size(); ++k)
       {
         std::vector<dealii::Tensor<1, dim>> uu(positions.size()),

@@ -551,7 +551,8 @@ namespace elastosph
       }
     // The error measures work on the receivers' samples: a coarse Interval
     // undersamples the pulse (2D default, spacing 0.5, v_y at the centre:
-    // 0.387 at Interval 0.02 to 0.1, 0.374 at 0.2, 0.256 at 0.3).
+    // 0.387 at Interval 0.02 to 0.1 (T / 20), 0.374 at T / 10, 0.256 at
+    // T / 6.7); T / 16 keeps the measure within about 2 %.
     if (scene.surface_load.active() && !scene.receivers.points.empty() &&
         scene.receivers.interval > scene.surface_load.pulse_duration / 16)
       out << "  Warning: Receivers/Interval "
@@ -868,6 +869,11 @@ namespace elastosph
                     << " t = " << row.time << ": ";
                 if (std::isfinite(row.relative))
                   out << row.relative;
+                else if (row.n_points == 0)
+                  out << "undefined (no point of the top face is left: the "
+                         "measure leaves out 4 resolutions plus the load's "
+                         "half width around its centre, the edges and a "
+                         "damping layer)";
                 else
                   out << "undefined (the exact " << u
                       << " is zero there: no wave has arrived; max |error| "
@@ -909,11 +915,13 @@ namespace elastosph
                       << row.time_shift << ", window end " << row.window_end
                       << ")\n";
                 else
-                  out << "undefined (the reference is zero over the window "
-                         "[0, "
-                      << row.window_end << "]: no wave arrives before it ends"
-                      << (std::isnan(row.rel_l2) ? ", and so is the trace" : "")
-                      << ")\n";
+                  out << "undefined (the reference is "
+                      << (std::isnan(row.rel_l2)
+                            ? "zero or below 1e-6 of its largest value in the "
+                              "run"
+                            : "zero")
+                      << " over the window [0, " << row.window_end
+                      << "]: no wave arrives before it ends)\n";
               }
           }
         if (scene.output.plot && !results.empty())

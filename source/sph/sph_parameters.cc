@@ -211,7 +211,7 @@ namespace elastosph
                       "lagged by half a step, leaves the steps growing "
                       "slowly (a free 7^2 box: 0.001-0.003 per unit time; "
                       "the 2D default box, 15^2 particles, fails at t = "
-                      "60-130 with 0.3 to 3); it does not remove the static "
+                      "66 / 128 with 0.3 / 3); it does not remove the static "
                       "edge/corner modes of 3D boxes. Scheme = consistent "
                       "only. The "
                       "damping is explicit, so it shortens the time step: "

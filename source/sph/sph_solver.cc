@@ -1227,16 +1227,23 @@ namespace elastosph
       // Its damping is explicit (lagged by half a step): the steps can grow
       // where the damped spectrum does not (a free 7^2 box at 0.3: no
       // growing mode, runs at any fraction of the bound grow at 0.001 to
-      // 0.003 per unit time; the 2D default box fails at t = 60-130 with
-      // 0.3 to 3, at any Safety factor).
+      // 0.003 per unit time; the 2D default box fails at t = 66 / 128 with
+      // 0.3 / 3, at any Safety factor).
       msg << "a growing mode of the consistent scheme (its boundary terms "
              "are not symmetric) that the Stabilization "
-          << scene.sph.stabilization
-          << " does not remove on this box: its damping is explicit, and "
-             "lagged by half a step it leaves slow growth on larger boxes, "
-             "whatever the time step (doc/stability.md). Add Filter "
-             "coefficient, or use Scheme = summation by parts (symmetric, "
-             "no growing mode).";
+          << scene.sph.stabilization << " does not remove: "
+          << (dim == 3 ? "in 3D its static edge and corner modes are beyond "
+                         "any damping"
+                       : "its damping is explicit, and lagged by half a step "
+                         "it leaves slow growth on larger boxes at any time "
+                         "step")
+          << " (doc/stability.md). "
+          << (scene.sph.filter_coefficient > 0 ? "Raise Filter coefficient"
+                                               : "Add Filter coefficient")
+          << ", or use Scheme = summation by parts (symmetric, no growing "
+             "mode); a growth within a few steps points to the step instead "
+             "(its bound only estimates the damping rate): lower Safety "
+             "factor.";
     else if (scene.sph.scheme == Scheme::weak_form ||
              scene.sph.scheme == Scheme::summation_by_parts)
       msg << "the operator of this scheme is symmetric and negative "

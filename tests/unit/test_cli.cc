@@ -1002,6 +1002,41 @@ TEST(CommandLine, FEMSnapshotsHoldTheReceiverValues)
   std::filesystem::remove_all(dir);
 }
 
+// A reference that is round-off over the window (FEM ahead of the first
+// arrival: 1e-22) gives an undefined relative error, not 4e15: shaken from
+// its bottom face, the 2D box's top has not moved by t = 1.
+TEST(CommandLine, NegligibleReferenceGivesNoNumber)
+{
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("elastosph_cli_negligible_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto r =
+    run("-",
+        "set Dimension = 2\nset Methods = sph, fem\n"
+        "subsection Surface load\n set Boundary id = -1\nend\n"
+        "subsection Boundary conditions\n set Fixed = 2\n"
+        " set Fixed displacement = 0.01*sin(pi*t)*(1+x/7); 0.02*t*t\n"
+        " set Transmitting = 0, 1\nend\n"
+        "subsection Receivers\n set Points = 0, -7; 0, 0\n set Interval = 0\n"
+        "end\nsubsection Time\n set End time = 1\n set Time step = 0.025\nend\n"
+        "subsection Output\n set Directory = " +
+          dir.string() + "\n set Plot = false\nend\n");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const std::string c : {"ux", "uy", "vx", "vy"})
+    EXPECT_NE(r.output.find("sph_vs_fem receiver 1 " + c +
+                            ": undefined (the reference is zero or below "
+                            "1e-6 of its largest value in the run"),
+              std::string::npos)
+      << c << "\n"
+      << r.output;
+  // The shaken face itself has a number.
+  EXPECT_NE(r.output.find("sph_vs_fem receiver 0 uy: "), std::string::npos);
+  EXPECT_EQ(r.output.find("sph_vs_fem receiver 0 uy: undefined"),
+            std::string::npos)
+    << r.output;
+  std::filesystem::remove_all(dir);
+}
+
 // A run replaces its method folders whole: one that holds a file a run
 // does not write (Directory = . next to a user's own 'sph' folder) is
 // refused before anything moves, and the file stays; an earlier run's

@@ -486,6 +486,13 @@ TEST(SPHOutputs, ReceiverFilesReadBackRobustly)
       }
   }
   {
+    // Receiver 0 without rows is not an empty series.
+    std::ofstream(dir + "/missing.csv")
+      << header << "1,2,0,0,0,0,0,0\n1,2,0,0.5,1,2,3,4\n";
+    EXPECT_THROW(ReceiverSeries<2>::read_csv(dir + "/missing.csv"),
+                 std::runtime_error);
+  }
+  {
     ReceiverSeries<3> none;
     none.add_sample(0.0, {}, {});
     none.add_sample(0.1, {}, {});
