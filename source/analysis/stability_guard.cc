@@ -138,9 +138,12 @@ namespace elastosph
       out << "  Warning: Scheme = consistent has growing boundary modes at "
              "edges and corners in 3D (stability map, doc/stability.md: the "
              "Lamb box grows at about 1.1 per unit time at spacing 0.5, "
-             "about 0.3 c_p / spacing, from round-off); runs of a few wave "
-             "transits are unaffected, long runs are stopped by the blow-up "
-             "check. Scheme = weak form is stable at any setting.\n";
+             "about 0.3 c_p / spacing, from round-off); a load or receiver "
+             "at or near an edge or corner excites them at once (a 3D box "
+             "with a traction near its edges, spacing 0.0625: corner u_x "
+             "-1.09 against the FEM's -0.032 by t = 1, strain energy "
+             "negative), and the blow-up check (1000x) does not stop that. "
+             "Scheme = weak form is stable at any setting.\n";
 
     // The free box's modes: with dashpots on the other faces (the Lamb
     // box) the map finds the paper scheme with its filter decaying, so the
@@ -153,8 +156,11 @@ namespace elastosph
     if (all_free)
       out << "  Warning: a body free on every face has growing boundary "
              "modes with Scheme = paper and consistent (doc/stability.md: "
-             "rate about 0.5 c_s / spacing on small free boxes); long runs "
-             "may be stopped by the blow-up check. Scheme = weak form (and "
-             "on a box summation by parts) has none.\n";
+             "rate about 0.5 c_s / spacing on small free boxes); a load near "
+             "an edge or corner excites them within one transit (2D box, "
+             "consistent, point force at a corner: total energy 14 against "
+             "a load work of 0.22 by t = 4), and long runs may be stopped by "
+             "the blow-up check. Scheme = weak form (and on a box "
+             "summation by parts) has none.\n";
   }
 } // namespace elastosph

@@ -220,7 +220,15 @@ namespace elastosph
                       "and t, the constant pi, functions such as sin, cos, "
                       "exp, sqrt, abs, min, max and c ? a : b. The automatic "
                       "time step does not see its time scale: set Time / "
-                      "Time step for a pulse. 2D default: 0; 0.");
+                      "Time step for a pulse. The FEM integrates T with "
+                      "Gauss quadrature on each face cell; the SPH samples "
+                      "it at the face particles (times their face weights), "
+                      "so a T that jumps is loaded by the particles it "
+                      "happens to cover: a strip written as abs(x) <= 0.5 "
+                      "puts 1.5x, abs(x) < 0.5 0.5x the force on a lattice "
+                      "whose particles lie on x = +-0.5. For a square or "
+                      "strip load use Surface load (exact moments), or a "
+                      "smooth T. 2D default: 0; 0.");
     prm.leave_subsection();
   }
 

@@ -467,15 +467,30 @@ namespace elastosph
   fem_box_subdivisions(const Scene &scene, const Domain<dim> &domain)
   {
     // Cell size 0 means the particle spacing: name the entry in use.
-    return scene.fem.cell_size > 0
-             ? domain.box_subdivisions(scene,
-                                       scene.fem.cell_size,
-                                       "FEM",
-                                       "Cell size")
-             : domain.box_subdivisions(scene,
-                                       scene.sph.particle_spacing,
-                                       "SPH",
-                                       "Particle spacing");
+    const bool   own  = scene.fem.cell_size > 0;
+    const double size = own ? scene.fem.cell_size : scene.sph.particle_spacing;
+    const std::string section = own ? "FEM" : "SPH",
+                      entry   = own ? "Cell size" : "Particle spacing";
+    const auto n = domain.box_subdivisions(scene, size, section, entry);
+    // The Gmsh meshes' cap (geometry/mesh_refinement.h), checked before
+    // anything is allocated: 4e6 cells ended in p4est's abort (exit 134)
+    // under a 4 GB limit.
+    double cells = 1;
+    for (const unsigned int k : n)
+      cells *= k;
+    // The smallest size within the cap, rounded up to two digits.
+    const double least = size * std::pow(cells / max_refined_cells, 1.0 / dim);
+    const double digit = std::pow(10.0, std::floor(std::log10(least)) - 1);
+    if (cells > max_refined_cells)
+      scene.fail(section,
+                 entry,
+                 format_number(size) + " gives " + format_number(cells) +
+                   " FEM cells, more than the " +
+                   format_number(max_refined_cells) +
+                   " allowed; use at least " +
+                   format_number(std::ceil(least / digit) * digit) +
+                   " (a value that divides every side of the box).");
+    return n;
   }
 
   template std::vector<unsigned int>

@@ -199,6 +199,13 @@ TEST(CommandLine, BadInputFailsWithoutOutput)
                {"Lame mu", "'0' is not allowed; allowed: a number > 0."});
   expect_error("subsection Time\n set Safety factor = 0\nend\n",
                {"Safety factor", "allowed: a number in (0, 1]."});
+  // A box FEM mesh past the Gmsh meshes' 2e7-cell cap is refused before
+  // anything is allocated (p4est aborted with exit 134 under a 4 GB limit).
+  expect_error("set Methods = fem\nsubsection FEM\n set Cell size = 0.02\n"
+               "end\n",
+               {"Cell size",
+                "0.02 gives 42875000 FEM cells, more than the 20000000 "
+                "allowed; use at least 0.026"});
   // 8e9 steps would wrap the step counters (and take days).
   expect_error("subsection Time\n set Time step = 1e-9\nend\n",
                {"Time step",
