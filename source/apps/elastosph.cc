@@ -206,8 +206,13 @@ main(int argc, char **argv)
         start_mpi();
       if (validate)
         {
+          // Every rank sets up the FEM; one reports it (the others' copies
+          // went to stderr, interleaved mid-line with it).
+          std::ostringstream other_rank;
           elastosph::validate_scene(scene,
-                                    root ? std::cout : std::clog,
+                                    root
+                                      ? static_cast<std::ostream &>(std::cout)
+                                      : other_rank,
                                     false,
                                     true);
           if (root)

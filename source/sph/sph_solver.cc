@@ -140,9 +140,18 @@ namespace elastosph
                                                     domain,
                                                     generate_particles(scene,
                                                                        domain));
-    op                     = create_sph_operator(*disc, scene.material);
-    load                   = std::make_unique<SurfaceLoad<dim>>(scene, *disc);
-    loaded                 = load->loaded_particles();
+    // The operator does not know the scene: its refusals (a singular moment
+    // matrix of the consistent scheme) get the entry that cures them.
+    try
+      {
+        op = create_sph_operator(*disc, scene.material);
+      }
+    catch (const InputError &e)
+      {
+        scene.fail("SPH", "Smoothing length", e.what());
+      }
+    load   = std::make_unique<SurfaceLoad<dim>>(scene, *disc);
+    loaded = load->loaded_particles();
 
     const unsigned int n   = disc->n_particles();
     const auto        &ps  = disc->particles();

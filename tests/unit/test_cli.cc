@@ -1044,6 +1044,27 @@ TEST(CommandLine, NegligibleReferenceGivesNoNumber)
   std::filesystem::remove_all(dir);
 }
 
+// The consistent scheme's singular moment matrix (a coarse mesh lattice)
+// names the entry that cures it, as every other refusal does.
+TEST(CommandLine, SingularMomentMatrixNamesTheEntry)
+{
+  const auto r =
+    run("--validate -",
+        "subsection Geometry\n set Shape = gmsh\n"
+        " set Mesh file = " ELASTOSPH_TEST_DATA "/small_box.msh\nend\n"
+        "subsection SPH\n set Scheme = consistent\n"
+        " set Particle spacing = 1.5\nend\n"
+        "subsection Boundary conditions\n set Transmitting =\nend\n"
+        "subsection Surface load\n set Boundary id = -1\nend\n"
+        "subsection Receivers\n set Points =\nend\n");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("entry 'Smoothing length' in subsection 'SPH': "
+                          "Scheme = consistent: the moment matrix of "
+                          "particle"),
+            std::string::npos)
+    << r.output;
+}
+
 // A run replaces its method folders whole: one that holds a file a run
 // does not write (Directory = . next to a user's own 'sph' folder) is
 // refused before anything moves, and the file stays; an earlier run's
