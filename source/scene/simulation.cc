@@ -649,6 +649,27 @@ namespace elastosph
             << s.n_cells << " cells, " << s.n_dofs << " DoFs, dt "
             << s.time_step << " (bound " << s.stability_bound << "), "
             << s.n_steps << " steps\n";
+        // A mesh is refined until no edge is longer than the cell size:
+        // said, as the SPH's spacing on a mesh is (and its points per
+        // wavelength, which the box's pulse line gives).
+        const double asked = scene.fem.cell_size > 0
+                               ? scene.fem.cell_size
+                               : scene.sph.particle_spacing;
+        if (!domain->is_box() && std::fabs(s.cell_size - asked) > 1e-9 * asked)
+          {
+            out << "    Cell size " << asked << " gives cells of "
+                << s.cell_size << " on this mesh (its refined longest edge)";
+            if (scene.surface_load.active())
+              out << ": " << std::setprecision(2)
+                  << analytic::rayleigh_speed(lamb_material(scene)) *
+                       scene.surface_load.pulse_duration /
+                       (scene.surface_load.time_function == "ricker" ? 2 : 1) *
+                       s.degree / s.cell_size
+                  << std::setprecision(6)
+                  << " node spacings per Rayleigh wavelength (FEM Q" << s.degree
+                  << ")";
+            out << "\n";
+          }
       }
     if (!first_rank())
       return;

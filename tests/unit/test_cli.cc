@@ -1044,6 +1044,30 @@ TEST(CommandLine, NegligibleReferenceGivesNoNumber)
   std::filesystem::remove_all(dir);
 }
 
+// A Gmsh mesh is refined until no edge exceeds the FEM Cell size: the
+// set-up report says what the FEM got (it said nothing; small_box.msh's
+// edges of 1 halve to 0.125 for 0.2), with its points per wavelength.
+TEST(CommandLine, FEMCellSizeOnAMeshIsReported)
+{
+  const auto r =
+    run("--validate -",
+        "set Methods = fem\n"
+        "subsection Geometry\n set Shape = gmsh\n"
+        " set Mesh file = " ELASTOSPH_TEST_DATA "/small_box.msh\nend\n"
+        "subsection FEM\n set Cell size = 0.2\nend\n"
+        "subsection Boundary conditions\n set Free = 2\n set Transmitting ="
+        "\nend\n"
+        "subsection Surface load\n set Boundary id = 2\n"
+        " set Center = 1, 0.5, 1\n set Half width = 0.25\nend\n"
+        "subsection Receivers\n set Points = 1, 0.5, 1\nend\n");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Cell size 0.2 gives cells of 0.125 on this mesh "
+                          "(its refined longest edge): 29 node spacings per "
+                          "Rayleigh wavelength (FEM Q2)"),
+            std::string::npos)
+    << r.output;
+}
+
 // The consistent scheme's singular moment matrix (a coarse mesh lattice)
 // names the entry that cures it, as every other refusal does.
 TEST(CommandLine, SingularMomentMatrixNamesTheEntry)
