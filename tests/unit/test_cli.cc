@@ -1044,6 +1044,12 @@ TEST(CommandLine, NegligibleReferenceGivesNoNumber)
   std::filesystem::remove_all(dir);
 }
 
+// The Gmsh box of tests/data (2 x 1 x 1, edges of 1) as a scene's
+// geometry.
+const std::string small_box_mesh =
+  "subsection Geometry\n set Shape = gmsh\n"
+  " set Mesh file = " ELASTOSPH_TEST_DATA "/small_box.msh\nend\n";
+
 // A Gmsh mesh is refined until no edge exceeds the FEM Cell size: the
 // set-up report says what the FEM got (it said nothing; small_box.msh's
 // edges of 1 halve to 0.125 for 0.2), with its points per wavelength.
@@ -1051,15 +1057,13 @@ TEST(CommandLine, FEMCellSizeOnAMeshIsReported)
 {
   const auto r =
     run("--validate -",
-        "set Methods = fem\n"
-        "subsection Geometry\n set Shape = gmsh\n"
-        " set Mesh file = " ELASTOSPH_TEST_DATA "/small_box.msh\nend\n"
-        "subsection FEM\n set Cell size = 0.2\nend\n"
-        "subsection Boundary conditions\n set Free = 2\n set Transmitting ="
-        "\nend\n"
-        "subsection Surface load\n set Boundary id = 2\n"
-        " set Center = 1, 0.5, 1\n set Half width = 0.25\nend\n"
-        "subsection Receivers\n set Points = 1, 0.5, 1\nend\n");
+        "set Methods = fem\n" + small_box_mesh +
+          "subsection FEM\n set Cell size = 0.2\nend\n"
+          "subsection Boundary conditions\n set Free = 2\n set Transmitting ="
+          "\nend\n"
+          "subsection Surface load\n set Boundary id = 2\n"
+          " set Center = 1, 0.5, 1\n set Half width = 0.25\nend\n"
+          "subsection Receivers\n set Points = 1, 0.5, 1\nend\n");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("Cell size 0.2 gives cells of 0.125 on this mesh "
                           "(its refined longest edge): 29 node spacings per "
@@ -1074,13 +1078,12 @@ TEST(CommandLine, SingularMomentMatrixNamesTheEntry)
 {
   const auto r =
     run("--validate -",
-        "subsection Geometry\n set Shape = gmsh\n"
-        " set Mesh file = " ELASTOSPH_TEST_DATA "/small_box.msh\nend\n"
-        "subsection SPH\n set Scheme = consistent\n"
-        " set Particle spacing = 1.5\nend\n"
-        "subsection Boundary conditions\n set Transmitting =\nend\n"
-        "subsection Surface load\n set Boundary id = -1\nend\n"
-        "subsection Receivers\n set Points =\nend\n");
+        small_box_mesh +
+          "subsection SPH\n set Scheme = consistent\n"
+          " set Particle spacing = 1.5\nend\n"
+          "subsection Boundary conditions\n set Transmitting =\nend\n"
+          "subsection Surface load\n set Boundary id = -1\nend\n"
+          "subsection Receivers\n set Points =\nend\n");
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("entry 'Smoothing length' in subsection 'SPH': "
                           "Scheme = consistent: the moment matrix of "
