@@ -944,19 +944,18 @@ namespace elastosph
       // Per receiver: the error and the observed order log(e_coarse /
       // e_fine) / log(r_coarse / r_fine) between consecutive resolutions of
       // a series (the convergence target reads these).
-      const std::string vertical =
-        read_scene(sweep.scene_file).dimension == 2 ? "v_y" : "v_z";
-      md << "\nObserved orders of the " << vertical
-         << " error per receiver (receiver 0 is "
-            "'err centre'; 'worst outside' is the lowest order of the "
-            "others). Receivers:";
-      const auto points =
+      const Scene sweep_scene =
         read_scene(sweep.scene_file,
                    sweep.receivers.empty()
                      ? std::string()
                      : "subsection Receivers\nset Points = " + sweep.receivers +
-                         "\nend\n")
-          .receivers.points;
+                         "\nend\n");
+      md << "\nObserved orders of the "
+         << (sweep_scene.dimension == 2 ? "v_y" : "v_z")
+         << " error per receiver (receiver 0 is "
+            "'err centre'; 'worst outside' is the lowest order of the "
+            "others). Receivers:";
+      const auto &points = sweep_scene.receivers.points;
       for (std::size_t i = 0; i < points.size(); ++i)
         {
           md << (i ? "," : "") << " r" << i << " = (";

@@ -73,6 +73,22 @@ namespace elastosph
   }
 
   template <int dim>
+  bool
+  on_box_side(const Scene &scene, const dealii::Point<dim> &p)
+  {
+    if (scene.geometry.shape != Shape::box)
+      return false;
+    const auto  &lower = scene.geometry.lower_corner;
+    const auto  &upper = scene.geometry.upper_corner;
+    const double size  = std::abs(upper[0] - lower[0]);
+    for (unsigned int d = 0; d + 1 < dim; ++d)
+      if (std::abs(p[d] - lower[d]) < 1e-9 * size ||
+          std::abs(p[d] - upper[d]) < 1e-9 * size)
+        return true;
+    return false;
+  }
+
+  template <int dim>
   std::vector<std::string>
   exact_reference_gaps(const Scene &scene)
   {
@@ -84,24 +100,14 @@ namespace elastosph
         domain = std::make_unique<Domain<dim>>(scene);
         layer  = std::make_unique<DampingLayer<dim>>(scene, *domain);
       }
-    const auto  &lower = scene.geometry.lower_corner;
-    const auto  &upper = scene.geometry.upper_corner;
-    const double size  = std::abs(upper[0] - lower[0]);
     for (unsigned int r = 0; r < gaps.size(); ++r)
       {
-        const auto        &p = scene.receivers.points[r];
         dealii::Point<dim> x;
-        bool               on_rim = false;
         for (unsigned int d = 0; d < dim; ++d)
-          {
-            x[d] = p[d];
-            if (d + 1 < dim && scene.geometry.shape == Shape::box)
-              on_rim = on_rim || std::abs(p[d] - lower[d]) < 1e-9 * size ||
-                       std::abs(p[d] - upper[d]) < 1e-9 * size;
-          }
+          x[d] = scene.receivers.points[r][d];
         if (!on_lamb_surface(scene, r))
           gaps[r] = "not on the free surface";
-        else if (on_rim)
+        else if (on_box_side(scene, x))
           // The window would end at its direct P arrival (its mirror image
           // in that face is itself): errors of 10-40 at (4, 0) in 2D.
           gaps[r] = "on the edge of the top face, where another face meets it";
@@ -362,6 +368,7 @@ namespace elastosph
   }
 
 #define ELASTOSPH_INSTANTIATE(dim)                                            \
+  template bool on_box_side<dim>(const Scene &, const dealii::Point<dim> &);  \
   template std::vector<std::string> exact_reference_gaps<dim>(const Scene &); \
   template ReceiverSeries<dim>      lamb_reference<dim>(                      \
     const Scene &,                                                       \

@@ -45,19 +45,14 @@ namespace elastosph
     std::vector<unsigned int> kept;
     for (unsigned int i = 0; i < samples.points.size(); ++i)
       {
-        const auto &p      = samples.points[i];
-        double      r2     = 0;
-        bool        on_rim = false;
+        const auto &p  = samples.points[i];
+        double      r2 = 0;
         for (unsigned int d = 0; d + 1 < dim; ++d)
-          {
-            r2 += std::pow(p[d] - scene.surface_load.center[d], 2);
-            on_rim = on_rim || std::abs(p[d] - lower[d]) < 1e-9 * size ||
-                     std::abs(p[d] - upper[d]) < 1e-9 * size;
-          }
+          r2 += std::pow(p[d] - scene.surface_load.center[d], 2);
         const bool on_top =
           std::abs(p[dim - 1] - upper[dim - 1]) <=
           1e-9 * std::max(size, std::abs(upper[dim - 1] - lower[dim - 1]));
-        if (on_top && !on_rim && std::sqrt(r2) >= exclusion &&
+        if (on_top && !on_box_side(scene, p) && std::sqrt(r2) >= exclusion &&
             !(layer.coefficient(p) > 0))
           kept.push_back(i);
       }

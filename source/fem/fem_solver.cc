@@ -478,18 +478,21 @@ namespace elastosph
     double cells = 1;
     for (const unsigned int k : n)
       cells *= k;
-    // The smallest size within the cap, rounded up to two digits.
-    const double least = size * std::pow(cells / max_refined_cells, 1.0 / dim);
-    const double digit = std::pow(10.0, std::floor(std::log10(least)) - 1);
     if (cells > max_refined_cells)
-      scene.fail(section,
-                 entry,
-                 format_number(size) + " gives " + format_number(cells) +
-                   " FEM cells, more than the " +
-                   format_number(max_refined_cells) +
-                   " allowed; use at least " +
-                   format_number(std::ceil(least / digit) * digit) +
-                   " (a value that divides every side of the box).");
+      {
+        // The smallest size within the cap, rounded up to two digits.
+        const double least =
+          size * std::pow(cells / max_refined_cells, 1.0 / dim);
+        const double digit = std::pow(10.0, std::floor(std::log10(least)) - 1);
+        scene.fail(section,
+                   entry,
+                   format_number(size) + " gives " + format_number(cells) +
+                     " FEM cells, more than the " +
+                     format_number(max_refined_cells) +
+                     " allowed; use at least " +
+                     format_number(std::ceil(least / digit) * digit) +
+                     " (a value that divides every side of the box).");
+      }
     return n;
   }
 

@@ -158,6 +158,16 @@ namespace elastosph
         }
     }
 
+    // The Rayleigh wavelength of the load's pulse, c_R T (the Ricker's
+    // peak period is T / 2): the shortest wave it sends sets the error.
+    double
+    pulse_wavelength(const Scene &scene)
+    {
+      const bool ricker = scene.surface_load.time_function == "ricker";
+      return analytic::rayleigh_speed(lamb_material(scene)) *
+             scene.surface_load.pulse_duration / (ricker ? 2 : 1);
+    }
+
     std::string
     output_directory(const Scene &scene)
     {
@@ -436,13 +446,12 @@ namespace elastosph
     // parts and the FEM; the paper's scheme 0.37-0.97 at 7.4).
     if (scene.surface_load.active() && (scene.run_sph || domain->is_box()))
       {
-        const bool   ricker = scene.surface_load.time_function == "ricker";
-        const double wavelength =
-          analytic::rayleigh_speed(lamb_material(scene)) *
-          scene.surface_load.pulse_duration / (ricker ? 2 : 1);
+        const double wavelength = pulse_wavelength(scene);
         out << "  pulse: Rayleigh wavelength "
-            << (ricker ? "c_R T / 2" : "c_R T") << " = " << std::setprecision(3)
-            << wavelength << std::setprecision(6) << ",";
+            << (scene.surface_load.time_function == "ricker" ? "c_R T / 2"
+                                                             : "c_R T")
+            << " = " << std::setprecision(3) << wavelength
+            << std::setprecision(6) << ",";
         double fewest = std::numeric_limits<double>::max();
         if (scene.run_sph)
           {
@@ -661,10 +670,7 @@ namespace elastosph
                 << s.cell_size << " on this mesh (its refined longest edge)";
             if (scene.surface_load.active())
               out << ": " << std::setprecision(2)
-                  << analytic::rayleigh_speed(lamb_material(scene)) *
-                       scene.surface_load.pulse_duration /
-                       (scene.surface_load.time_function == "ricker" ? 2 : 1) *
-                       s.degree / s.cell_size
+                  << pulse_wavelength(scene) * s.degree / s.cell_size
                   << std::setprecision(6)
                   << " node spacings per Rayleigh wavelength (FEM Q" << s.degree
                   << ")";

@@ -102,16 +102,15 @@ namespace elastosph
         for (unsigned int d = 0; d < dim; ++d)
           {
             // The box's faces are colorized: id 2 d at the lower end of
-            // axis d, 2 d + 1 at the upper end.
-            // The optimised closure is tuned for the surface wave along
-            // the loaded face; on the other free faces it is one order less
-            // accurate across them, and at coarse spacings its rows reach
-            // far in (2D box with free sides, spacing 0.5, v_y over [0, 2]
-            // at (2, 0) / (3, 0): 0.64 / 5.5 with it on every free face,
-            // 0.27 / 2.3 on the loaded one only; at 0.25 (3, 0) 0.40 ->
-            // 0.23).
-            // The face named by Surface load/Boundary id (-1: none), also
-            // with Amplitude 0, as the analyser's load-free boxes keep it.
+            // axis d, 2 d + 1 at the upper end. The optimised closure is
+            // tuned for the surface wave along the loaded face (Surface
+            // load/Boundary id, -1: none; also with Amplitude 0, as the
+            // analyser's load-free boxes keep it); on the other free faces
+            // it is one order less accurate across them, and at coarse
+            // spacings its rows reach far in (2D box with free sides,
+            // spacing 0.5, v_y over [0, 2] at (2, 0) / (3, 0): 0.64 / 5.5
+            // with it on every free face, 0.27 / 2.3 on the loaded one only;
+            // at 0.25 (3, 0) 0.40 -> 0.23).
             const int                 loaded = scene.surface_load.boundary_id;
             std::array<SBPClosure, 2> ends;
             for (const unsigned int e : {0u, 1u})

@@ -308,10 +308,10 @@ namespace elastosph
         // operator, would set the error. Keep 16 steps per Pulse duration,
         // 32 for the triangle: its kinks excite the lattice's fastest modes,
         // whose phase error adds up over their many periods (Lamb, spacing
-        // 0.5,
-        // v_z over [0, 8] against dt = T / 128: 0.117 / 0.151 at the centre
-        // / (2, 0, 0) at T / 16, 0.018 / 0.016 at T / 32; the c6 bump's
-        // 2D time error at T / 16 is 0.008 / 0.024, doc/theory.md section 6).
+        // 0.5, v_z over [0, 8] against dt = T / 128: 0.117 / 0.151 at the
+        // centre / (2, 0, 0) at T / 16, 0.018 / 0.016 at T / 32; the c6
+        // bump's 2D time error at T / 16 is 0.008 / 0.024, doc/theory.md
+        // section 6).
         steps_per_pulse =
           fourth_order
             ? (scene.surface_load.time_function == "triangle" ? 32 : 16)

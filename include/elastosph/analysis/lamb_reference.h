@@ -35,6 +35,14 @@ namespace elastosph
   bool
   on_lamb_surface(const Scene &scene, unsigned int r);
 
+  /// Whether @p p lies on a side face of the scene's box (a coordinate
+  /// but the vertical one at the box's bounds, relative 1e-9 of its x side):
+  /// on the top face's edges the half-space solution is not the reference.
+  /// False for a mesh.
+  template <int dim>
+  bool
+  on_box_side(const Scene &scene, const dealii::Point<dim> &p);
+
   /**
    * Per receiver, why the half-space solution is not its reference: empty
    * where it is (on the top face, off its edges, outside a damping layer),
